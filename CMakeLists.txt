@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.22)
+project(teleop_dds VERSION 0.1.0 DESCRIPTION "Bilateral teleoperation over DDS with sliding-mode force estimation" LANGUAGES CXX)
+
+option(TELEOP_BUILD_TESTS "Build the unit, scenario and integration tests" ON)
+option(TELEOP_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
+include(TeleopWarnings)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(common/core)
+add_subdirectory(common/config)
+add_subdirectory(common/telemetry)
+add_subdirectory(tools/teleop_sim)
+
+if(TELEOP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TELEOP_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+# Install/export: others link the core library as teleop::core after find_package(teleop).
+include(CMakePackageConfigHelpers)
+install(EXPORT teleopTargets NAMESPACE teleop:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/teleop)
+configure_package_config_file(cmake/teleopConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/teleopConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/teleop)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/teleopConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/teleopConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/teleopConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/teleop)

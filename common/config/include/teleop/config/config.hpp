@@ -1,0 +1,59 @@
+// Typed configuration loaded from YAML, validated, with --set overrides.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "teleop/core/simulation.hpp"
+
+namespace teleop::config {
+
+/// A configuration problem. The message is one line: "<file>: <key.path>: <problem>".
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Everything a run needs, already converted to the core's configs. The same file configures
+/// teleop_sim and both nodes, so the slave knows the master's target impedance (eq. 21).
+struct SystemConfig {
+  std::string source;  ///< the file it came from
+  int axes = 1;
+  double control_period_s = 0.0;
+  double observer_substep_s = 0.0;
+  double plant_substep_s = 0.0;
+  double duration_s = 0.0;
+  double delay_master_to_slave_s = 0.0;
+  double delay_slave_to_master_s = 0.0;
+
+  core::MasterSide::Config master;
+  core::SlaveSide::Config slave;
+  std::vector<core::PlantSimulator::Config> master_plant;  ///< simulated master device, per axis
+  std::vector<core::PlantSimulator::Config> slave_plant;   ///< simulated slave device, per axis
+  std::vector<core::HumanForce::Config> human;             ///< per axis
+  std::vector<core::Environment::Config> environment;      ///< per axis
+
+  /// Non-fatal findings (e.g. a boundary layer that will act as a relay), one line each.
+  std::vector<std::string> warnings;
+
+  [[nodiscard]] std::uint32_t delayMasterToSlaveTicks() const;
+  [[nodiscard]] std::uint32_t delaySlaveToMasterTicks() const;
+  [[nodiscard]] std::uint64_t durationTicks() const;
+
+  /// The in-process run this config describes.
+  [[nodiscard]] core::Simulation::Config simulation() const;
+};
+
+/// Loads and validates `path`, applying `overrides` ("key.path=value", value parsed as YAML)
+/// first. Throws ConfigError naming the file and the key on any problem.
+SystemConfig loadConfig(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/// The same from YAML text; `name` stands for the file in messages and relative paths are
+/// resolved against `base_dir`.
+SystemConfig loadConfigFromString(const std::string& yaml_text, const std::string& name,
+                                  const std::vector<std::string>& overrides = {},
+                                  const std::string& base_dir = ".");
+
+}  // namespace teleop::config

@@ -1,0 +1,57 @@
+// What crosses the link each control period (ARCHITECTURE.md "What crosses the link").
+#pragma once
+
+#include <cstdint>
+
+#include "teleop/core/axes.hpp"
+
+namespace teleop::core {
+
+/// Master -> slave. `valid` is false until a sample has been received; the receiver then uses
+/// zeros for every field (documented behaviour before the first sample).
+struct MasterToSlave {
+  bool valid = false;
+  std::uint64_t seq = 0;   ///< the master's tick
+  double stamp_s = 0.0;    ///< the sender's clock (simulated time in the in-process run)
+  AxisVector position_hat_m;         ///< x^m1
+  AxisVector velocity_hat_m_per_s;   ///< x^m2
+  AxisVector human_force_hat_N;      ///< F^_h
+  AxisVector injection_m_per_s2;     ///< z2_m, the master's second equivalent injection
+  AxisVector env_force_hat_echo_N;   ///< the F^_e the master used at this tick (-> F^_e^dd)
+  std::uint64_t echo_seq = 0;        ///< sequence number of that slave sample
+  bool echo_valid = false;           ///< false while the master has received nothing
+
+  static MasterToSlave zeros(int axes);
+};
+
+/// Slave -> master.
+struct SlaveToMaster {
+  bool valid = false;
+  std::uint64_t seq = 0;
+  double stamp_s = 0.0;
+  AxisVector env_force_hat_N;        ///< F^_e
+  AxisVector position_hat_m;         ///< x^s1, for display
+  AxisVector velocity_hat_m_per_s;   ///< x^s2, for display
+
+  static SlaveToMaster zeros(int axes);
+};
+
+inline MasterToSlave MasterToSlave::zeros(int axes) {
+  MasterToSlave m;
+  m.position_hat_m = zeroAxes(axes);
+  m.velocity_hat_m_per_s = zeroAxes(axes);
+  m.human_force_hat_N = zeroAxes(axes);
+  m.injection_m_per_s2 = zeroAxes(axes);
+  m.env_force_hat_echo_N = zeroAxes(axes);
+  return m;
+}
+
+inline SlaveToMaster SlaveToMaster::zeros(int axes) {
+  SlaveToMaster s;
+  s.env_force_hat_N = zeroAxes(axes);
+  s.position_hat_m = zeroAxes(axes);
+  s.velocity_hat_m_per_s = zeroAxes(axes);
+  return s;
+}
+
+}  // namespace teleop::core

@@ -1,0 +1,127 @@
+// One control period of each side: the code the in-process run and the DDS nodes share.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "teleop/core/axes.hpp"
+#include "teleop/core/impedance_controller.hpp"
+#include "teleop/core/messages.hpp"
+#include "teleop/core/sliding_mode_controller.hpp"
+#include "teleop/core/sliding_mode_observer.hpp"
+
+namespace teleop::core {
+
+/// What a side's step did. The loop never throws: a bad measurement is reported, not raised.
+enum class StepStatus {
+  kOk,
+  /// The measurement had the wrong axis count or a non-finite value: the observers were not
+  /// advanced and the command is zero (no actuation) for this tick.
+  kRejectedMeasurement,
+};
+
+/// The master (operator) side: observer -> impedance controller (eq. 18), per axis.
+class MasterSide {
+ public:
+  struct AxisConfig {
+    SlidingModeObserver::Config observer;
+    ImpedanceController::Config controller;
+  };
+  struct Config {
+    int axes = 1;
+    double control_period_s = 0.001;
+    std::vector<AxisConfig> axis;  ///< exactly `axes` entries
+  };
+
+  /// What this side knows at one tick (no ground truth: that comes from the device).
+  struct Telemetry {
+    std::uint64_t tick = 0;
+    AxisVector position_hat_m;
+    AxisVector velocity_hat_m_per_s;
+    AxisVector human_force_hat_N;          ///< F^_h
+    AxisVector env_force_hat_delayed_N;    ///< F^_e^d, the reflected force
+    AxisVector command_N;                  ///< u_m
+    bool peer_valid = false;
+  };
+
+  struct Result {
+    AxisVector command_N;
+    MasterToSlave to_slave;
+    Telemetry telemetry;
+  };
+
+  /// Throws std::invalid_argument for a bad axis count or a bad per-axis block.
+  explicit MasterSide(const Config& config);
+
+  /// One control period: the observer integrates the period that ended with
+  /// `measured_position_m` (under the previous command), then the controller computes the next
+  /// command from the estimates and the delayed slave sample. Does not allocate or throw.
+  /// A peer sample that is not valid (nothing received yet) or has the wrong axis count counts
+  /// as zeros.
+  StepStatus step(std::uint64_t tick, const AxisVector& measured_position_m,
+            const SlaveToMaster& from_slave, Result& out);
+
+  [[nodiscard]] int axes() const { return config_.axes; }
+  [[nodiscard]] const Config& config() const { return config_; }
+  [[nodiscard]] const SlidingModeObserver& observer(int axis) const {
+    return observers_[static_cast<std::size_t>(axis)];
+  }
+
+ private:
+  Config config_;
+  std::vector<SlidingModeObserver> observers_;
+  std::vector<ImpedanceController> controllers_;
+  AxisVector last_command_N_;
+};
+
+/// The slave (robot) side: observer -> sliding-mode controller (eqs. 20-21), per axis.
+class SlaveSide {
+ public:
+  struct AxisConfig {
+    SlidingModeObserver::Config observer;
+    SlidingModeController::Config controller;
+  };
+  struct Config {
+    int axes = 1;
+    double control_period_s = 0.001;
+    std::vector<AxisConfig> axis;
+  };
+
+  struct Telemetry {
+    std::uint64_t tick = 0;
+    AxisVector position_hat_m;
+    AxisVector velocity_hat_m_per_s;
+    AxisVector env_force_hat_N;         ///< F^_e
+    AxisVector command_N;               ///< u_s
+    AxisVector sliding_variable;        ///< s^
+    AxisVector position_error_m;        ///< e^r1 = x^s1 - x^m1^d
+    AxisVector master_position_hat_delayed_m;  ///< x^m1^d, the reference
+    bool peer_valid = false;
+  };
+
+  struct Result {
+    AxisVector command_N;
+    SlaveToMaster to_master;
+    Telemetry telemetry;
+  };
+
+  explicit SlaveSide(const Config& config);
+
+  /// As MasterSide::step, with the sliding-mode controller.
+  StepStatus step(std::uint64_t tick, const AxisVector& measured_position_m,
+            const MasterToSlave& from_master, Result& out);
+
+  [[nodiscard]] int axes() const { return config_.axes; }
+  [[nodiscard]] const Config& config() const { return config_; }
+  [[nodiscard]] const SlidingModeObserver& observer(int axis) const {
+    return observers_[static_cast<std::size_t>(axis)];
+  }
+
+ private:
+  Config config_;
+  std::vector<SlidingModeObserver> observers_;
+  std::vector<SlidingModeController> controllers_;
+  AxisVector last_command_N_;
+};
+
+}  // namespace teleop::core

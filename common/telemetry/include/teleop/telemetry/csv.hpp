@@ -1,0 +1,38 @@
+// The analysis contract: the per-tick CSV that teleop_sim, the nodes and the recorder export write.
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "teleop/core/simulation.hpp"
+
+namespace teleop::telemetry {
+
+/// Column order of the contract: t, then these per axis (unsuffixed for 1 axis, `_i` for N).
+const std::vector<std::string>& csvQuantities();
+
+/// The header names for `axes` axes: "t", "xm", ... or "t", "xm_0", ..., "xm_1", ...
+std::vector<std::string> csvHeader(int axes);
+
+/// Writes rows with full double precision (%.17g) so that two runs can be compared exactly.
+/// Buffered stdio; one fprintf per value and no allocation per row.
+class CsvWriter {
+ public:
+  /// Throws std::runtime_error naming the file if it cannot be opened.
+  CsvWriter(const std::string& path, int axes);
+  ~CsvWriter();
+  CsvWriter(const CsvWriter&) = delete;
+  CsvWriter& operator=(const CsvWriter&) = delete;
+
+  void write(const core::TelemetryRow& row);
+  /// Flushes and closes; throws std::runtime_error if a write failed (e.g. disk full).
+  void close();
+
+ private:
+  std::string path_;
+  int axes_;
+  std::FILE* file_;
+};
+
+}  // namespace teleop::telemetry

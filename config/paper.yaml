@@ -1,0 +1,57 @@
+# Daly & Wang, Section IV, with the project's defaults for what the paper leaves open or prints
+# wrongly: the environment-force sign sigma = +1 (passive; the printed sign is -1) and the
+# boundary layer eps = 0.05 (the paper gives none). See paper_as_printed.yaml for the paper as
+# printed and README "Configuration" for every key.
+axes: 1
+
+timing:
+  control_period_s: 0.001      # controller and plant sample period To = 1 ms
+  observer_substep_s: 1.0e-5   # observer sample period Ti = 10 us (100 sub-steps per period)
+  plant_substep_s: 1.0e-4      # RK4 step of the simulated plants
+  duration_s: 20.0
+
+link:
+  delay_master_to_slave_s: 0.25   # T = 0.25 s each way, 0.5 s round trip
+  delay_slave_to_master_s: 0.25
+
+master:
+  plant:       { mass_kg: 5.0, damping_Ns_per_m: 1.5, stiffness_N_per_m: 1.0 }
+  impedance:   { mass_kg: 5.0, damping_Ns_per_m: 50.0, stiffness_N_per_m: 125.0 }
+  observer:
+    mode: paper                # paper | improved (see README "Observer modes")
+    lambda1_m_per_s: 10.0
+    lambda2_m_per_s2: 20.0
+    w1_rad_per_s: 628.0
+    w2_rad_per_s: 30.0
+    initial_position_m: 0.1    # x^ = [0.1, 0] to show convergence
+    initial_velocity_m_per_s: 0.0
+  initial_position_m: 0.0      # the plant starts at rest at 0
+  initial_velocity_m_per_s: 0.0
+  human:                       # 20 N sine, 2/3 rad/s, phase -pi/4
+    profile: sine
+    amplitude_N: 20.0
+    frequency_rad_per_s: 0.6666666666666666
+    phase_rad: -0.7853981633974483
+
+slave:
+  plant:       { mass_kg: 5.0, damping_Ns_per_m: 1.5, stiffness_N_per_m: 1.0 }
+  impedance:   { mass_kg: 5.0, damping_Ns_per_m: 50.0, stiffness_N_per_m: 125.0 }
+  observer:
+    mode: paper
+    lambda1_m_per_s: 10.0
+    lambda2_m_per_s2: 20.0
+    w1_rad_per_s: 628.0
+    w2_rad_per_s: 30.0
+    initial_position_m: 0.1
+    initial_velocity_m_per_s: 0.0
+  initial_position_m: 0.0
+  initial_velocity_m_per_s: 0.0
+  controller:
+    gain_Kg: 50.0
+    boundary_layer_eps: 0.05   # > Kg*Ts/2 = 0.025: smooth inside the layer
+    sigma: 1                   # +1 passive (default); -1 as printed in eq. (20)
+  environment:                 # a spring wall at 0.1 m, Ke = 150 N/m
+    type: spring_wall
+    wall_position_m: 0.1
+    stiffness_N_per_m: 150.0
+    damping_Ns_per_m: 0.0

@@ -1,0 +1,24 @@
+# Tests in layers: closed-form unit checks, seeded property tests, closed-loop scenario tests on
+# the paper's setup, config validation, and the tools run as real subprocesses.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# teleop_add_gtest(name source... [TIMEOUT s] [LIBS lib...])
+function(teleop_add_gtest name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 60)
+  endif()
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main teleop_warnings)
+  target_compile_definitions(${name} PRIVATE
+    TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TELEOP_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT ${ARG_TIMEOUT})
+endfunction()
+
+teleop_add_gtest(test_core_blocks SOURCES unit/test_core_blocks.cpp LIBS teleop::core)
+teleop_add_gtest(test_observer SOURCES unit/test_observer.cpp LIBS teleop::core)
+teleop_add_gtest(test_property SOURCES unit/test_property.cpp LIBS teleop::core TIMEOUT 120)
+teleop_add_gtest(test_scenario SOURCES scenario/test_scenario.cpp
+  LIBS teleop::core teleop::config TIMEOUT 300)
+teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config)

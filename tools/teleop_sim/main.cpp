@@ -1,0 +1,99 @@
+// teleop_sim: both sides, both simulated plants and the delay line in one deterministic process.
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "teleop/config/config.hpp"
+#include "teleop/core/simulation.hpp"
+#include "teleop/telemetry/csv.hpp"
+
+namespace {
+
+constexpr int kExitBadInput = 2;
+
+bool finiteRow(const teleop::core::TelemetryRow& r) {
+  for (const auto* v : {&r.xm, &r.xm_hat, &r.vm, &r.vm_hat, &r.xs, &r.xs_hat, &r.vs, &r.vs_hat,
+                        &r.fh, &r.fh_hat, &r.fe, &r.fe_hat, &r.um, &r.us, &r.s_hat}) {
+    if (!v->allFinite()) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"teleop_sim: the master and the slave in one process, with the delay line.\n"
+               "Deterministic: the reference that the DDS nodes are compared against."};
+  std::string config_path;
+  std::string csv_path;
+  double duration_s = -1.0;
+  std::vector<std::string> overrides;
+  bool quiet = false;
+  app.add_option("--config", config_path, "YAML configuration (e.g. config/paper.yaml)")
+      ->required();
+  app.add_option("--csv", csv_path, "write one row per control tick to this CSV file")
+      ->required();
+  app.add_option("--duration", duration_s, "run length in seconds (default: timing.duration_s)");
+  app.add_option("--set", overrides, "override a config key: key.path=value (repeatable)");
+  app.add_flag("--quiet", quiet, "no progress on stderr");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "teleop_sim: %s (see --help)\n", e.what());
+    return kExitBadInput;
+  }
+
+  try {
+    if (duration_s >= 0.0) {
+      if (!std::isfinite(duration_s) || duration_s <= 0.0) {
+        std::fprintf(stderr, "teleop_sim: --duration must be a positive number of seconds\n");
+        return kExitBadInput;
+      }
+      overrides.push_back("timing.duration_s=" + std::to_string(duration_s));
+    } else if (app.count("--duration") != 0) {
+      std::fprintf(stderr, "teleop_sim: --duration must be a positive number of seconds\n");
+      return kExitBadInput;
+    }
+    const teleop::config::SystemConfig cfg = teleop::config::loadConfig(config_path, overrides);
+    for (const std::string& w : cfg.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+
+    teleop::core::Simulation sim(cfg.simulation());
+    teleop::telemetry::CsvWriter csv(csv_path, cfg.axes);
+    const std::uint64_t ticks = cfg.durationTicks();
+    const std::uint64_t report_every = std::max<std::uint64_t>(1, ticks / 10);
+    bool finite = true;
+    while (!sim.done()) {
+      const teleop::core::TelemetryRow& row = sim.step();
+      csv.write(row);
+      if (finite && !finiteRow(row)) {
+        finite = false;
+        std::fprintf(stderr, "warning: non-finite values from t = %.3f s on\n", row.t_s);
+      }
+      if (!quiet && (sim.tick() % report_every == 0 || sim.done())) {
+        std::fprintf(stderr, "teleop_sim: t = %6.2f s  xm = %+.4f  xs = %+.4f  Fh^ = %+7.2f  "
+                     "Fe^ = %+7.2f\n", row.t_s, row.xm[0], row.xs[0], row.fh_hat[0],
+                     row.fe_hat[0]);
+      }
+    }
+    csv.close();
+    if (!quiet) {
+      std::fprintf(stderr, "teleop_sim: wrote %llu rows to %s\n",
+                   static_cast<unsigned long long>(ticks), csv_path.c_str());
+    }
+    return finite ? 0 : 1;
+  } catch (const teleop::config::ConfigError& e) {
+    std::fprintf(stderr, "teleop_sim: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "teleop_sim: %s\n", e.what());
+    return kExitBadInput;
+  }
+}
