@@ -21,4 +21,25 @@ teleop_add_gtest(test_observer SOURCES unit/test_observer.cpp LIBS teleop::core)
 teleop_add_gtest(test_property SOURCES unit/test_property.cpp LIBS teleop::core TIMEOUT 120)
 teleop_add_gtest(test_scenario SOURCES scenario/test_scenario.cpp
   LIBS teleop::core teleop::config TIMEOUT 300)
-teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_config.cpp)  # TEMP-GUARD
+  teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config)
+endif()
+
+# The tools as real subprocesses, and the analysis scripts (Debian's python3 with numpy and
+# matplotlib, not whatever python3 comes first on PATH).
+set(TELEOP_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with numpy and matplotlib")
+add_test(NAME tools.teleop_sim
+  COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_teleop_sim.py
+          --binary $<TARGET_FILE:teleop_sim>)
+set_tests_properties(tools.teleop_sim PROPERTIES TIMEOUT 180)
+add_test(NAME scripts.plot_metrics
+  COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_plot_metrics.py)
+set_tests_properties(scripts.plot_metrics PROPERTIES TIMEOUT 120)
+
+# The installed package: a consumer project outside the tree finds teleop::core.
+add_test(NAME install.find_package
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+          -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run.cmake)
+set_tests_properties(install.find_package PROPERTIES TIMEOUT 300)

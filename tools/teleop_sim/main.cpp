@@ -26,8 +26,9 @@ bool finiteRow(const teleop::core::TelemetryRow& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"teleop_sim: the master and the slave in one process, with the delay line.\n"
-               "Deterministic: the reference that the DDS nodes are compared against."};
+  CLI::App app{
+      "teleop_sim: the master and the slave in one process, with the delay line.\n"
+      "Deterministic: the reference that the DDS nodes are compared against."};
   std::string config_path;
   std::string csv_path;
   double duration_s = -1.0;
@@ -35,8 +36,7 @@ int main(int argc, char** argv) {
   bool quiet = false;
   app.add_option("--config", config_path, "YAML configuration (e.g. config/paper.yaml)")
       ->required();
-  app.add_option("--csv", csv_path, "write one row per control tick to this CSV file")
-      ->required();
+  app.add_option("--csv", csv_path, "write one row per control tick to this CSV file")->required();
   app.add_option("--duration", duration_s, "run length in seconds (default: timing.duration_s)");
   app.add_option("--set", overrides, "override a config key: key.path=value (repeatable)");
   app.add_flag("--quiet", quiet, "no progress on stderr");
@@ -78,9 +78,10 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "warning: non-finite values from t = %.3f s on\n", row.t_s);
       }
       if (!quiet && (sim.tick() % report_every == 0 || sim.done())) {
-        std::fprintf(stderr, "teleop_sim: t = %6.2f s  xm = %+.4f  xs = %+.4f  Fh^ = %+7.2f  "
-                     "Fe^ = %+7.2f\n", row.t_s, row.xm[0], row.xs[0], row.fh_hat[0],
-                     row.fe_hat[0]);
+        std::fprintf(stderr,
+                     "teleop_sim: t = %6.2f s  xm = %+.4f  xs = %+.4f  Fh^ = %+7.2f  "
+                     "Fe^ = %+7.2f\n",
+                     row.t_s, row.xm[0], row.xs[0], row.fh_hat[0], row.fe_hat[0]);
       }
     }
     csv.close();

@@ -148,14 +148,12 @@ class MapReader {
     return v;
   }
 
-  std::vector<double> perAxisOf(const YAML::Node& n, const std::string& path,
-                                Constraint c) const {
+  std::vector<double> perAxisOf(const YAML::Node& n, const std::string& path, Constraint c) const {
     const auto axes = static_cast<std::size_t>(ctx_.axes);
     if (n.IsSequence()) {
       if (n.size() != axes) {
         ctx_.fail(path, "expected a number or a list of " + std::to_string(axes) +
-                            " numbers (one per axis), got a list of " +
-                            std::to_string(n.size()));
+                            " numbers (one per axis), got a list of " + std::to_string(n.size()));
       }
       std::vector<double> out;
       for (std::size_t i = 0; i < axes; ++i) {
@@ -254,8 +252,8 @@ std::vector<std::pair<double, double>> readForceTable(const std::string& file,
                              ": expected 'time_s,force_N'");
     }
     if (!std::isfinite(t) || !std::isfinite(f)) {
-      ctx.fail(key_path, "force table '" + path + "' line " + std::to_string(line_no) +
-                             ": non-finite value");
+      ctx.fail(key_path,
+               "force table '" + path + "' line " + std::to_string(line_no) + ": non-finite value");
     }
     if (!rows.empty() && !(t > rows.back().first)) {
       ctx.fail(key_path, "force table '" + path + "' line " + std::to_string(line_no) +
@@ -323,8 +321,8 @@ core::Environment::Config readEnvironment(MapReader r, std::size_t axis) {
   return e;
 }
 
-core::PlantSimulator::Config plantSim(const core::Impedance& plant, const Timing& t,
-                                      double x0, double v0) {
+core::PlantSimulator::Config plantSim(const core::Impedance& plant, const Timing& t, double x0,
+                                      double v0) {
   core::PlantSimulator::Config p;
   p.plant = plant;
   p.substep_s = t.plant_h_s;
@@ -386,8 +384,8 @@ SystemConfig build(YAML::Node root, Context& ctx) {
     cfg.plant_substep_s = t.number("plant_substep_s", 1e-4, Constraint::kPositive);
     cfg.duration_s = t.number("duration_s", 20.0, Constraint::kPositive);
     for (const char* key : {"observer_substep_s", "plant_substep_s"}) {
-      const double h = std::string(key) == "observer_substep_s" ? cfg.observer_substep_s
-                                                                : cfg.plant_substep_s;
+      const double h =
+          std::string(key) == "observer_substep_s" ? cfg.observer_substep_s : cfg.plant_substep_s;
       if (h > cfg.control_period_s || !isMultiple(cfg.control_period_s, h)) {
         t.fail(key, "must divide timing.control_period_s (" + fmt(cfg.control_period_s) +
                         ") into a whole number of sub-steps, got " + fmt(h));
@@ -399,14 +397,11 @@ SystemConfig build(YAML::Node root, Context& ctx) {
 
   {
     MapReader l = top.child("link");
-    cfg.delay_master_to_slave_s =
-        l.number("delay_master_to_slave_s", Constraint::kNonNegative);
-    cfg.delay_slave_to_master_s =
-        l.number("delay_slave_to_master_s", Constraint::kNonNegative);
+    cfg.delay_master_to_slave_s = l.number("delay_master_to_slave_s", Constraint::kNonNegative);
+    cfg.delay_slave_to_master_s = l.number("delay_slave_to_master_s", Constraint::kNonNegative);
     for (const char* key : {"delay_master_to_slave_s", "delay_slave_to_master_s"}) {
-      const double d = std::string(key) == "delay_master_to_slave_s"
-                           ? cfg.delay_master_to_slave_s
-                           : cfg.delay_slave_to_master_s;
+      const double d = std::string(key) == "delay_master_to_slave_s" ? cfg.delay_master_to_slave_s
+                                                                     : cfg.delay_slave_to_master_s;
       if (!isMultiple(d, cfg.control_period_s)) {
         l.fail(key, "must be a whole multiple of timing.control_period_s (" +
                         fmt(cfg.control_period_s) + "), got " + fmt(d));
@@ -478,12 +473,11 @@ SystemConfig build(YAML::Node root, Context& ctx) {
     sc.controller.master_desired = m_desired[a];
     sc.controller.master_mass_kg = m_plant[a].mass_kg;
     sc.controller.gain_Kg = ctl.perAxis("gain_Kg", Constraint::kPositive)[a];
-    sc.controller.boundary_layer_eps =
-        ctl.perAxis("boundary_layer_eps", Constraint::kPositive)[a];
+    sc.controller.boundary_layer_eps = ctl.perAxis("boundary_layer_eps", Constraint::kPositive)[a];
     const double sigma = ctl.perAxis("sigma", 1.0)[a];
     if (sigma != 1.0 && sigma != -1.0) {
-      ctl.fail("sigma", "must be +1 (passive, default) or -1 (the paper as printed), got " +
-                            fmt(sigma));
+      ctl.fail("sigma",
+               "must be +1 (passive, default) or -1 (the paper as printed), got " + fmt(sigma));
     }
     sc.controller.sigma = sigma;
     sc.controller.dt_s = cfg.control_period_s;
@@ -511,7 +505,8 @@ SystemConfig build(YAML::Node root, Context& ctx) {
   return cfg;
 }
 
-SystemConfig loadFromNode(YAML::Node root, Context& ctx, const std::vector<std::string>& overrides) {
+SystemConfig loadFromNode(YAML::Node root, Context& ctx,
+                          const std::vector<std::string>& overrides) {
   if (!root.IsDefined() || root.IsNull()) {
     if (overrides.empty()) ctx.fail("", "the file is empty");
     root = YAML::Node(YAML::NodeType::Map);

@@ -15,7 +15,8 @@ PlantSimulator::PlantSimulator(const Config& config) : config_(config), state_(c
   if (config.substeps_per_period < 1) {
     throw std::invalid_argument("PlantSimulator: substeps_per_period must be >= 1");
   }
-  if (!std::isfinite(config.initial.position_m) || !std::isfinite(config.initial.velocity_m_per_s)) {
+  if (!std::isfinite(config.initial.position_m) ||
+      !std::isfinite(config.initial.velocity_m_per_s)) {
     throw std::invalid_argument("PlantSimulator: initial state must be finite");
   }
 }

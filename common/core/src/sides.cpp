@@ -102,8 +102,7 @@ StepStatus SlaveSide::step(std::uint64_t tick, const AxisVector& measured_positi
     resizeAll(n, {&out.command_N, &out.telemetry.position_hat_m,
                   &out.telemetry.velocity_hat_m_per_s, &out.telemetry.env_force_hat_N,
                   &out.telemetry.command_N, &out.telemetry.sliding_variable,
-                  &out.telemetry.position_error_m,
-                  &out.telemetry.master_position_hat_delayed_m});
+                  &out.telemetry.position_error_m, &out.telemetry.master_position_hat_delayed_m});
     out.to_master = SlaveToMaster::zeros(n);
   }
   out.telemetry.tick = tick;

@@ -59,16 +59,17 @@ SlidingModeObserver::Output SlidingModeObserver::step(double measured_position_m
   const bool improved = c.mode == ObserverMode::kImproved;
 
   // First-order hold in the improved mode: y ramps from the previous sample to this one.
-  const double y_start = (improved && s.has_measurement) ? s.last_measurement_m
-                                                         : measured_position_m;
+  const double y_start =
+      (improved && s.has_measurement) ? s.last_measurement_m : measured_position_m;
   const double dy = (measured_position_m - y_start) / static_cast<double>(n);
   // Between the samples the plant moves on a curve, not on the chord: with the acceleration the
   // model expects over the period (known command, estimated unknown input), the chord is bent
   // by -a tau (T - tau) / 2, which is exact for a constant acceleration.
-  const double accel_hat =
-      improved ? (command_N - c.stiffness_N_per_m * s.position_m -
-                  c.damping_Ns_per_m * s.velocity_m_per_s) * inv_m + s.z2_m_per_s2
-               : 0.0;
+  const double accel_hat = improved ? (command_N - c.stiffness_N_per_m * s.position_m -
+                                       c.damping_Ns_per_m * s.velocity_m_per_s) *
+                                              inv_m +
+                                          s.z2_m_per_s2
+                                    : 0.0;
   const double period_s = h * static_cast<double>(n);
 
   double x1 = s.position_m;

@@ -7,9 +7,9 @@
 namespace teleop::telemetry {
 
 const std::vector<std::string>& csvQuantities() {
-  static const std::vector<std::string> q = {"xm",    "xm_hat", "vm", "vm_hat", "xs",
-                                             "xs_hat", "vs",    "vs_hat", "Fh", "Fh_hat",
-                                             "Fe",    "Fe_hat", "um", "us",     "s_hat"};
+  static const std::vector<std::string> q = {"xm",     "xm_hat", "vm",     "vm_hat", "xs",
+                                             "xs_hat", "vs",     "vs_hat", "Fh",     "Fh_hat",
+                                             "Fe",     "Fe_hat", "um",     "us",     "s_hat"};
   return q;
 }
 
@@ -26,8 +26,8 @@ std::vector<std::string> csvHeader(int axes) {
 CsvWriter::CsvWriter(const std::string& path, int axes)
     : path_(path), axes_(axes), file_(std::fopen(path.c_str(), "w")) {
   if (file_ == nullptr) {
-    throw std::runtime_error("cannot open CSV file '" + path + "' for writing: " +
-                             std::strerror(errno));
+    throw std::runtime_error("cannot open CSV file '" + path +
+                             "' for writing: " + std::strerror(errno));
   }
   const std::vector<std::string> header = csvHeader(axes);
   for (std::size_t i = 0; i < header.size(); ++i) {
@@ -43,9 +43,9 @@ CsvWriter::~CsvWriter() {
 void CsvWriter::write(const core::TelemetryRow& r) {
   std::fprintf(file_, "%.17g", r.t_s);
   for (int i = 0; i < axes_; ++i) {
-    const double v[] = {r.xm[i], r.xm_hat[i], r.vm[i], r.vm_hat[i], r.xs[i],
-                        r.xs_hat[i], r.vs[i], r.vs_hat[i], r.fh[i], r.fh_hat[i],
-                        r.fe[i], r.fe_hat[i], r.um[i], r.us[i], r.s_hat[i]};
+    const double v[] = {r.xm[i],     r.xm_hat[i], r.vm[i],     r.vm_hat[i], r.xs[i],
+                        r.xs_hat[i], r.vs[i],     r.vs_hat[i], r.fh[i],     r.fh_hat[i],
+                        r.fe[i],     r.fe_hat[i], r.um[i],     r.us[i],     r.s_hat[i]};
     for (double x : v) std::fprintf(file_, ",%.17g", x);
   }
   std::fputc('\n', file_);

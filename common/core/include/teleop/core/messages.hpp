@@ -11,15 +11,15 @@ namespace teleop::core {
 /// zeros for every field (documented behaviour before the first sample).
 struct MasterToSlave {
   bool valid = false;
-  std::uint64_t seq = 0;   ///< the master's tick
-  double stamp_s = 0.0;    ///< the sender's clock (simulated time in the in-process run)
-  AxisVector position_hat_m;         ///< x^m1
-  AxisVector velocity_hat_m_per_s;   ///< x^m2
-  AxisVector human_force_hat_N;      ///< F^_h
-  AxisVector injection_m_per_s2;     ///< z2_m, the master's second equivalent injection
-  AxisVector env_force_hat_echo_N;   ///< the F^_e the master used at this tick (-> F^_e^dd)
-  std::uint64_t echo_seq = 0;        ///< sequence number of that slave sample
-  bool echo_valid = false;           ///< false while the master has received nothing
+  std::uint64_t seq = 0;            ///< the master's tick
+  double stamp_s = 0.0;             ///< the sender's clock (simulated time in the in-process run)
+  AxisVector position_hat_m;        ///< x^m1
+  AxisVector velocity_hat_m_per_s;  ///< x^m2
+  AxisVector human_force_hat_N;     ///< F^_h
+  AxisVector injection_m_per_s2;    ///< z2_m, the master's second equivalent injection
+  AxisVector env_force_hat_echo_N;  ///< the F^_e the master used at this tick (-> F^_e^dd)
+  std::uint64_t echo_seq = 0;       ///< sequence number of that slave sample
+  bool echo_valid = false;          ///< false while the master has received nothing
 
   static MasterToSlave zeros(int axes);
 };
@@ -29,9 +29,9 @@ struct SlaveToMaster {
   bool valid = false;
   std::uint64_t seq = 0;
   double stamp_s = 0.0;
-  AxisVector env_force_hat_N;        ///< F^_e
-  AxisVector position_hat_m;         ///< x^s1, for display
-  AxisVector velocity_hat_m_per_s;   ///< x^s2, for display
+  AxisVector env_force_hat_N;       ///< F^_e
+  AxisVector position_hat_m;        ///< x^s1, for display
+  AxisVector velocity_hat_m_per_s;  ///< x^s2, for display
 
   static SlaveToMaster zeros(int axes);
 };

@@ -38,9 +38,9 @@ class MasterSide {
     std::uint64_t tick = 0;
     AxisVector position_hat_m;
     AxisVector velocity_hat_m_per_s;
-    AxisVector human_force_hat_N;          ///< F^_h
-    AxisVector env_force_hat_delayed_N;    ///< F^_e^d, the reflected force
-    AxisVector command_N;                  ///< u_m
+    AxisVector human_force_hat_N;        ///< F^_h
+    AxisVector env_force_hat_delayed_N;  ///< F^_e^d, the reflected force
+    AxisVector command_N;                ///< u_m
     bool peer_valid = false;
   };
 
@@ -59,7 +59,7 @@ class MasterSide {
   /// A peer sample that is not valid (nothing received yet) or has the wrong axis count counts
   /// as zeros.
   StepStatus step(std::uint64_t tick, const AxisVector& measured_position_m,
-            const SlaveToMaster& from_slave, Result& out);
+                  const SlaveToMaster& from_slave, Result& out);
 
   [[nodiscard]] int axes() const { return config_.axes; }
   [[nodiscard]] const Config& config() const { return config_; }
@@ -91,10 +91,10 @@ class SlaveSide {
     std::uint64_t tick = 0;
     AxisVector position_hat_m;
     AxisVector velocity_hat_m_per_s;
-    AxisVector env_force_hat_N;         ///< F^_e
-    AxisVector command_N;               ///< u_s
-    AxisVector sliding_variable;        ///< s^
-    AxisVector position_error_m;        ///< e^r1 = x^s1 - x^m1^d
+    AxisVector env_force_hat_N;                ///< F^_e
+    AxisVector command_N;                      ///< u_s
+    AxisVector sliding_variable;               ///< s^
+    AxisVector position_error_m;               ///< e^r1 = x^s1 - x^m1^d
     AxisVector master_position_hat_delayed_m;  ///< x^m1^d, the reference
     bool peer_valid = false;
   };
@@ -109,7 +109,7 @@ class SlaveSide {
 
   /// As MasterSide::step, with the sliding-mode controller.
   StepStatus step(std::uint64_t tick, const AxisVector& measured_position_m,
-            const MasterToSlave& from_master, Result& out);
+                  const MasterToSlave& from_master, Result& out);
 
   [[nodiscard]] int axes() const { return config_.axes; }
   [[nodiscard]] const Config& config() const { return config_; }

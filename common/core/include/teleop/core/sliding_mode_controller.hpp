@@ -20,28 +20,28 @@ namespace teleop::core {
 class SlidingModeController {
  public:
   struct Config {
-    Impedance slave_plant;     ///< m_s, b_s, k_s
-    Impedance slave_desired;   ///< mbar_s, bbar_s, kbar_s
-    Impedance master_desired;  ///< mbar_m, bbar_m, kbar_m (the master's target impedance)
-    double master_mass_kg = 0.0;  ///< m_m
-    double gain_Kg = 0.0;         ///< sliding gain Kg, m/s^2
+    Impedance slave_plant;            ///< m_s, b_s, k_s
+    Impedance slave_desired;          ///< mbar_s, bbar_s, kbar_s
+    Impedance master_desired;         ///< mbar_m, bbar_m, kbar_m (the master's target impedance)
+    double master_mass_kg = 0.0;      ///< m_m
+    double gain_Kg = 0.0;             ///< sliding gain Kg, m/s^2
     double boundary_layer_eps = 0.0;  ///< eps, m/s (units of s^)
-    double sigma = 1.0;           ///< environment-force sign, +1 or -1
-    double dt_s = 0.0;            ///< control period: the surface integral's step
+    double sigma = 1.0;               ///< environment-force sign, +1 or -1
+    double dt_s = 0.0;                ///< control period: the surface integral's step
   };
 
   /// Everything the law needs at one tick. "_d" is received from the master after the
   /// forward delay; "_dd" is the slave's own estimate after the round trip.
   struct Inputs {
-    double slave_position_hat_m = 0.0;       ///< x^s1
-    double slave_velocity_hat_m_per_s = 0.0; ///< x^s2
-    double env_force_hat_N = 0.0;            ///< F^_e
-    double slave_injection_m_per_s2 = 0.0;   ///< z2_s
-    double master_position_hat_d_m = 0.0;    ///< x^m1^d
+    double slave_position_hat_m = 0.0;           ///< x^s1
+    double slave_velocity_hat_m_per_s = 0.0;     ///< x^s2
+    double env_force_hat_N = 0.0;                ///< F^_e
+    double slave_injection_m_per_s2 = 0.0;       ///< z2_s
+    double master_position_hat_d_m = 0.0;        ///< x^m1^d
     double master_velocity_hat_d_m_per_s = 0.0;  ///< x^m2^d
-    double human_force_hat_d_N = 0.0;        ///< F^_h^d
+    double human_force_hat_d_N = 0.0;            ///< F^_h^d
     double master_injection_d_m_per_s2 = 0.0;    ///< z2_m^d
-    double env_force_hat_dd_N = 0.0;         ///< F^_e^dd
+    double env_force_hat_dd_N = 0.0;             ///< F^_e^dd
   };
 
   struct State {
@@ -50,8 +50,8 @@ class SlidingModeController {
 
   struct Output {
     double command_N = 0.0;
-    double sliding_variable = 0.0;      ///< s^ at this tick
-    double position_error_m = 0.0;      ///< e^r1 = x^s1 - x^m1^d
+    double sliding_variable = 0.0;        ///< s^ at this tick
+    double position_error_m = 0.0;        ///< e^r1 = x^s1 - x^m1^d
     double velocity_error_m_per_s = 0.0;  ///< e^r2
   };
 

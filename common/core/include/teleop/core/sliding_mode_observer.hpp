@@ -35,15 +35,15 @@ enum class ObserverMode {
 class SlidingModeObserver {
  public:
   struct Config {
-    double mass_kg = 0.0;             ///< m of the plant model
-    double damping_Ns_per_m = 0.0;    ///< b
-    double stiffness_N_per_m = 0.0;   ///< k
-    double lambda1_m_per_s = 0.0;     ///< first sliding gain
-    double lambda2_m_per_s2 = 0.0;    ///< second sliding gain
-    double w1_rad_per_s = 0.0;        ///< first equivalent-injection filter
-    double w2_rad_per_s = 0.0;        ///< second equivalent-injection filter
-    double substep_s = 0.0;           ///< observer integration step (10 us in the paper)
-    int substeps_per_period = 0;      ///< sub-steps per control period (100 in the paper)
+    double mass_kg = 0.0;            ///< m of the plant model
+    double damping_Ns_per_m = 0.0;   ///< b
+    double stiffness_N_per_m = 0.0;  ///< k
+    double lambda1_m_per_s = 0.0;    ///< first sliding gain
+    double lambda2_m_per_s2 = 0.0;   ///< second sliding gain
+    double w1_rad_per_s = 0.0;       ///< first equivalent-injection filter
+    double w2_rad_per_s = 0.0;       ///< second equivalent-injection filter
+    double substep_s = 0.0;          ///< observer integration step (10 us in the paper)
+    int substeps_per_period = 0;     ///< sub-steps per control period (100 in the paper)
     ObserverMode mode = ObserverMode::kPaper;
     /// The paper's E1 gate: the second stage acts only while the first surface is reached.
     /// In floating point e1 is never exactly 0, so "reached" means |e1| <= e1_gate_band_m.

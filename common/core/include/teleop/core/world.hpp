@@ -12,12 +12,12 @@ class HumanForce {
 
   struct Config {
     Profile profile = Profile::kSine;
-    double amplitude_N = 0.0;  ///< sine, chirp
-    double frequency_rad_per_s = 0.0;  ///< sine; chirp start frequency
+    double amplitude_N = 0.0;              ///< sine, chirp
+    double frequency_rad_per_s = 0.0;      ///< sine; chirp start frequency
     double end_frequency_rad_per_s = 0.0;  ///< chirp frequency reached at sweep_duration_s
-    double sweep_duration_s = 0.0;  ///< chirp
-    double phase_rad = 0.0;  ///< sine, chirp
-    double offset_N = 0.0;   ///< added to sine and chirp; the value of kConstant
+    double sweep_duration_s = 0.0;         ///< chirp
+    double phase_rad = 0.0;                ///< sine, chirp
+    double offset_N = 0.0;                 ///< added to sine and chirp; the value of kConstant
     double step_time_s = 0.0;  ///< step: before_N until step_time_s, after_N from then on
     double before_N = 0.0;
     double after_N = 0.0;
@@ -59,8 +59,8 @@ class Environment {
     if (config_.kind == Kind::kFreeSpace) return 0.0;
     const double penetration_m = position_m - config_.wall_position_m;
     if (penetration_m <= 0.0) return 0.0;
-    const double f = config_.stiffness_N_per_m * penetration_m +
-                     config_.damping_Ns_per_m * velocity_m_per_s;
+    const double f =
+        config_.stiffness_N_per_m * penetration_m + config_.damping_Ns_per_m * velocity_m_per_s;
     return f > 0.0 ? f : 0.0;
   }
 

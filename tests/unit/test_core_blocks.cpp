@@ -1,0 +1,310 @@
+// Closed-form checks of each block of teleop::core.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "teleop/core/delay_line.hpp"
+#include "teleop/core/impedance_controller.hpp"
+#include "teleop/core/low_pass_filter.hpp"
+#include "teleop/core/plant.hpp"
+#include "teleop/core/sides.hpp"
+#include "teleop/core/sliding_mode_controller.hpp"
+#include "teleop/core/world.hpp"
+
+namespace tc = teleop::core;
+
+namespace {
+
+constexpr tc::Impedance kPaperPlant{5.0, 1.5, 1.0};
+constexpr tc::Impedance kPaperTarget{5.0, 50.0, 125.0};
+
+tc::SlidingModeController::Config controllerConfig(double sigma) {
+  tc::SlidingModeController::Config c;
+  c.slave_plant = {4.0, 2.0, 3.0};  // deliberately unlike the targets, so every term counts
+  c.slave_desired = {6.0, 40.0, 110.0};
+  c.master_desired = {5.5, 55.0, 130.0};
+  c.master_mass_kg = 7.0;
+  c.gain_Kg = 50.0;
+  c.boundary_layer_eps = 0.05;
+  c.sigma = sigma;
+  c.dt_s = 1e-3;
+  return c;
+}
+
+}  // namespace
+
+TEST(LowPassFilter, StepResponseIsTheExactExponential) {
+  const double w = 30.0;
+  const double h = 1e-5;
+  tc::LowPassFilter f({w, h});
+  for (int n = 1; n <= 20000; ++n) {
+    const double y = f.step(1.0);
+    if (n % 5000 == 0) {
+      EXPECT_NEAR(y, 1.0 - std::exp(-w * h * n), 1e-12) << "n = " << n;
+    }
+  }
+}
+
+TEST(LowPassFilter, ExactEvenForALargeStep) {
+  // w*dt = 2: forward Euler would overshoot (alpha = 2); the exact form does not.
+  tc::LowPassFilter f({2.0, 1.0});
+  EXPECT_NEAR(f.step(1.0), 1.0 - std::exp(-2.0), 1e-15);
+  EXPECT_LT(f.alpha(), 1.0);
+}
+
+TEST(LowPassFilter, RejectsBadConfig) {
+  EXPECT_THROW(tc::LowPassFilter({0.0, 1e-3}), std::invalid_argument);
+  EXPECT_THROW(tc::LowPassFilter({10.0, -1e-3}), std::invalid_argument);
+  EXPECT_THROW(tc::LowPassFilter({NAN, 1e-3}), std::invalid_argument);
+}
+
+TEST(PlantSimulator, FreeResponseMatchesTheAnalyticSolution) {
+  // m x'' + b x' + k x = 0 from x0 = 0.1, v0 = 0: underdamped with the paper's numbers.
+  const tc::Impedance p = kPaperPlant;
+  tc::PlantSimulator plant({p, 1e-4, 10, {0.1, 0.0}});
+  const double wn = std::sqrt(p.stiffness_N_per_m / p.mass_kg);
+  const double zeta = p.damping_Ns_per_m / (2.0 * std::sqrt(p.stiffness_N_per_m * p.mass_kg));
+  const double wd = wn * std::sqrt(1.0 - zeta * zeta);
+  const auto none = [](double, double, double) { return 0.0; };
+  for (int k = 0; k < 5000; ++k) plant.step(k * 1e-3, 0.0, none);
+  const double t = 5.0;
+  const double x =
+      std::exp(-zeta * wn * t) * (0.1 * std::cos(wd * t) + zeta * wn * 0.1 / wd * std::sin(wd * t));
+  EXPECT_NEAR(plant.state().position_m, x, 1e-10);
+}
+
+TEST(PlantSimulator, ConstantForceSettlesAtForceOverStiffness) {
+  tc::PlantSimulator plant({kPaperPlant, 1e-4, 10, {0.0, 0.0}});
+  for (int k = 0; k < 200000; ++k) {
+    plant.step(k * 1e-3, 2.0, [](double, double, double) { return 3.0; });
+  }
+  EXPECT_NEAR(plant.state().position_m, 5.0 / kPaperPlant.stiffness_N_per_m, 1e-6);
+}
+
+TEST(PlantSimulator, Rk4IsFourthOrder) {
+  // Halving the step must cut the error by about 2^4 on a smooth forced response.
+  auto run = [](double h) {
+    const int per = static_cast<int>(std::lround(1e-2 / h));
+    tc::PlantSimulator plant({{1.0, 0.0, 100.0}, h, per, {1.0, 0.0}});
+    for (int k = 0; k < 100; ++k)
+      plant.step(k * 1e-2, 0.0, [](double, double, double) { return 0.0; });
+    return plant.state().position_m - std::cos(10.0 * 1.0);  // x = cos(10 t) at t = 1
+  };
+  const double e1 = std::abs(run(1e-2 / 4));
+  const double e2 = std::abs(run(1e-2 / 8));
+  EXPECT_GT(e1 / e2, 12.0);
+  EXPECT_LT(e1 / e2, 20.0);
+}
+
+TEST(ImpedanceController, Eq18WithPaperNumbers) {
+  tc::ImpedanceController c({kPaperPlant, kPaperTarget});
+  // m = mbar: u = (k - kbar) x + (b - bbar) v - Fe^d, the human term vanishes.
+  EXPECT_DOUBLE_EQ(c.command(0.01, 0.2, 7.0, 3.0), (1.0 - 125.0) * 0.01 + (1.5 - 50.0) * 0.2 - 3.0);
+}
+
+TEST(ImpedanceController, Eq18WithADifferentTargetMass) {
+  tc::ImpedanceController c({kPaperPlant, {2.5, 50.0, 125.0}});  // m/mbar = 2
+  EXPECT_DOUBLE_EQ(c.command(0.01, 0.2, 7.0, 3.0),
+                   (1.0 - 2 * 125.0) * 0.01 + (1.5 - 2 * 50.0) * 0.2 + (2 - 1) * 7.0 - 2 * 3.0);
+}
+
+TEST(ImpedanceController, ExactEstimatesGiveTheTargetImpedanceOfEq40) {
+  const tc::Impedance p{3.0, 0.7, 2.0};
+  const tc::Impedance d{1.5, 20.0, 80.0};
+  tc::ImpedanceController c({p, d});
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 100; ++i) {
+    const double x = u(rng) * 0.2;
+    const double v = u(rng);
+    const double fh = 20 * u(rng);
+    const double fe = 20 * u(rng);
+    const double cmd = c.command(x, v, fh, fe);
+    const double plant_accel =
+        (-p.stiffness_N_per_m * x - p.damping_Ns_per_m * v + cmd + fh) / p.mass_kg;
+    const double target_accel =
+        (-d.stiffness_N_per_m * x - d.damping_Ns_per_m * v + fh - fe) / d.mass_kg;
+    EXPECT_NEAR(plant_accel, target_accel, 1e-9);
+  }
+}
+
+// Differentiates eq. (20) along the observer models with ideal injections (v2 = z2) and the
+// master closed by eq. (18): the corrected eq. (21) must leave ds^/dt = -Kg sat(s^/eps).
+class SlidingModeLaw : public ::testing::TestWithParam<double> {};
+
+TEST_P(SlidingModeLaw, CorrectedEq21MakesTheSurfaceDynamicsExact) {
+  const double sigma = GetParam();
+  const tc::SlidingModeController::Config c = controllerConfig(sigma);
+  const tc::Impedance& p = c.slave_plant;
+  const tc::Impedance& ds = c.slave_desired;
+  const tc::Impedance& dm = c.master_desired;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 200; ++i) {
+    tc::SlidingModeController ctl(c);
+    tc::SlidingModeController::Inputs in;
+    in.slave_position_hat_m = 0.2 * u(rng);
+    in.slave_velocity_hat_m_per_s = u(rng);
+    in.env_force_hat_N = 10 * u(rng);
+    in.slave_injection_m_per_s2 = 3 * u(rng);
+    in.master_position_hat_d_m = 0.2 * u(rng);
+    in.master_velocity_hat_d_m_per_s = u(rng);
+    in.human_force_hat_d_N = 20 * u(rng);
+    in.master_injection_d_m_per_s2 = 3 * u(rng);
+    in.env_force_hat_dd_N = 10 * u(rng);
+    const double master_mass = c.master_mass_kg;
+    const auto out = ctl.step(in);
+    // x^s2' with the slave observer model and v2 = z2:
+    const double xs2_dot = (-p.stiffness_N_per_m * in.slave_position_hat_m -
+                            p.damping_Ns_per_m * in.slave_velocity_hat_m_per_s + out.command_N) /
+                               p.mass_kg +
+                           in.slave_injection_m_per_s2;
+    // x^m2' with the master observer model and eq. (18) substituted (what the slave receives
+    // delayed): -kbar/mbar x - bbar/mbar v + (1/mbar - 1/m) Fh - Fe^d/mbar + z2_m.
+    const double xm2_dot = -dm.stiffness_N_per_m / dm.mass_kg * in.master_position_hat_d_m -
+                           dm.damping_Ns_per_m / dm.mass_kg * in.master_velocity_hat_d_m_per_s +
+                           (1.0 / dm.mass_kg - 1.0 / master_mass) * in.human_force_hat_d_N -
+                           in.env_force_hat_dd_N / dm.mass_kg + in.master_injection_d_m_per_s2;
+    const double er1 = in.slave_position_hat_m - in.master_position_hat_d_m;
+    const double er2 = in.slave_velocity_hat_m_per_s - in.master_velocity_hat_d_m_per_s;
+    const double s_dot = xs2_dot - xm2_dot + ds.damping_Ns_per_m / ds.mass_kg * er2 +
+                         ds.stiffness_N_per_m / ds.mass_kg * er1 +
+                         sigma * in.env_force_hat_N / ds.mass_kg;  // d/dt of eq. (20)
+    const double expected =
+        -c.gain_Kg * std::clamp(out.sliding_variable / c.boundary_layer_eps, -1.0, 1.0);
+    ASSERT_NEAR(s_dot, expected, 1e-9) << "sample " << i;
+    EXPECT_DOUBLE_EQ(out.sliding_variable, er2);  // the integral starts at zero
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(BothSigns, SlidingModeLaw, ::testing::Values(1.0, -1.0));
+
+TEST(SlidingModeController, SurfaceIntegralAccumulatesEq20) {
+  for (double sigma : {1.0, -1.0}) {
+    const auto c = controllerConfig(sigma);
+    tc::SlidingModeController ctl(c);
+    tc::SlidingModeController::Inputs in;
+    in.slave_position_hat_m = 0.03;
+    in.slave_velocity_hat_m_per_s = 0.1;
+    in.master_position_hat_d_m = 0.01;
+    in.master_velocity_hat_d_m_per_s = 0.05;
+    in.env_force_hat_N = 2.0;
+    const int n = 250;
+    tc::SlidingModeController::Output out;
+    for (int k = 0; k <= n; ++k) out = ctl.step(in);
+    const double er1 = 0.02;
+    const double er2 = 0.05;
+    const auto& d = c.slave_desired;
+    const double integrand = d.damping_Ns_per_m / d.mass_kg * er2 +
+                             d.stiffness_N_per_m / d.mass_kg * er1 + sigma * 2.0 / d.mass_kg;
+    EXPECT_NEAR(out.sliding_variable, er2 + n * c.dt_s * integrand, 1e-12) << "sigma " << sigma;
+    EXPECT_NEAR(out.position_error_m, er1, 1e-15);
+    EXPECT_NEAR(out.velocity_error_m_per_s, er2, 1e-15);
+  }
+}
+
+TEST(SlidingModeController, SaturatesOutsideTheBoundaryLayer) {
+  auto c = controllerConfig(1.0);
+  tc::SlidingModeController::Inputs in;
+  in.slave_velocity_hat_m_per_s = 1.0;  // s^ = 1 >> eps
+  tc::SlidingModeController a(c);
+  const double u1 = a.step(in).command_N;
+  in.slave_velocity_hat_m_per_s = 2.0;
+  tc::SlidingModeController b(c);
+  const double u2 = b.step(in).command_N;
+  // Only the velocity term changes: the sat term is pinned at Kg in both.
+  const double bs = c.slave_desired.damping_Ns_per_m / c.slave_desired.mass_kg;
+  const double bp = c.slave_plant.damping_Ns_per_m / c.slave_plant.mass_kg;
+  EXPECT_NEAR(u2 - u1, -c.slave_plant.mass_kg * (bs - bp), 1e-9);
+  EXPECT_NEAR(u1, -c.slave_plant.mass_kg * ((bs - bp) * 1.0 + c.gain_Kg), 1e-9);
+}
+
+TEST(SlidingModeController, RejectsBadConfig) {
+  auto c = controllerConfig(0.5);
+  EXPECT_THROW(tc::SlidingModeController{c}, std::invalid_argument);
+  c = controllerConfig(1.0);
+  c.boundary_layer_eps = 0.0;
+  EXPECT_THROW(tc::SlidingModeController{c}, std::invalid_argument);
+  c = controllerConfig(1.0);
+  c.slave_plant.mass_kg = -1.0;
+  EXPECT_THROW(tc::SlidingModeController{c}, std::invalid_argument);
+  EXPECT_DOUBLE_EQ(tc::SlidingModeController::relayThreshold(50.0, 1e-3), 0.025);
+}
+
+TEST(HumanForce, Profiles) {
+  const tc::HumanForce sine(tc::HumanForce::paperSine());
+  EXPECT_NEAR(sine.force_N(0.0), 20.0 * std::sin(-M_PI / 4), 1e-12);
+  EXPECT_NEAR(sine.force_N(3.0), 20.0 * std::sin(2.0 - M_PI / 4), 1e-12);
+
+  tc::HumanForce::Config step;
+  step.profile = tc::HumanForce::Profile::kStep;
+  step.step_time_s = 1.0;
+  step.before_N = -1.0;
+  step.after_N = 5.0;
+  const tc::HumanForce s(step);
+  EXPECT_EQ(s.force_N(0.999), -1.0);
+  EXPECT_EQ(s.force_N(1.0), 5.0);
+
+  tc::HumanForce::Config chirp;
+  chirp.profile = tc::HumanForce::Profile::kChirp;
+  chirp.amplitude_N = 2.0;
+  chirp.frequency_rad_per_s = 1.0;
+  chirp.end_frequency_rad_per_s = 11.0;
+  chirp.sweep_duration_s = 10.0;
+  const tc::HumanForce c(chirp);
+  // phase(t) = t + t^2/2 up to 10 s, then 11 rad/s.
+  EXPECT_NEAR(c.force_N(4.0), 2.0 * std::sin(4.0 + 8.0), 1e-12);
+  EXPECT_NEAR(c.force_N(12.0), 2.0 * std::sin(10.0 + 50.0 + 22.0), 1e-9);
+
+  tc::HumanForce::Config table;
+  table.profile = tc::HumanForce::Profile::kTable;
+  table.table_time_s = {0.0, 1.0, 3.0};
+  table.table_force_N = {0.0, 10.0, -10.0};
+  const tc::HumanForce t(table);
+  EXPECT_EQ(t.force_N(-1.0), 0.0);
+  EXPECT_NEAR(t.force_N(0.5), 5.0, 1e-12);
+  EXPECT_NEAR(t.force_N(2.0), 0.0, 1e-12);
+  EXPECT_EQ(t.force_N(9.0), -10.0);
+  table.table_time_s = {0.0, 1.0, 1.0};
+  EXPECT_THROW(tc::HumanForce{table}, std::invalid_argument);
+}
+
+TEST(Environment, SpringWallPushesOnlyWhenPenetrated) {
+  const tc::Environment free_space({tc::Environment::Kind::kFreeSpace, 0.1, 150.0, 0.0});
+  EXPECT_EQ(free_space.force_N(0.5, 1.0), 0.0);
+  const tc::Environment wall({tc::Environment::Kind::kSpringWall, 0.1, 150.0, 10.0});
+  EXPECT_EQ(wall.force_N(0.09, 1.0), 0.0);
+  EXPECT_NEAR(wall.force_N(0.12, 0.0), 3.0, 1e-12);
+  EXPECT_NEAR(wall.force_N(0.12, 0.1), 4.0, 1e-12);
+  EXPECT_EQ(wall.force_N(0.101, -1.0), 0.0);  // a damped wall never pulls
+}
+
+TEST(DelayLine, ReturnsWhatWasPushedDelayTicksAgo) {
+  tc::DelayLine<int> line(3, -1);
+  std::vector<int> seen;
+  for (int k = 0; k < 7; ++k) {
+    seen.push_back(line.oldest());
+    line.push(k);
+  }
+  EXPECT_EQ(seen, (std::vector<int>{-1, -1, -1, 0, 1, 2, 3}));
+  EXPECT_THROW(tc::DelayLine<int>(0, 0), std::invalid_argument);
+}
+
+TEST(MasterSide, RejectsABadMeasurementWithoutThrowing) {
+  tc::MasterSide::AxisConfig a;
+  a.observer = {5.0,   1.5,  1.0, 10.0, 20.0, 628.0, 30.0, 1e-5, 100, tc::ObserverMode::kPaper,
+                false, 5e-4, 0.1, 0.0};
+  a.controller = {kPaperPlant, kPaperTarget};
+  tc::MasterSide side({1, 1e-3, {a}});
+  tc::MasterSide::Result out;
+  tc::AxisVector y = tc::zeroAxes(1);
+  EXPECT_EQ(side.step(0, y, tc::SlaveToMaster{}, out), tc::StepStatus::kOk);
+  EXPECT_NE(out.command_N[0], 0.0);  // the observer's 0.1 m initial error drives a command
+  y[0] = NAN;
+  EXPECT_EQ(side.step(1, y, tc::SlaveToMaster{}, out), tc::StepStatus::kRejectedMeasurement);
+  EXPECT_EQ(out.command_N[0], 0.0);
+  EXPECT_EQ(side.step(2, tc::zeroAxes(2), tc::SlaveToMaster{}, out),
+            tc::StepStatus::kRejectedMeasurement);
+  EXPECT_EQ(side.step(3, tc::zeroAxes(1), tc::SlaveToMaster{}, out), tc::StepStatus::kOk);
+}
