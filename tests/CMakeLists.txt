@@ -21,9 +21,7 @@ teleop_add_gtest(test_observer SOURCES unit/test_observer.cpp LIBS teleop::core)
 teleop_add_gtest(test_property SOURCES unit/test_property.cpp LIBS teleop::core TIMEOUT 120)
 teleop_add_gtest(test_scenario SOURCES scenario/test_scenario.cpp
   LIBS teleop::core teleop::config TIMEOUT 300)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_config.cpp)  # TEMP-GUARD
-  teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config)
-endif()
+teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config)
 
 # The tools as real subprocesses, and the analysis scripts (Debian's python3 with numpy and
 # matplotlib, not whatever python3 comes first on PATH).

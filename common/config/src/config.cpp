@@ -12,6 +12,11 @@ namespace {
 
 enum class Constraint { kAny, kPositive, kNonNegative };
 
+// Sanity bounds that keep tick counts and buffers in range.
+constexpr double kMaxDelayS = 60.0;
+constexpr double kMaxDurationS = 1e6;  // 11.5 days
+constexpr double kMaxSubsteps = 100000.0;
+
 std::string join(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
 }
@@ -43,6 +48,14 @@ class MapReader {
   MapReader(YAML::Node node, std::string path, const Context& ctx)
       : node_(std::move(node)), path_(std::move(path)), ctx_(ctx) {
     if (!node_.IsMap()) ctx_.fail(path_, "expected a map of keys");
+    // YAML parsers keep the first of two equal keys; a silently ignored value is worse.
+    std::set<std::string> seen;
+    for (const auto& kv : node_) {
+      if (!kv.first.IsScalar()) ctx_.fail(path_, "map keys must be plain names");
+      if (!seen.insert(kv.first.Scalar()).second) {
+        ctx_.fail(pathOf(kv.first.Scalar()), "duplicate key");
+      }
+    }
   }
 
   [[nodiscard]] bool has(const std::string& key) const {
@@ -118,7 +131,7 @@ class MapReader {
   /// Rejects keys nobody asked for (typos would otherwise be silently ignored).
   void finish() const {
     for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
+      const std::string& key = kv.first.Scalar();
       if (used_.count(key) == 0) ctx_.fail(pathOf(key), "unknown key");
     }
   }
@@ -236,6 +249,7 @@ std::vector<std::pair<double, double>> readForceTable(const std::string& file,
   int line_no = 0;
   while (std::getline(in, line)) {
     ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
     const auto comma = line.find(',');
     const std::string a = line.substr(0, comma);
@@ -245,7 +259,7 @@ std::vector<std::pair<double, double>> readForceTable(const std::string& file,
     const double t = std::strtod(a.c_str(), &end_a);
     const double f = std::strtod(b.c_str(), &end_b);
     const bool ok = comma != std::string::npos && end_a != a.c_str() && *end_a == '\0' &&
-                    end_b != b.c_str() && (*end_b == '\0' || *end_b == '\r');
+                    end_b != b.c_str() && *end_b == '\0';
     if (!ok) {
       if (rows.empty() && line_no == 1) continue;  // a header line such as "t,F"
       ctx.fail(key_path, "force table '" + path + "' line " + std::to_string(line_no) +
@@ -335,19 +349,21 @@ core::PlantSimulator::Config plantSim(const core::Impedance& plant, const Timing
 void applyOverride(YAML::Node& root, const std::string& text, Context& ctx) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0) {
-    throw ConfigError("--set: expected key.path=value, got '" + text + "'");
+    throw ConfigError(ctx.file + ": --set: expected key.path=value, got '" + text + "'");
   }
   const std::string key_path = text.substr(0, eq);
   YAML::Node value;
   try {
     value = YAML::Load(text.substr(eq + 1));
   } catch (const YAML::Exception& e) {
-    throw ConfigError("--set " + key_path + ": cannot parse value: " + e.msg);
+    throw ConfigError(ctx.file + ": --set " + key_path + ": cannot parse value: " + e.msg);
   }
   std::vector<std::string> parts;
   std::stringstream ss(key_path);
   for (std::string part; std::getline(ss, part, '.');) {
-    if (part.empty()) throw ConfigError("--set: empty key in '" + key_path + "'");
+    if (part.empty()) {
+      throw ConfigError(ctx.file + ": --set: empty key in '" + key_path + "'");
+    }
     parts.push_back(part);
   }
   // Walk with fresh handles (yaml-cpp's Node assignment writes through, so never reassign).
@@ -355,7 +371,7 @@ void applyOverride(YAML::Node& root, const std::string& text, Context& ctx) {
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
     YAML::Node next = chain.back()[parts[i]];
     if (next.IsDefined() && !next.IsNull() && !next.IsMap()) {
-      throw ConfigError("--set " + key_path + ": '" + parts[i] + "' is not a map");
+      throw ConfigError(ctx.file + ": --set " + key_path + ": '" + parts[i] + "' is not a map");
     }
     chain.push_back(next);
   }
@@ -383,12 +399,18 @@ SystemConfig build(YAML::Node root, Context& ctx) {
     cfg.observer_substep_s = t.number("observer_substep_s", 1e-5, Constraint::kPositive);
     cfg.plant_substep_s = t.number("plant_substep_s", 1e-4, Constraint::kPositive);
     cfg.duration_s = t.number("duration_s", 20.0, Constraint::kPositive);
+    if (cfg.duration_s < cfg.control_period_s || cfg.duration_s > kMaxDurationS) {
+      t.fail("duration_s", "must be between one control period (" + fmt(cfg.control_period_s) +
+                               " s) and " + fmt(kMaxDurationS) + " s, got " + fmt(cfg.duration_s));
+    }
     for (const char* key : {"observer_substep_s", "plant_substep_s"}) {
       const double h =
           std::string(key) == "observer_substep_s" ? cfg.observer_substep_s : cfg.plant_substep_s;
-      if (h > cfg.control_period_s || !isMultiple(cfg.control_period_s, h)) {
+      if (h > cfg.control_period_s || !isMultiple(cfg.control_period_s, h) ||
+          cfg.control_period_s / h > kMaxSubsteps) {
         t.fail(key, "must divide timing.control_period_s (" + fmt(cfg.control_period_s) +
-                        ") into a whole number of sub-steps, got " + fmt(h));
+                        ") into a whole number of sub-steps (at most " + fmt(kMaxSubsteps) +
+                        "), got " + fmt(h));
       }
     }
     t.finish();
@@ -402,6 +424,9 @@ SystemConfig build(YAML::Node root, Context& ctx) {
     for (const char* key : {"delay_master_to_slave_s", "delay_slave_to_master_s"}) {
       const double d = std::string(key) == "delay_master_to_slave_s" ? cfg.delay_master_to_slave_s
                                                                      : cfg.delay_slave_to_master_s;
+      if (d > kMaxDelayS) {
+        l.fail(key, "must be at most " + fmt(kMaxDelayS) + " s, got " + fmt(d));
+      }
       if (!isMultiple(d, cfg.control_period_s)) {
         l.fail(key, "must be a whole multiple of timing.control_period_s (" +
                         fmt(cfg.control_period_s) + "), got " + fmt(d));

@@ -1,0 +1,981 @@
+// Config loader: the shipped files load to the paper's numbers, every bad input is rejected
+// with a one-line message naming the file and the exact key path, --set overrides, per-axis
+// values, force tables, warnings and the delay -> tick conversion.
+#include "teleop/config/config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstddef>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <string>
+#include <typeinfo>
+#include <utility>
+#include <vector>
+
+#include "teleop/core/axes.hpp"
+#include "teleop/core/simulation.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using teleop::config::ConfigError;
+using teleop::config::loadConfig;
+using teleop::config::loadConfigFromString;
+using teleop::config::SystemConfig;
+using teleop::core::Environment;
+using teleop::core::HumanForce;
+using teleop::core::ObserverMode;
+using Overrides = std::vector<std::string>;
+
+const std::string kPaper = std::string(TELEOP_SOURCE_DIR) + "/config/paper.yaml";
+const std::string kPaperAsPrinted =
+    std::string(TELEOP_SOURCE_DIR) + "/config/paper_as_printed.yaml";
+constexpr double kPi = 3.14159265358979323846;
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in.good()) << "cannot read " << path;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+const std::string& paperText() {
+  static const std::string text = slurp(kPaper);
+  return text;
+}
+
+bool contains(const std::string& haystack, const std::string& needle) {
+  return haystack.find(needle) != std::string::npos;
+}
+
+/// `text` with the first occurrence of `from` replaced; fails the test if `from` is absent (so
+/// an edit of paper.yaml cannot silently turn a negative test into a no-op).
+std::string replaced(const std::string& text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  if (pos == std::string::npos) {
+    ADD_FAILURE() << "test setup: '" << from << "' not found in the YAML text";
+    return text;
+  }
+  std::string out = text;
+  out.replace(pos, from.size(), to);
+  return out;
+}
+
+/// paper.yaml with its `master.human` block replaced by `block` (indented YAML lines).
+std::string withHuman(const std::string& block) {
+  const std::string& text = paperText();
+  const auto begin = text.find("  human:");
+  const auto end = text.find("\nslave:");
+  if (begin == std::string::npos || end == std::string::npos || end < begin) {
+    ADD_FAILURE() << "test setup: master.human block not found in paper.yaml";
+    return text;
+  }
+  return text.substr(0, begin) + block + "\n" + text.substr(end);
+}
+
+/// The ConfigError message thrown by `f`; fails the test if nothing or something else is thrown.
+template <class F>
+std::string errorOf(F&& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "threw " << typeid(e).name() << " instead of ConfigError: " << e.what();
+    return "";
+  } catch (...) {
+    ADD_FAILURE() << "threw a non-std exception instead of ConfigError";
+    return "";
+  }
+  ADD_FAILURE() << "expected a ConfigError, but the config loaded";
+  return "";
+}
+
+std::string setError(const Overrides& overrides) {
+  return errorOf([&] { (void)loadConfig(kPaper, overrides); });
+}
+
+std::string textError(const std::string& text, const std::string& name = "test.yaml",
+                      const Overrides& overrides = {}, const std::string& base_dir = ".") {
+  return errorOf([&] { (void)loadConfigFromString(text, name, overrides, base_dir); });
+}
+
+#define EXPECT_HAS(msg, sub)          \
+  EXPECT_TRUE(contains((msg), (sub))) \
+      << "message: " << (msg) << "\n  expected to contain: " << (sub)
+#define EXPECT_HASNT(msg, sub)         \
+  EXPECT_FALSE(contains((msg), (sub))) \
+      << "message: " << (msg) << "\n  should not contain: " << (sub)
+
+/// One line, starting with the file name.
+void expectOneLineFromFile(const std::string& msg, const std::string& file) {
+  EXPECT_FALSE(msg.empty());
+  EXPECT_EQ(msg.find('\n'), std::string::npos) << "multi-line message: " << msg;
+  EXPECT_EQ(msg.rfind(file + ":", 0), 0U)
+      << "message does not start with '" << file << ":': " << msg;
+}
+
+/// "<file>: <key.path>: <problem...>" with the exact key path.
+void expectKeyError(const std::string& msg, const std::string& file, const std::string& key,
+                    const std::string& problem) {
+  expectOneLineFromFile(msg, file);
+  EXPECT_HAS(msg, file + ": " + key + ": ");
+  EXPECT_HAS(msg, problem);
+}
+
+void expectSetError(const Overrides& overrides, const std::string& key,
+                    const std::string& problem) {
+  SCOPED_TRACE("--set " + overrides.back());
+  expectKeyError(setError(overrides), kPaper, key, problem);
+}
+
+// --------------------------------------------------------------------------------------------
+// The shipped files
+// --------------------------------------------------------------------------------------------
+
+TEST(ConfigPaper, LoadsThePapersSetup) {
+  const SystemConfig c = loadConfig(kPaper);
+  EXPECT_EQ(c.source, kPaper);
+  EXPECT_EQ(c.axes, 1);
+  EXPECT_DOUBLE_EQ(c.control_period_s, 0.001);
+  EXPECT_DOUBLE_EQ(c.observer_substep_s, 1e-5);
+  EXPECT_DOUBLE_EQ(c.plant_substep_s, 1e-4);
+  EXPECT_DOUBLE_EQ(c.duration_s, 20.0);
+  EXPECT_DOUBLE_EQ(c.delay_master_to_slave_s, 0.25);
+  EXPECT_DOUBLE_EQ(c.delay_slave_to_master_s, 0.25);
+  EXPECT_EQ(c.delayMasterToSlaveTicks(), 250U);
+  EXPECT_EQ(c.delaySlaveToMasterTicks(), 250U);
+  EXPECT_EQ(c.durationTicks(), 20000U);
+  EXPECT_TRUE(c.warnings.empty()) << c.warnings.front();
+
+  ASSERT_EQ(c.master.axes, 1);
+  ASSERT_EQ(c.slave.axes, 1);
+  ASSERT_EQ(c.master.axis.size(), 1U);
+  ASSERT_EQ(c.slave.axis.size(), 1U);
+  ASSERT_EQ(c.master_plant.size(), 1U);
+  ASSERT_EQ(c.slave_plant.size(), 1U);
+  ASSERT_EQ(c.human.size(), 1U);
+  ASSERT_EQ(c.environment.size(), 1U);
+  EXPECT_DOUBLE_EQ(c.master.control_period_s, 0.001);
+  EXPECT_DOUBLE_EQ(c.slave.control_period_s, 0.001);
+
+  // Observers: 100 sub-steps of 10 us, the plant's model, the paper's gains and x^(0).
+  for (const auto* o : {&c.master.axis[0].observer, &c.slave.axis[0].observer}) {
+    EXPECT_EQ(o->substeps_per_period, 100);
+    EXPECT_DOUBLE_EQ(o->substep_s, 1e-5);
+    EXPECT_EQ(o->mode, ObserverMode::kPaper);
+    EXPECT_DOUBLE_EQ(o->mass_kg, 5.0);
+    EXPECT_DOUBLE_EQ(o->damping_Ns_per_m, 1.5);
+    EXPECT_DOUBLE_EQ(o->stiffness_N_per_m, 1.0);
+    EXPECT_DOUBLE_EQ(o->lambda1_m_per_s, 10.0);
+    EXPECT_DOUBLE_EQ(o->lambda2_m_per_s2, 20.0);
+    EXPECT_DOUBLE_EQ(o->w1_rad_per_s, 628.0);
+    EXPECT_DOUBLE_EQ(o->w2_rad_per_s, 30.0);
+    EXPECT_DOUBLE_EQ(o->initial_position_m, 0.1);
+    EXPECT_DOUBLE_EQ(o->initial_velocity_m_per_s, 0.0);
+    EXPECT_FALSE(o->e1_gate);
+  }
+  // Simulated plants: 10 RK4 sub-steps of 0.1 ms, at rest at 0.
+  for (const auto* p : {&c.master_plant[0], &c.slave_plant[0]}) {
+    EXPECT_EQ(p->substeps_per_period, 10);
+    EXPECT_DOUBLE_EQ(p->substep_s, 1e-4);
+    EXPECT_DOUBLE_EQ(p->plant.mass_kg, 5.0);
+    EXPECT_DOUBLE_EQ(p->plant.damping_Ns_per_m, 1.5);
+    EXPECT_DOUBLE_EQ(p->plant.stiffness_N_per_m, 1.0);
+    EXPECT_DOUBLE_EQ(p->initial.position_m, 0.0);
+    EXPECT_DOUBLE_EQ(p->initial.velocity_m_per_s, 0.0);
+  }
+
+  const auto& mc = c.master.axis[0].controller;
+  EXPECT_DOUBLE_EQ(mc.plant.mass_kg, 5.0);
+  EXPECT_DOUBLE_EQ(mc.desired.mass_kg, 5.0);
+  EXPECT_DOUBLE_EQ(mc.desired.damping_Ns_per_m, 50.0);
+  EXPECT_DOUBLE_EQ(mc.desired.stiffness_N_per_m, 125.0);
+
+  const auto& sc = c.slave.axis[0].controller;
+  EXPECT_DOUBLE_EQ(sc.sigma, 1.0);
+  EXPECT_DOUBLE_EQ(sc.boundary_layer_eps, 0.05);
+  EXPECT_DOUBLE_EQ(sc.gain_Kg, 50.0);
+  EXPECT_DOUBLE_EQ(sc.dt_s, 0.001);
+  EXPECT_DOUBLE_EQ(sc.slave_plant.mass_kg, 5.0);
+  EXPECT_DOUBLE_EQ(sc.slave_plant.damping_Ns_per_m, 1.5);
+  EXPECT_DOUBLE_EQ(sc.slave_plant.stiffness_N_per_m, 1.0);
+  EXPECT_DOUBLE_EQ(sc.slave_desired.mass_kg, 5.0);
+  EXPECT_DOUBLE_EQ(sc.slave_desired.damping_Ns_per_m, 50.0);
+  EXPECT_DOUBLE_EQ(sc.slave_desired.stiffness_N_per_m, 125.0);
+  // Eq. (21) needs the master's target impedance and the master's mass at the slave.
+  EXPECT_DOUBLE_EQ(sc.master_desired.mass_kg, 5.0);
+  EXPECT_DOUBLE_EQ(sc.master_desired.damping_Ns_per_m, 50.0);
+  EXPECT_DOUBLE_EQ(sc.master_desired.stiffness_N_per_m, 125.0);
+  EXPECT_DOUBLE_EQ(sc.master_mass_kg, 5.0);
+
+  const HumanForce::Config& h = c.human[0];
+  EXPECT_EQ(h.profile, HumanForce::Profile::kSine);
+  EXPECT_DOUBLE_EQ(h.amplitude_N, 20.0);
+  EXPECT_NEAR(h.frequency_rad_per_s, 2.0 / 3.0, 1e-15);
+  EXPECT_NEAR(h.phase_rad, -kPi / 4.0, 1e-15);
+  EXPECT_DOUBLE_EQ(h.offset_N, 0.0);
+  const HumanForce::Config paper = HumanForce::paperSine();
+  EXPECT_EQ(paper.profile, h.profile);
+  EXPECT_NEAR(paper.amplitude_N, h.amplitude_N, 1e-12);
+  EXPECT_NEAR(paper.frequency_rad_per_s, h.frequency_rad_per_s, 1e-12);
+  EXPECT_NEAR(paper.phase_rad, h.phase_rad, 1e-12);
+
+  const Environment::Config& e = c.environment[0];
+  EXPECT_EQ(e.kind, Environment::Kind::kSpringWall);
+  EXPECT_DOUBLE_EQ(e.wall_position_m, 0.1);
+  EXPECT_DOUBLE_EQ(e.stiffness_N_per_m, 150.0);
+  EXPECT_DOUBLE_EQ(e.damping_Ns_per_m, 0.0);
+}
+
+TEST(ConfigPaper, AsPrintedHasTheNegativeSignAndWarnsAboutTheRelay) {
+  const SystemConfig c = loadConfig(kPaperAsPrinted);
+  ASSERT_EQ(c.slave.axis.size(), 1U);
+  EXPECT_DOUBLE_EQ(c.slave.axis[0].controller.sigma, -1.0);
+  EXPECT_DOUBLE_EQ(c.slave.axis[0].controller.boundary_layer_eps, 0.01);
+  ASSERT_EQ(c.warnings.size(), 1U);
+  const std::string& w = c.warnings[0];
+  EXPECT_HAS(w, "boundary_layer_eps");
+  EXPECT_HAS(w, "relay");
+  expectOneLineFromFile(w, kPaperAsPrinted);
+}
+
+TEST(ConfigPaper, TheLoadedConfigIsAcceptedByTheCore) {
+  // The loader's validation must not let through anything the core rejects.
+  for (const Overrides& o :
+       {Overrides{}, Overrides{"axes=3", "master.plant.mass_kg=[1, 2, 3]"},
+        Overrides{"master.observer.mode=improved", "slave.observer.e1_gate=true"},
+        Overrides{"master.human={profile: chirp, amplitude_N: 5, start_frequency_rad_per_s: 1,"
+                  " end_frequency_rad_per_s: 10, sweep_duration_s: 5}",
+                  "slave.environment={type: free_space}"},
+        Overrides{"link.delay_master_to_slave_s=0"}}) {
+    SCOPED_TRACE(o.empty() ? std::string("paper.yaml") : o.back());
+    const SystemConfig c = loadConfig(kPaper, o);
+    teleop::core::Simulation sim(c.simulation());
+    for (int i = 0; i < 5; ++i) (void)sim.step();
+    EXPECT_EQ(sim.tick(), 5U);
+  }
+}
+
+// --------------------------------------------------------------------------------------------
+// Bad files
+// --------------------------------------------------------------------------------------------
+
+TEST(ConfigErrors, MissingFile) {
+  const std::string path = "/nonexistent-teleop-dir/missing.yaml";
+  const std::string msg = errorOf([&] { (void)loadConfig(path); });
+  expectOneLineFromFile(msg, path);
+  EXPECT_HAS(msg, "cannot open");
+}
+
+TEST(ConfigErrors, YamlSyntaxErrorNamesTheLine) {
+  // An unterminated flow sequence on line 8 (timing.duration_s).
+  const std::string text = replaced(paperText(), "  duration_s: 20.0", "  duration_s: [20.0, : }");
+  const std::string msg = textError(text, "broken.yaml");
+  expectOneLineFromFile(msg, "broken.yaml");
+  EXPECT_HAS(msg, "YAML syntax error");
+  // The line of the offending text, 1-based.
+  std::size_t line = 1;
+  for (std::size_t i = 0; i < text.find("[20.0, : }"); ++i)
+    if (text[i] == '\n') ++line;
+  EXPECT_HAS(msg, "broken.yaml:" + std::to_string(line) + ":");
+}
+
+TEST(ConfigErrors, YamlSyntaxErrorOnAnotherLine) {
+  // "a: b: c" is an illegal map value on line 4 (column 7).
+  const std::string text = "axes: 1\ntiming:\n  control_period_s: 0.001\n  a: b: c\n";
+  const std::string msg = textError(text, "colon.yaml");
+  expectOneLineFromFile(msg, "colon.yaml");
+  EXPECT_HAS(msg, "YAML syntax error");
+  EXPECT_HAS(msg, "colon.yaml:4:");
+}
+
+TEST(ConfigErrors, UnknownTopLevelKey) {
+  const std::string msg = textError(paperText() + "colour: red\n");
+  expectKeyError(msg, "test.yaml", "colour", "unknown key");
+  EXPECT_HASNT(msg, "--set");
+}
+
+TEST(ConfigErrors, UnknownNestedKeyNamesTheFullPath) {
+  expectKeyError(textError(replaced(paperText(), "plant:       { mass_kg: 5.0,",
+                                    "plant:       { colour: red, mass_kg: 5.0,")),
+                 "test.yaml", "master.plant.colour", "unknown key");
+  // The second plant block is the slave's.
+  std::string text = paperText();
+  const auto second = text.find("plant:       {", text.find("\nslave:"));
+  ASSERT_NE(second, std::string::npos);
+  text.insert(second + std::string("plant:       {").size(), " colour: red,");
+  expectKeyError(textError(text), "test.yaml", "slave.plant.colour", "unknown key");
+
+  expectKeyError(textError(replaced(paperText(), "    gain_Kg: 50.0\n",
+                                    "    gain_Kg: 50.0\n    gian_Kg: 50.0\n")),
+                 "test.yaml", "slave.controller.gian_Kg", "unknown key");
+  expectKeyError(textError(replaced(paperText(), "    profile: sine\n",
+                                    "    profile: sine\n    force_N: 3\n")),
+                 "test.yaml", "master.human.force_N", "unknown key");
+  expectKeyError(textError(replaced(paperText(), "  duration_s: 20.0\n",
+                                    "  duration_s: 20.0\n  durration_s: 20.0\n")),
+                 "test.yaml", "timing.durration_s", "unknown key");
+  expectKeyError(textError(replaced(paperText(), "    type: spring_wall\n",
+                                    "    type: spring_wall\n    wall_stiffness: 1\n")),
+                 "test.yaml", "slave.environment.wall_stiffness", "unknown key");
+}
+
+TEST(ConfigErrors, MissingRequiredKey) {
+  expectKeyError(
+      textError(replaced(paperText(), "plant:       { mass_kg: 5.0, ", "plant:       { ")),
+      "test.yaml", "master.plant.mass_kg", "missing required key");
+  expectKeyError(textError(replaced(paperText(), "    gain_Kg: 50.0\n", "")), "test.yaml",
+                 "slave.controller.gain_Kg", "missing required key");
+  expectKeyError(textError(replaced(paperText(), "    boundary_layer_eps: 0.05", "    # none")),
+                 "test.yaml", "slave.controller.boundary_layer_eps", "missing required key");
+  expectKeyError(textError(replaced(paperText(), "axes: 1\n", "")), "test.yaml", "axes",
+                 "missing required key");
+  expectKeyError(textError(replaced(paperText(), "  control_period_s: 0.001", "")), "test.yaml",
+                 "timing.control_period_s", "missing required key");
+  expectKeyError(textError(replaced(paperText(), "    profile: sine\n", "")), "test.yaml",
+                 "master.human.profile", "missing required key");
+  expectKeyError(textError(replaced(paperText(), "    type: spring_wall\n", "")), "test.yaml",
+                 "slave.environment.type", "missing required key");
+  // A whole block, and a key given without a value (null counts as missing).
+  std::string no_link = paperText();
+  const auto link = no_link.find("link:");
+  ASSERT_NE(link, std::string::npos);
+  no_link.erase(link, no_link.find("\nmaster:") - link);
+  expectKeyError(textError(no_link), "test.yaml", "link", "missing required key");
+  expectKeyError(textError(replaced(paperText(), "  delay_slave_to_master_s: 0.25",
+                                    "  delay_slave_to_master_s:")),
+                 "test.yaml", "link.delay_slave_to_master_s", "missing required key");
+}
+
+TEST(ConfigErrors, WrongType) {
+  expectSetError({"master.plant.mass_kg=heavy"}, "master.plant.mass_kg",
+                 "expected a number, got 'heavy'");
+  expectSetError({"slave.controller.gain_Kg={a: 1}"}, "slave.controller.gain_Kg",
+                 "expected a number, got 'a map'");
+  expectSetError({"timing.control_period_s=[0.001]"}, "timing.control_period_s",
+                 "expected a number, got 'a list'");
+  expectSetError({"master.observer.e1_gate=maybe"}, "master.observer.e1_gate",
+                 "expected true or false, got 'maybe'");
+  expectSetError({"slave.observer.e1_gate=[true]"}, "slave.observer.e1_gate",
+                 "expected true or false");
+  expectSetError({"axes=2.5"}, "axes", "expected an integer, got 2.5");
+  expectSetError({"master.plant=5"}, "master.plant", "expected a map of keys");
+  // The same through the text.
+  expectKeyError(textError(replaced(paperText(), "lambda1_m_per_s: 10.0", "lambda1_m_per_s: ten")),
+                 "test.yaml", "master.observer.lambda1_m_per_s", "expected a number, got 'ten'");
+  // And a proper boolean is accepted.
+  const SystemConfig c = loadConfig(kPaper, {"master.observer.e1_gate=true"});
+  EXPECT_TRUE(c.master.axis[0].observer.e1_gate);
+  EXPECT_FALSE(c.slave.axis[0].observer.e1_gate);
+}
+
+TEST(ConfigErrors, NanAndInfinityAreRejected) {
+  expectKeyError(textError(replaced(paperText(), "gain_Kg: 50.0", "gain_Kg: .nan")), "test.yaml",
+                 "slave.controller.gain_Kg", "must be finite");
+  expectSetError({"master.plant.mass_kg=.nan"}, "master.plant.mass_kg", "must be finite");
+  expectSetError({"master.impedance.damping_Ns_per_m=.inf"}, "master.impedance.damping_Ns_per_m",
+                 "must be finite");
+  // Values without a sign constraint must be finite too.
+  expectSetError({"slave.environment.wall_position_m=-.inf"}, "slave.environment.wall_position_m",
+                 "must be finite");
+  expectSetError({"master.human.amplitude_N=.NaN"}, "master.human.amplitude_N", "must be finite");
+  expectSetError({"master.observer.initial_position_m=.inf"}, "master.observer.initial_position_m",
+                 "must be finite");
+}
+
+TEST(ConfigErrors, MassMustBePositive) {
+  for (const char* key : {"master.plant.mass_kg", "master.impedance.mass_kg", "slave.plant.mass_kg",
+                          "slave.impedance.mass_kg"}) {
+    expectSetError({std::string(key) + "=0"}, key, "must be > 0, got 0");
+    expectSetError({std::string(key) + "=-5"}, key, "must be > 0, got -5");
+  }
+}
+
+TEST(ConfigErrors, DampingAndStiffnessMustBeNonNegative) {
+  for (const char* key : {"master.plant.damping_Ns_per_m", "master.impedance.damping_Ns_per_m",
+                          "slave.plant.damping_Ns_per_m", "slave.impedance.damping_Ns_per_m",
+                          "slave.environment.damping_Ns_per_m"}) {
+    expectSetError({std::string(key) + "=-1.5"}, key, "must be >= 0, got -1.5");
+  }
+  for (const char* key : {"master.plant.stiffness_N_per_m", "master.impedance.stiffness_N_per_m",
+                          "slave.plant.stiffness_N_per_m", "slave.impedance.stiffness_N_per_m",
+                          "slave.environment.stiffness_N_per_m"}) {
+    expectSetError({std::string(key) + "=-2"}, key, "must be >= 0, got -2");
+  }
+  // Zero is allowed.
+  const SystemConfig c = loadConfig(
+      kPaper, {"master.plant.damping_Ns_per_m=0", "slave.impedance.stiffness_N_per_m=0"});
+  EXPECT_DOUBLE_EQ(c.master_plant[0].plant.damping_Ns_per_m, 0.0);
+  EXPECT_DOUBLE_EQ(c.slave.axis[0].controller.slave_desired.stiffness_N_per_m, 0.0);
+}
+
+TEST(ConfigErrors, GainsMustBePositive) {
+  expectSetError({"slave.controller.gain_Kg=0"}, "slave.controller.gain_Kg", "must be > 0");
+  expectSetError({"slave.controller.boundary_layer_eps=-0.1"},
+                 "slave.controller.boundary_layer_eps", "must be > 0");
+  expectSetError({"master.observer.lambda2_m_per_s2=0"}, "master.observer.lambda2_m_per_s2",
+                 "must be > 0");
+  expectSetError({"slave.observer.w1_rad_per_s=-628"}, "slave.observer.w1_rad_per_s",
+                 "must be > 0");
+  expectSetError({"timing.control_period_s=0"}, "timing.control_period_s", "must be > 0");
+  expectSetError({"link.delay_master_to_slave_s=-0.25"}, "link.delay_master_to_slave_s",
+                 "must be >= 0");
+}
+
+TEST(ConfigErrors, DelayMustBeAWholeNumberOfPeriods) {
+  expectSetError({"link.delay_master_to_slave_s=0.2505"}, "link.delay_master_to_slave_s",
+                 "must be a whole multiple of timing.control_period_s");
+  expectSetError({"link.delay_slave_to_master_s=0.0015"}, "link.delay_slave_to_master_s",
+                 "must be a whole multiple of timing.control_period_s");
+  const std::string msg = setError({"link.delay_master_to_slave_s=0.2505"});
+  EXPECT_HAS(msg, "0.2505");
+}
+
+TEST(ConfigErrors, SubStepsMustDivideThePeriod) {
+  expectSetError({"timing.observer_substep_s=3e-5"}, "timing.observer_substep_s",
+                 "must divide timing.control_period_s");
+  expectSetError({"timing.plant_substep_s=3e-4"}, "timing.plant_substep_s",
+                 "must divide timing.control_period_s");
+  // Longer than the period.
+  expectSetError({"timing.plant_substep_s=0.002"}, "timing.plant_substep_s",
+                 "must divide timing.control_period_s");
+  // A divisor that is fine: 4 us -> 250 sub-steps.
+  const SystemConfig c = loadConfig(kPaper, {"timing.observer_substep_s=4e-6"});
+  EXPECT_EQ(c.master.axis[0].observer.substeps_per_period, 250);
+}
+
+TEST(ConfigErrors, AxesOutOfRange) {
+  static_assert(teleop::core::kMaxAxes == 6, "the test names the maximum");
+  expectSetError({"axes=0"}, "axes", "must be between 1 and 6, got 0");
+  expectSetError({"axes=7"}, "axes", "must be between 1 and 6, got 7");
+  expectSetError({"axes=-1"}, "axes", "must be between 1 and 6, got -1");
+  expectKeyError(textError(replaced(paperText(), "axes: 1", "axes: 7")), "test.yaml", "axes",
+                 "must be between 1 and 6, got 7");
+  // The maximum itself is fine (scalars apply to every axis).
+  const SystemConfig c = loadConfig(kPaper, {"axes=6"});
+  EXPECT_EQ(c.axes, 6);
+  EXPECT_EQ(c.master.axis.size(), 6U);
+  EXPECT_EQ(c.slave.axis.size(), 6U);
+  EXPECT_EQ(c.human.size(), 6U);
+  EXPECT_EQ(c.environment.size(), 6U);
+}
+
+TEST(ConfigErrors, PerAxisListOfTheWrongLength) {
+  expectSetError({"axes=3", "master.plant.mass_kg=[5, 5]"}, "master.plant.mass_kg",
+                 "expected a number or a list of 3 numbers (one per axis), got a list of 2");
+  expectSetError({"slave.controller.gain_Kg=[50, 50]"}, "slave.controller.gain_Kg",
+                 "list of 1 numbers (one per axis), got a list of 2");
+  expectSetError({"axes=2", "master.human=[{profile: constant, force_N: 1}]"}, "master.human",
+                 "expected a map or a list of 2 maps (one per axis), got a list of 1");
+  // A bad element names its index.
+  expectSetError({"axes=3", "slave.plant.mass_kg=[5, 5, -5]"}, "slave.plant.mass_kg[2]",
+                 "must be > 0, got -5");
+}
+
+TEST(ConfigErrors, SigmaMustBePlusOrMinusOne) {
+  expectSetError({"slave.controller.sigma=0.5"}, "slave.controller.sigma",
+                 "must be +1 (passive, default) or -1 (the paper as printed), got 0.5");
+  expectSetError({"slave.controller.sigma=0"}, "slave.controller.sigma", "got 0");
+  // sigma is optional: +1 by default.
+  const SystemConfig c =
+      loadConfigFromString(replaced(paperText(), "    sigma: 1 ", "    # sigma: 1 "), "x.yaml");
+  EXPECT_DOUBLE_EQ(c.slave.axis[0].controller.sigma, 1.0);
+}
+
+TEST(ConfigErrors, UnknownChoices) {
+  expectSetError({"master.observer.mode=fancy"}, "master.observer.mode",
+                 "expected one of paper, improved, got 'fancy'");
+  expectSetError({"master.human.profile=wobble"}, "master.human.profile",
+                 "expected one of constant, sine, step, chirp, table, got 'wobble'");
+  expectSetError({"slave.environment.type=jelly"}, "slave.environment.type",
+                 "expected one of free_space, spring_wall, got 'jelly'");
+  const SystemConfig c = loadConfig(kPaper, {"slave.observer.mode=improved"});
+  EXPECT_EQ(c.master.axis[0].observer.mode, ObserverMode::kPaper);
+  EXPECT_EQ(c.slave.axis[0].observer.mode, ObserverMode::kImproved);
+}
+
+TEST(ConfigErrors, EmptyFile) {
+  for (const char* text : {"", "\n", "# only a comment\n", "~\n"}) {
+    SCOPED_TRACE(std::string("text: '") + text + "'");
+    const std::string msg = textError(text, "empty.yaml");
+    expectOneLineFromFile(msg, "empty.yaml");
+    EXPECT_HAS(msg, "empty");
+  }
+  // A document that is not a map.
+  expectOneLineFromFile(textError("- 1\n- 2\n", "list.yaml"), "list.yaml");
+  EXPECT_HAS(textError("- 1\n- 2\n", "list.yaml"), "expected a map");
+}
+
+TEST(ConfigErrors, EveryMessageIsOneLineStartingWithTheFile) {
+  // A sweep over bad overrides and bad texts; each must throw ConfigError, one line, file first.
+  const std::vector<Overrides> bad_overrides = {
+      {"axes=0"},
+      {"axes=abc"},
+      {"timing.control_period_s=-1"},
+      {"timing.observer_substep_s=3e-5"},
+      {"link.delay_slave_to_master_s=0.2505"},
+      {"master.plant.mass_kg=0"},
+      {"master.plant.mass_kg=.nan"},
+      {"master.plant.colour=red"},
+      {"master.impedance={mass_kg: 1}"},
+      {"master.observer.mode=x"},
+      {"master.observer.e1_gate=2"},
+      {"master.human={profile: table, file: does-not-exist.csv}"},
+      {"master.human=[1, 2]"},
+      {"master.human=7"},
+      {"slave.controller.sigma=2"},
+      {"slave.environment={type: spring_wall}"},
+      {"slave.environment=[]"},
+      {"slave=[]"},
+      {"extra={a: 1}"},
+  };
+  for (const Overrides& o : bad_overrides) {
+    SCOPED_TRACE("--set " + o.back());
+    expectOneLineFromFile(setError(o), kPaper);
+  }
+  const std::vector<std::string> bad_texts = {
+      "",
+      "axes: 1\n",
+      "axes: [1\n",
+      "axes: 1\ntiming: 3\n",
+      "just a scalar\n",
+      replaced(paperText(), "mass_kg: 5.0", "mass_kg: {}"),
+      replaced(paperText(), "  human:", "  human: []\n  ignored:"),
+  };
+  for (const std::string& t : bad_texts) {
+    SCOPED_TRACE("text: " + t.substr(0, 40));
+    expectOneLineFromFile(textError(t, "some/dir/file.yaml"), "some/dir/file.yaml");
+  }
+}
+
+// --------------------------------------------------------------------------------------------
+// --set overrides
+// --------------------------------------------------------------------------------------------
+
+TEST(ConfigOverrides, Number) {
+  const SystemConfig c =
+      loadConfig(kPaper, {"slave.controller.gain_Kg=80", "timing.duration_s=2.5"});
+  EXPECT_DOUBLE_EQ(c.slave.axis[0].controller.gain_Kg, 80.0);
+  EXPECT_EQ(c.durationTicks(), 2500U);
+  // The later of two overrides of one key wins.
+  const SystemConfig d =
+      loadConfig(kPaper, {"slave.controller.gain_Kg=10", "slave.controller.gain_Kg=20"});
+  EXPECT_DOUBLE_EQ(d.slave.axis[0].controller.gain_Kg, 20.0);
+  // Overrides are applied before validation, so they can complete a file.
+  const SystemConfig e = loadConfigFromString(replaced(paperText(), "    gain_Kg: 50.0\n", ""),
+                                              "partial.yaml", {"slave.controller.gain_Kg=30"});
+  EXPECT_DOUBLE_EQ(e.slave.axis[0].controller.gain_Kg, 30.0);
+}
+
+TEST(ConfigOverrides, NestedMapValue) {
+  const SystemConfig c = loadConfig(kPaper, {"master.human={profile: constant, force_N: 20}"});
+  ASSERT_EQ(c.human.size(), 1U);
+  EXPECT_EQ(c.human[0].profile, HumanForce::Profile::kConstant);
+  EXPECT_DOUBLE_EQ(c.human[0].offset_N, 20.0);
+  const SystemConfig s =
+      loadConfig(kPaper, {"master.human={profile: step, time_s: 1.5, before_N: 2, after_N: 8}"});
+  EXPECT_EQ(s.human[0].profile, HumanForce::Profile::kStep);
+  EXPECT_DOUBLE_EQ(s.human[0].step_time_s, 1.5);
+  EXPECT_DOUBLE_EQ(s.human[0].before_N, 2.0);
+  EXPECT_DOUBLE_EQ(s.human[0].after_N, 8.0);
+  const SystemConfig f = loadConfig(kPaper, {"slave.environment={type: free_space}"});
+  EXPECT_EQ(f.environment[0].kind, Environment::Kind::kFreeSpace);
+}
+
+TEST(ConfigOverrides, PerAxisListWithThreeAxes) {
+  const SystemConfig c = loadConfig(kPaper, {"axes=3", "master.plant.mass_kg=[1, 2, 3]"});
+  ASSERT_EQ(c.axes, 3);
+  ASSERT_EQ(c.master.axis.size(), 3U);
+  ASSERT_EQ(c.slave.axis.size(), 3U);
+  ASSERT_EQ(c.master_plant.size(), 3U);
+  for (std::size_t i = 0; i < 3; ++i) {
+    SCOPED_TRACE("axis " + std::to_string(i));
+    const double m = static_cast<double>(i + 1);
+    EXPECT_DOUBLE_EQ(c.master.axis[i].controller.plant.mass_kg, m);
+    EXPECT_DOUBLE_EQ(c.master.axis[i].observer.mass_kg, m);
+    EXPECT_DOUBLE_EQ(c.master_plant[i].plant.mass_kg, m);
+    EXPECT_DOUBLE_EQ(c.slave.axis[i].controller.master_mass_kg, m);
+    // The slave's own plant is unchanged.
+    EXPECT_DOUBLE_EQ(c.slave.axis[i].controller.slave_plant.mass_kg, 5.0);
+    EXPECT_DOUBLE_EQ(c.slave_plant[i].plant.mass_kg, 5.0);
+  }
+}
+
+TEST(ConfigOverrides, TypoIsAnUnknownKeySetWithSet) {
+  expectSetError({"master.plant.mas_kg=5"}, "master.plant.mas_kg", "unknown key (set with --set)");
+  expectSetError({"axis=3"}, "axis", "unknown key (set with --set)");
+  expectSetError({"slave.controler.gain_Kg=5"}, "slave.controler", "unknown key");
+  // A bad value given with --set says so too.
+  expectSetError({"slave.controller.gain_Kg=-1"}, "slave.controller.gain_Kg",
+                 "must be > 0, got -1 (set with --set)");
+}
+
+TEST(ConfigOverrides, MalformedOverride) {
+  for (const char* bad : {"slave.controller.gain_Kg", "=5", "gain_Kg 50"}) {
+    SCOPED_TRACE(bad);
+    const std::string msg = setError({bad});
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    EXPECT_HAS(msg, "--set");
+    EXPECT_HAS(msg, "key.path=value");
+    EXPECT_HAS(msg, std::string("'") + bad + "'");
+  }
+  const std::string empty_part = setError({"slave..gain_Kg=5"});
+  EXPECT_HAS(empty_part, "--set");
+  EXPECT_HAS(empty_part, "empty key");
+  const std::string bad_value = setError({"master.plant.mass_kg=[1,"});
+  EXPECT_HAS(bad_value, "--set master.plant.mass_kg");
+  EXPECT_HAS(bad_value, "cannot parse value");
+  EXPECT_EQ(bad_value.find('\n'), std::string::npos) << bad_value;
+}
+
+TEST(ConfigOverrides, CannotSetThroughAScalar) {
+  const std::string msg = setError({"axes.x=1"});
+  EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+  EXPECT_HAS(msg, "--set axes.x");
+  EXPECT_HAS(msg, "'axes' is not a map");
+  const std::string deeper = setError({"master.plant.mass_kg.value=5"});
+  EXPECT_HAS(deeper, "'mass_kg' is not a map");
+}
+
+// Every --set error, too, is one line that starts with the file the overrides apply to.
+TEST(ConfigOverrides, MalformedOverrideMessagesStartWithTheFile) {
+  for (const Overrides& o : {Overrides{"slave.controller.gain_Kg"}, Overrides{"axes.x=1"},
+                             Overrides{"slave..gain_Kg=5"}, Overrides{"axes=[1,"}}) {
+    SCOPED_TRACE("--set " + o.back());
+    expectOneLineFromFile(setError(o), kPaper);
+  }
+}
+
+// --------------------------------------------------------------------------------------------
+// Multi-axis
+// --------------------------------------------------------------------------------------------
+
+TEST(ConfigMultiAxis, PerAxisListsGiveDifferentValuesPerAxis) {
+  std::string t = replaced(paperText(), "axes: 1", "axes: 3");
+  t = replaced(t, "plant:       { mass_kg: 5.0,", "plant:       { mass_kg: [1.0, 2.0, 3.0],");
+  t = replaced(t, "    initial_position_m: 0.1 ", "    initial_position_m: [0.1, 0.2, 0.3] ");
+  t = replaced(t, "    gain_Kg: 50.0", "    gain_Kg: [60.0, 70.0, 80.0]");
+  t = replaced(t, "    boundary_layer_eps: 0.05", "    boundary_layer_eps: [0.05, 0.06, 0.07]");
+  t = replaced(t, "    sigma: 1 ", "    sigma: [1, -1, 1] ");
+  t = replaced(t, "    wall_position_m: 0.1", "    wall_position_m: [0.1, 0.2, 0.3]");
+  // The slave's blocks come after "slave:".
+  const auto slave_at = t.find("\nslave:");
+  ASSERT_NE(slave_at, std::string::npos);
+  t = t.substr(0, slave_at) +
+      replaced(replaced(t.substr(slave_at), "impedance:   { mass_kg: 5.0, damping_Ns_per_m: 50.0,",
+                        "impedance:   { mass_kg: 5.0, damping_Ns_per_m: [40.0, 50.0, 60.0],"),
+               "    lambda1_m_per_s: 10.0", "    lambda1_m_per_s: [11.0, 12.0, 13.0]");
+
+  const SystemConfig c = loadConfigFromString(t, "three.yaml");
+  ASSERT_EQ(c.axes, 3);
+  ASSERT_EQ(c.master.axes, 3);
+  ASSERT_EQ(c.slave.axes, 3);
+  ASSERT_EQ(c.master.axis.size(), 3U);
+  ASSERT_EQ(c.slave.axis.size(), 3U);
+  ASSERT_EQ(c.environment.size(), 3U);
+  EXPECT_TRUE(c.warnings.empty()) << c.warnings.front();
+  for (std::size_t i = 0; i < 3; ++i) {
+    SCOPED_TRACE("axis " + std::to_string(i));
+    const double k = static_cast<double>(i);
+    // master.plant.mass_kg (the master's plant): master controller, observer, slave's m_m.
+    EXPECT_DOUBLE_EQ(c.master.axis[i].controller.plant.mass_kg, 1.0 + k);
+    EXPECT_DOUBLE_EQ(c.master.axis[i].observer.mass_kg, 1.0 + k);
+    EXPECT_DOUBLE_EQ(c.slave.axis[i].controller.master_mass_kg, 1.0 + k);
+    // The slave's plant line has the same text; only the master's (the first) was changed.
+    EXPECT_DOUBLE_EQ(c.slave.axis[i].controller.slave_plant.mass_kg, 5.0);
+    EXPECT_DOUBLE_EQ(c.master.axis[i].observer.initial_position_m, 0.1 * (1.0 + k));
+    EXPECT_DOUBLE_EQ(c.slave.axis[i].observer.initial_position_m, 0.1);
+    EXPECT_DOUBLE_EQ(c.slave.axis[i].controller.gain_Kg, 60.0 + 10.0 * k);
+    EXPECT_DOUBLE_EQ(c.slave.axis[i].controller.boundary_layer_eps, 0.05 + 0.01 * k);
+    EXPECT_DOUBLE_EQ(c.slave.axis[i].controller.sigma, i == 1 ? -1.0 : 1.0);
+    EXPECT_DOUBLE_EQ(c.slave.axis[i].controller.slave_desired.damping_Ns_per_m, 40.0 + 10.0 * k);
+    EXPECT_DOUBLE_EQ(c.slave.axis[i].observer.lambda1_m_per_s, 11.0 + k);
+    EXPECT_DOUBLE_EQ(c.master.axis[i].observer.lambda1_m_per_s, 10.0);
+    EXPECT_DOUBLE_EQ(c.environment[i].wall_position_m, 0.1 * (1.0 + k));
+    // Scalars apply to every axis.
+    EXPECT_DOUBLE_EQ(c.master.axis[i].controller.desired.stiffness_N_per_m, 125.0);
+    EXPECT_DOUBLE_EQ(c.slave.axis[i].controller.master_desired.damping_Ns_per_m, 50.0);
+    EXPECT_EQ(c.human[i].profile, HumanForce::Profile::kSine);
+    EXPECT_DOUBLE_EQ(c.human[i].amplitude_N, 20.0);
+  }
+}
+
+TEST(ConfigMultiAxis, HumanAsAListOfMapsGivesPerAxisProfiles) {
+  const SystemConfig c =
+      loadConfig(kPaper, {"axes=3",
+                          "master.human=[{profile: constant, force_N: 1},"
+                          " {profile: sine, amplitude_N: 2, frequency_rad_per_s: 3},"
+                          " {profile: step, time_s: 4, after_N: 5}]"});
+  ASSERT_EQ(c.human.size(), 3U);
+  EXPECT_EQ(c.human[0].profile, HumanForce::Profile::kConstant);
+  EXPECT_DOUBLE_EQ(c.human[0].offset_N, 1.0);
+  EXPECT_EQ(c.human[1].profile, HumanForce::Profile::kSine);
+  EXPECT_DOUBLE_EQ(c.human[1].amplitude_N, 2.0);
+  EXPECT_DOUBLE_EQ(c.human[1].frequency_rad_per_s, 3.0);
+  EXPECT_DOUBLE_EQ(c.human[1].phase_rad, 0.0);
+  EXPECT_EQ(c.human[2].profile, HumanForce::Profile::kStep);
+  EXPECT_DOUBLE_EQ(c.human[2].step_time_s, 4.0);
+  EXPECT_DOUBLE_EQ(c.human[2].after_N, 5.0);
+  EXPECT_DOUBLE_EQ(c.human[2].before_N, 0.0);
+
+  // An error in one of them names its index.
+  expectSetError({"axes=3",
+                  "master.human=[{profile: constant, force_N: 1}, {profile: wobble},"
+                  " {profile: constant, force_N: 1}]"},
+                 "master.human[1].profile", "got 'wobble'");
+  expectSetError({"axes=2",
+                  "master.human=[{profile: constant, force_N: 1},"
+                  " {profile: constant, force_N: 2, force: 1}]"},
+                 "master.human[1].force", "unknown key");
+  expectSetError({"axes=2",
+                  "master.human=[{profile: constant, force_N: 1},"
+                  " {profile: constant, force: 1}]"},
+                 "master.human[1].force_N", "missing required key");
+  // Environments likewise.
+  const SystemConfig e =
+      loadConfig(kPaper, {"axes=2",
+                          "slave.environment=[{type: free_space},"
+                          " {type: spring_wall, wall_position_m: 0.3, stiffness_N_per_m: 99}]"});
+  EXPECT_EQ(e.environment[0].kind, Environment::Kind::kFreeSpace);
+  EXPECT_EQ(e.environment[1].kind, Environment::Kind::kSpringWall);
+  EXPECT_DOUBLE_EQ(e.environment[1].wall_position_m, 0.3);
+  EXPECT_DOUBLE_EQ(e.environment[1].stiffness_N_per_m, 99.0);
+}
+
+// --------------------------------------------------------------------------------------------
+// Human force tables
+// --------------------------------------------------------------------------------------------
+
+class ConfigForceTable : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ =
+        fs::temp_directory_path() / ("teleop_test_config_" + std::string(info->name()) + "_" +
+                                     std::to_string(std::hash<std::string>{}(TELEOP_BINARY_DIR)));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  void write(const std::string& name, const std::string& content) const {
+    std::ofstream out(dir_ / name, std::ios::binary);
+    out << content;
+  }
+
+  static std::string tableYaml(const std::string& file) {
+    return withHuman("  human:\n    profile: table\n    file: " + file);
+  }
+
+  SystemConfig load(const std::string& file) const {
+    return loadConfigFromString(tableYaml(file), "table.yaml", {}, dir_.string());
+  }
+
+  std::string loadError(const std::string& file) const {
+    return textError(tableYaml(file), "table.yaml", {}, dir_.string());
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(ConfigForceTable, LoadsTheRows) {
+  write("forces.csv", "t,F\n0,0\n1,10\n2.5,-5\n");
+  const SystemConfig c = load("forces.csv");
+  ASSERT_EQ(c.human.size(), 1U);
+  const HumanForce::Config& h = c.human[0];
+  EXPECT_EQ(h.profile, HumanForce::Profile::kTable);
+  EXPECT_EQ(h.table_time_s, (std::vector<double>{0.0, 1.0, 2.5}));
+  EXPECT_EQ(h.table_force_N, (std::vector<double>{0.0, 10.0, -5.0}));
+  const HumanForce f(h);
+  EXPECT_DOUBLE_EQ(f.force_N(0.5), 5.0);
+  EXPECT_DOUBLE_EQ(f.force_N(1.75), 2.5);
+  // And the core accepts it.
+  teleop::core::Simulation sim(c.simulation());
+  (void)sim.step();
+}
+
+TEST_F(ConfigForceTable, HeaderCommentsBlankLinesAndAbsolutePaths) {
+  write("f.csv", "time_s,force_N\n# a comment\n\n0.0,1.5\n0.5,2.5\n");
+  const SystemConfig c = loadConfigFromString(tableYaml((dir_ / "f.csv").string()), "abs.yaml");
+  EXPECT_EQ(c.human[0].table_time_s, (std::vector<double>{0.0, 0.5}));
+  EXPECT_EQ(c.human[0].table_force_N, (std::vector<double>{1.5, 2.5}));
+  // No header at all is fine too, and CRLF line ends.
+  write("crlf.csv", "0,1\r\n1,2\r\n");
+  const SystemConfig d = load("crlf.csv");
+  EXPECT_EQ(d.human[0].table_force_N, (std::vector<double>{1.0, 2.0}));
+}
+
+TEST_F(ConfigForceTable, RelativeToTheConfigFileWithLoadConfig) {
+  write("forces.csv", "t,F\n0,3\n1,4\n");
+  const std::string yaml = (dir_ / "run.yaml").string();
+  write("run.yaml", tableYaml("forces.csv"));
+  const SystemConfig c = loadConfig(yaml);
+  EXPECT_EQ(c.human[0].table_force_N, (std::vector<double>{3.0, 4.0}));
+}
+
+TEST_F(ConfigForceTable, MissingTable) {
+  const std::string msg = loadError("nope.csv");
+  expectKeyError(msg, "table.yaml", "master.human.file", "cannot open force table");
+  EXPECT_HAS(msg, "nope.csv");
+}
+
+TEST_F(ConfigForceTable, NonIncreasingTime) {
+  write("dup.csv", "t,F\n0,0\n1,1\n1,2\n");
+  const std::string msg = loadError("dup.csv");
+  expectKeyError(msg, "table.yaml", "master.human.file", "strictly increasing");
+  EXPECT_HAS(msg, "dup.csv' line 4");
+  write("back.csv", "t,F\n0,0\n2,1\n1,2\n");
+  EXPECT_HAS(loadError("back.csv"), "back.csv' line 4: times must be strictly increasing");
+}
+
+TEST_F(ConfigForceTable, NonNumericLine) {
+  write("bad.csv", "t,F\n0,0\nabc,1\n2,2\n");
+  const std::string msg = loadError("bad.csv");
+  expectKeyError(msg, "table.yaml", "master.human.file", "bad.csv' line 3");
+  EXPECT_HAS(msg, "expected 'time_s,force_N'");
+  write("nocomma.csv", "t,F\n0,0\n1 1\n");
+  EXPECT_HAS(loadError("nocomma.csv"), "nocomma.csv' line 3");
+  write("trail.csv", "t,F\n0,0\n1,1x\n");
+  EXPECT_HAS(loadError("trail.csv"), "trail.csv' line 3");
+  write("nan.csv", "t,F\n0,0\n1,nan\n");
+  EXPECT_HAS(loadError("nan.csv"), "nan.csv' line 3: non-finite value");
+  write("empty.csv", "t,F\n");
+  EXPECT_HAS(loadError("empty.csv"), "has no rows");
+  // A non-scalar file name.
+  expectKeyError(textError(withHuman("  human:\n    profile: table\n    file: [a, b]")),
+                 "test.yaml", "master.human.file", "expected a file name");
+}
+
+// CRLF line ends (a table saved on Windows) read like LF ones, blank lines included.
+TEST_F(ConfigForceTable, CrlfBlankLineIsSkippedLikeAnLfBlankLine) {
+  write("lf.csv", "t,F\n0,1\n\n1,2\n");
+  EXPECT_EQ(load("lf.csv").human[0].table_force_N, (std::vector<double>{1.0, 2.0}));
+  write("crlf.csv", "t,F\r\n0,1\r\n\r\n1,2\r\n");
+  EXPECT_EQ(load("crlf.csv").human[0].table_force_N, (std::vector<double>{1.0, 2.0}));
+}
+
+// --------------------------------------------------------------------------------------------
+// Warnings and ticks
+// --------------------------------------------------------------------------------------------
+
+TEST(ConfigWarnings, BoundaryLayerAtOrBelowTheRelayThreshold) {
+  // Kg*Ts/2 = 50 * 0.001 / 2 = 0.025.
+  for (const char* eps : {"0.01", "0.02", "0.025"}) {
+    SCOPED_TRACE(std::string("eps = ") + eps);
+    const SystemConfig c =
+        loadConfig(kPaper, {std::string("slave.controller.boundary_layer_eps=") + eps});
+    ASSERT_EQ(c.warnings.size(), 1U);
+    EXPECT_HAS(c.warnings[0], "slave.controller.boundary_layer_eps = ");
+    EXPECT_HAS(c.warnings[0], "relay");
+    EXPECT_HAS(c.warnings[0], "0.025");
+    expectOneLineFromFile(c.warnings[0], kPaper);
+  }
+  for (const char* eps : {"0.0251", "0.03", "1"}) {
+    SCOPED_TRACE(std::string("eps = ") + eps);
+    const SystemConfig c =
+        loadConfig(kPaper, {std::string("slave.controller.boundary_layer_eps=") + eps});
+    EXPECT_TRUE(c.warnings.empty()) << c.warnings.front();
+  }
+  // A larger gain moves the threshold: 100 * 0.001 / 2 = 0.05 >= the file's eps.
+  EXPECT_EQ(loadConfig(kPaper, {"slave.controller.gain_Kg=100"}).warnings.size(), 1U);
+  EXPECT_TRUE(loadConfig(kPaper, {"slave.controller.gain_Kg=99"}).warnings.empty());
+}
+
+TEST(ConfigWarnings, BoundaryLayerPerAxis) {
+  // Thresholds 0.025, 0.005, 0.05 against eps 0.02 on every axis: axes 0 and 2 warn.
+  const SystemConfig c = loadConfig(kPaper, {"axes=3", "slave.controller.gain_Kg=[50, 10, 100]",
+                                             "slave.controller.boundary_layer_eps=0.02"});
+  ASSERT_EQ(c.warnings.size(), 2U);
+  EXPECT_HAS(c.warnings[0], "slave.controller.boundary_layer_eps[0] = ");
+  EXPECT_HAS(c.warnings[1], "slave.controller.boundary_layer_eps[2] = ");
+}
+
+TEST(ConfigWarnings, ZeroDelayIsOnePeriod) {
+  const SystemConfig c = loadConfig(kPaper, {"link.delay_master_to_slave_s=0"});
+  ASSERT_EQ(c.warnings.size(), 1U);
+  EXPECT_HAS(c.warnings[0], "link.delay_master_to_slave_s");
+  EXPECT_HAS(c.warnings[0], "one control period");
+  EXPECT_HAS(c.warnings[0], "one period");
+  expectOneLineFromFile(c.warnings[0], kPaper);
+  EXPECT_EQ(c.delayMasterToSlaveTicks(), 1U);
+  EXPECT_EQ(c.delaySlaveToMasterTicks(), 250U);
+  EXPECT_EQ(c.simulation().delay_master_to_slave_ticks, 1U);
+
+  const SystemConfig both =
+      loadConfig(kPaper, {"link.delay_master_to_slave_s=0", "link.delay_slave_to_master_s=0"});
+  ASSERT_EQ(both.warnings.size(), 2U);
+  EXPECT_HAS(both.warnings[1], "link.delay_slave_to_master_s");
+  EXPECT_EQ(both.delaySlaveToMasterTicks(), 1U);
+  // One period exactly is not a warning.
+  const SystemConfig one = loadConfig(kPaper, {"link.delay_master_to_slave_s=0.001"});
+  EXPECT_TRUE(one.warnings.empty()) << one.warnings.front();
+  EXPECT_EQ(one.delayMasterToSlaveTicks(), 1U);
+}
+
+TEST(ConfigTicks, DelaysBecomeTicksInTheSimulation) {
+  const SystemConfig c =
+      loadConfig(kPaper, {"link.delay_master_to_slave_s=0.1", "link.delay_slave_to_master_s=0.3"});
+  const teleop::core::Simulation::Config s = c.simulation();
+  EXPECT_EQ(s.delay_master_to_slave_ticks, 100U);
+  EXPECT_EQ(s.delay_slave_to_master_ticks, 300U);
+  EXPECT_EQ(s.ticks, 20000U);
+  EXPECT_EQ(s.master.axes, 1);
+  EXPECT_EQ(s.slave.axis.size(), 1U);
+  EXPECT_EQ(s.human.size(), 1U);
+  EXPECT_EQ(s.environment.size(), 1U);
+  EXPECT_EQ(s.master_plant.size(), 1U);
+  EXPECT_EQ(s.slave_plant.size(), 1U);
+  // The paper's 0.25 s each way, and another period: 2 ms period, 0.1 s -> 50 ticks.
+  EXPECT_EQ(loadConfig(kPaper).simulation().delay_master_to_slave_ticks, 250U);
+  const SystemConfig p =
+      loadConfig(kPaper, {"timing.control_period_s=0.002", "link.delay_master_to_slave_s=0.1"});
+  EXPECT_EQ(p.simulation().delay_master_to_slave_ticks, 50U);
+  EXPECT_EQ(p.simulation().delay_slave_to_master_ticks, 125U);
+  EXPECT_EQ(p.simulation().ticks, 10000U);
+  EXPECT_EQ(p.master.axis[0].observer.substeps_per_period, 200);
+  EXPECT_EQ(p.master_plant[0].substeps_per_period, 20);
+}
+
+// --------------------------------------------------------------------------------------------
+// Inputs that once slipped through the loader (regression tests)
+// --------------------------------------------------------------------------------------------
+
+// A key given twice in one map: yaml-cpp keeps both pairs and a lookup finds the first, so a
+// second value would be ignored without a word. The loader rejects duplicates.
+TEST(ConfigRegression, DuplicateKeyIsRejected) {
+  expectKeyError(textError(replaced(paperText(), "    gain_Kg: 50.0\n",
+                                    "    gain_Kg: 50.0\n    gain_Kg: 80.0\n")),
+                 "test.yaml", "slave.controller.gain_Kg", "");
+}
+
+// A map key that is not a scalar ("[1, 2]: 3") must name the map it is in.
+TEST(ConfigRegression, NonScalarKeyNamesItsMap) {
+  const std::string msg = textError(replaced(paperText(), "plant:       { mass_kg: 5.0,",
+                                             "plant:       { [1, 2]: 3, mass_kg: 5.0,"));
+  expectOneLineFromFile(msg, "test.yaml");
+  EXPECT_HAS(msg, "master.plant");
+}
+
+// A delay of 2^32 periods would wrap the 32-bit tick count to 0: delays are bounded.
+TEST(ConfigRegression, DelayTooLongForTheTickCounterIsRejected) {
+  expectSetError({"link.delay_master_to_slave_s=4294967.296"}, "link.delay_master_to_slave_s", "");
+  expectSetError({"link.delay_slave_to_master_s=5000000"}, "link.delay_slave_to_master_s", "");
+}
+
+// A duration below one period would give a zero-tick run, and 1e300 s would overflow llround.
+TEST(ConfigRegression, DurationGivingNoTicksOrTooManyIsRejected) {
+  expectSetError({"timing.duration_s=0.0004"}, "timing.duration_s", "");
+  expectSetError({"timing.duration_s=1e300"}, "timing.duration_s", "");
+}
+
+}  // namespace
