@@ -71,6 +71,7 @@ SlidingModeObserver::Output SlidingModeObserver::step(double measured_position_m
                                           s.z2_m_per_s2
                                     : 0.0;
   const double period_s = h * static_cast<double>(n);
+  const double inv_lambda1_h = 1.0 / (c.lambda1_m_per_s * h);  // hoisted: no divide per sub-step
 
   double x1 = s.position_m;
   double x2 = s.velocity_m_per_s;
@@ -87,7 +88,7 @@ SlidingModeObserver::Output SlidingModeObserver::step(double measured_position_m
       const double y_end =
           y_start + dy * static_cast<double>(i) - 0.5 * accel_hat * tau * (period_s - tau);
       const double r = y_end - x1 - h * x2;
-      v1 = c.lambda1_m_per_s * std::clamp(r / (c.lambda1_m_per_s * h), -1.0, 1.0);
+      v1 = c.lambda1_m_per_s * std::clamp(r * inv_lambda1_h, -1.0, 1.0);
       e1 = y_end - x1;
     } else {
       e1 = measured_position_m - x1;
