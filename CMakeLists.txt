@@ -3,6 +3,7 @@ project(teleop_dds VERSION 0.1.0 DESCRIPTION "Bilateral teleoperation over DDS w
 
 option(TELEOP_BUILD_TESTS "Build the unit, scenario and integration tests" ON)
 option(TELEOP_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
+option(TELEOP_BUILD_DDS "Build the DDS layers, the nodes and the recorder (needs Fast DDS)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -24,7 +25,20 @@ find_package(CLI11 REQUIRED)
 add_subdirectory(common/core)
 add_subdirectory(common/config)
 add_subdirectory(common/telemetry)
+add_subdirectory(common/hw)
 add_subdirectory(tools/teleop_sim)
+
+if(TELEOP_BUILD_DDS)
+  find_package(Threads REQUIRED)
+  find_package(fastcdr REQUIRED)
+  find_package(fastrtps REQUIRED)
+  include(TeleopIdl)
+  add_subdirectory(idl)
+  add_subdirectory(common/dds)
+  add_subdirectory(common/runtime)
+  add_subdirectory(master_node)
+  add_subdirectory(slave_node)
+endif()
 
 if(TELEOP_BUILD_TESTS)
   enable_testing()

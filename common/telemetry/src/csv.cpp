@@ -1,5 +1,6 @@
 #include "teleop/telemetry/csv.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -13,23 +14,44 @@ const std::vector<std::string>& csvQuantities() {
   return q;
 }
 
-std::vector<std::string> csvHeader(int axes) {
-  std::vector<std::string> h{"t"};
-  for (int i = 0; i < axes; ++i) {
-    for (const std::string& q : csvQuantities()) {
-      h.push_back(axes == 1 ? q : q + "_" + std::to_string(i));
+namespace {
+
+std::vector<std::size_t> selection(CsvColumns columns) {
+  static const std::vector<std::string> master = {"xm", "xm_hat", "vm", "vm_hat",
+                                                  "Fh", "Fh_hat", "um"};
+  const auto& q = csvQuantities();
+  std::vector<std::size_t> out;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const bool is_master = std::find(master.begin(), master.end(), q[i]) != master.end();
+    if (columns == CsvColumns::kAll || (columns == CsvColumns::kMaster) == is_master) {
+      out.push_back(i);
     }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> csvHeader(int axes, CsvColumns columns) {
+  std::vector<std::string> h{"t"};
+  const auto& q = csvQuantities();
+  const std::vector<std::size_t> sel = selection(columns);
+  for (int i = 0; i < axes; ++i) {
+    for (std::size_t k : sel) h.push_back(axes == 1 ? q[k] : q[k] + "_" + std::to_string(i));
   }
   return h;
 }
 
-CsvWriter::CsvWriter(const std::string& path, int axes)
-    : path_(path), axes_(axes), file_(std::fopen(path.c_str(), "w")) {
+CsvWriter::CsvWriter(const std::string& path, int axes, CsvColumns columns)
+    : path_(path),
+      axes_(axes),
+      selected_(selection(columns)),
+      file_(std::fopen(path.c_str(), "w")) {
   if (file_ == nullptr) {
     throw std::runtime_error("cannot open CSV file '" + path +
                              "' for writing: " + std::strerror(errno));
   }
-  const std::vector<std::string> header = csvHeader(axes);
+  const std::vector<std::string> header = csvHeader(axes, columns);
   for (std::size_t i = 0; i < header.size(); ++i) {
     std::fprintf(file_, i == 0 ? "%s" : ",%s", header[i].c_str());
   }
@@ -46,7 +68,7 @@ void CsvWriter::write(const core::TelemetryRow& r) {
     const double v[] = {r.xm[i],     r.xm_hat[i], r.vm[i],     r.vm_hat[i], r.xs[i],
                         r.xs_hat[i], r.vs[i],     r.vs_hat[i], r.fh[i],     r.fh_hat[i],
                         r.fe[i],     r.fe_hat[i], r.um[i],     r.us[i],     r.s_hat[i]};
-    for (double x : v) std::fprintf(file_, ",%.17g", x);
+    for (std::size_t k : selected_) std::fprintf(file_, ",%.17g", v[k]);
   }
   std::fputc('\n', file_);
 }

@@ -12,15 +12,19 @@ namespace teleop::telemetry {
 /// Column order of the contract: t, then these per axis (unsuffixed for 1 axis, `_i` for N).
 const std::vector<std::string>& csvQuantities();
 
+/// Which quantities a file has: all of them (teleop_sim, the recorder's export) or one side's
+/// (a node's own --csv), in contract order.
+enum class CsvColumns { kAll, kMaster, kSlave };
+
 /// The header names for `axes` axes: "t", "xm", ... or "t", "xm_0", ..., "xm_1", ...
-std::vector<std::string> csvHeader(int axes);
+std::vector<std::string> csvHeader(int axes, CsvColumns columns = CsvColumns::kAll);
 
 /// Writes rows with full double precision (%.17g) so that two runs can be compared exactly.
 /// Buffered stdio; one fprintf per value and no allocation per row.
 class CsvWriter {
  public:
   /// Throws std::runtime_error naming the file if it cannot be opened.
-  CsvWriter(const std::string& path, int axes);
+  CsvWriter(const std::string& path, int axes, CsvColumns columns = CsvColumns::kAll);
   ~CsvWriter();
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
@@ -32,6 +36,7 @@ class CsvWriter {
  private:
   std::string path_;
   int axes_;
+  std::vector<std::size_t> selected_;  ///< indices into csvQuantities()
   std::FILE* file_;
 };
 

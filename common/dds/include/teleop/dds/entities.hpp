@@ -1,0 +1,174 @@
+// RAII wrappers for Fast DDS entities, all made here. QoS comes from the XML profiles under
+// config/fastdds/ (never from code), so a deployment changes transports and QoS without a
+// rebuild.
+#pragma once
+
+#include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
+#include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace teleop::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+/// A DDS setup problem (profile file, entity creation). One line, names what failed.
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Silences Fast DDS's own console log (set TELEOP_DDS_LOG=1 to see it on stderr).
+void configureMiddlewareLog();
+
+/// Loads an XML profiles file into the factory (once per file per process).
+/// Throws DdsError naming the file if it is missing or invalid.
+void loadProfiles(const std::string& xml_path);
+
+/// Owns a DomainParticipant with its one publisher and one subscriber; deleting it deletes
+/// every entity it contains (so no shared-memory segments or ports are left behind).
+class Participant {
+ public:
+  /// `profile` names a <participant> profile in the loaded XML (default "teleop_participant").
+  Participant(std::uint32_t domain, const std::string& profile, const std::string& name);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  [[nodiscard]] fdds::DomainParticipant* get() const { return participant_; }
+  [[nodiscard]] fdds::Publisher* publisher() const { return publisher_; }
+  [[nodiscard]] fdds::Subscriber* subscriber() const { return subscriber_; }
+
+  /// The topic `name` of type PubSubType, registering the type on first use.
+  template <class PubSubType>
+  fdds::Topic* topic(const std::string& name) {
+    auto it = topics_.find(name);
+    if (it != topics_.end()) return it->second;
+    fdds::TypeSupport type(new PubSubType());
+    return makeTopic(name, type);
+  }
+
+ private:
+  fdds::Topic* makeTopic(const std::string& name, fdds::TypeSupport& type);
+
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, fdds::Topic*> topics_;
+};
+
+/// Counts matched peers (for "wait for the peer" and link status).
+class MatchCounter {
+ public:
+  [[nodiscard]] int matched() const { return matched_.load(); }
+
+ protected:
+  std::atomic<int> matched_{0};
+};
+
+/// A typed DataWriter from a <data_writer> profile.
+template <class PubSubType>
+class Writer : private fdds::DataWriterListener, public MatchCounter {
+ public:
+  using Sample = typename PubSubType::type;
+
+  Writer(Participant& participant, const std::string& topic, const std::string& profile)
+      : participant_(participant) {
+    writer_ = participant.publisher()->create_datawriter_with_profile(
+        participant.topic<PubSubType>(topic), profile, this,
+        fdds::StatusMask::publication_matched());
+    if (writer_ == nullptr) {
+      throw DdsError("cannot create a writer on '" + topic + "' with profile '" + profile + "'");
+    }
+  }
+  ~Writer() override {
+    writer_->set_listener(nullptr);
+    participant_.publisher()->delete_datawriter(writer_);
+  }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+
+  /// False if the middleware refused the sample (history full past its blocking time).
+  bool write(const Sample& sample) { return writer_->write(const_cast<Sample*>(&sample)); }
+
+  /// Blocks until every matched reader acknowledged what was written, or the timeout.
+  bool waitForAcks(std::chrono::milliseconds timeout) {
+    const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
+    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout - s);
+    return writer_->wait_for_acknowledgments(
+               eprosima::fastrtps::Duration_t(static_cast<int32_t>(s.count()),
+                                              static_cast<uint32_t>(ns.count()))) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
+
+ private:
+  void on_publication_matched(fdds::DataWriter*,
+                              const fdds::PublicationMatchedStatus& info) override {
+    matched_.store(info.current_count);
+  }
+
+  Participant& participant_;
+  fdds::DataWriter* writer_ = nullptr;
+};
+
+/// A typed DataReader from a <data_reader> profile. The callback runs on a middleware thread:
+/// it must only validate and hand the sample over (no math, no blocking).
+template <class PubSubType>
+class Reader : private fdds::DataReaderListener, public MatchCounter {
+ public:
+  using Sample = typename PubSubType::type;
+  using Callback = std::function<void(const Sample&, const fdds::SampleInfo&)>;
+
+  Reader(Participant& participant, const std::string& topic, const std::string& profile,
+         Callback on_sample)
+      : participant_(participant), on_sample_(std::move(on_sample)) {
+    reader_ = participant.subscriber()->create_datareader_with_profile(
+        participant.topic<PubSubType>(topic), profile, this,
+        fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
+    if (reader_ == nullptr) {
+      throw DdsError("cannot create a reader on '" + topic + "' with profile '" + profile + "'");
+    }
+  }
+  ~Reader() override {
+    reader_->set_listener(nullptr);
+    participant_.subscriber()->delete_datareader(reader_);
+  }
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+ private:
+  void on_data_available(fdds::DataReader* reader) override {
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&scratch_, &info) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) on_sample_(scratch_, info);
+    }
+  }
+  void on_subscription_matched(fdds::DataReader*,
+                               const fdds::SubscriptionMatchedStatus& info) override {
+    matched_.store(info.current_count);
+  }
+
+  Participant& participant_;
+  Callback on_sample_;
+  Sample scratch_;
+  fdds::DataReader* reader_ = nullptr;
+};
+
+}  // namespace teleop::dds

@@ -1,0 +1,92 @@
+#include "teleop/dds/convert.hpp"
+
+#include <cmath>
+
+namespace teleop::dds {
+namespace {
+
+template <class Array>
+bool finite(const Array& a, int axes) {
+  for (int i = 0; i < axes; ++i) {
+    if (!std::isfinite(a[static_cast<std::size_t>(i)])) return false;
+  }
+  return true;
+}
+
+template <class Array>
+void put(const core::AxisVector& v, Array& a) {
+  a.fill(0.0);
+  for (int i = 0; i < v.size(); ++i) a[static_cast<std::size_t>(i)] = v[i];
+}
+
+template <class Array>
+void get(const Array& a, int axes, core::AxisVector& v) {
+  for (int i = 0; i < axes; ++i) v[i] = a[static_cast<std::size_t>(i)];
+}
+
+}  // namespace
+
+SampleCheck check(const msg::MasterState& s, int axes) {
+  if (s.axes() != axes) return SampleCheck::kWrongAxes;
+  const bool ok = finite(s.position_hat_m(), axes) && finite(s.velocity_hat_m_per_s(), axes) &&
+                  finite(s.human_force_hat_N(), axes) && finite(s.injection_m_per_s2(), axes) &&
+                  finite(s.env_force_hat_echo_N(), axes);
+  return ok ? SampleCheck::kOk : SampleCheck::kNonFinite;
+}
+
+SampleCheck check(const msg::SlaveState& s, int axes) {
+  if (s.axes() != axes) return SampleCheck::kWrongAxes;
+  const bool ok = finite(s.env_force_hat_N(), axes) && finite(s.position_hat_m(), axes) &&
+                  finite(s.velocity_hat_m_per_s(), axes);
+  return ok ? SampleCheck::kOk : SampleCheck::kNonFinite;
+}
+
+void toWire(const core::MasterToSlave& in, std::int64_t stamp_ns, std::uint32_t session,
+            msg::MasterState& out) {
+  out.seq(in.seq);
+  out.stamp_ns(stamp_ns);
+  out.session(session);
+  out.axes(static_cast<std::uint8_t>(in.position_hat_m.size()));
+  put(in.position_hat_m, out.position_hat_m());
+  put(in.velocity_hat_m_per_s, out.velocity_hat_m_per_s());
+  put(in.human_force_hat_N, out.human_force_hat_N());
+  put(in.injection_m_per_s2, out.injection_m_per_s2());
+  put(in.env_force_hat_echo_N, out.env_force_hat_echo_N());
+  out.echo_seq(in.echo_seq);
+  out.echo_valid(in.echo_valid);
+}
+
+void toWire(const core::SlaveToMaster& in, std::int64_t stamp_ns, std::uint32_t session,
+            msg::SlaveState& out) {
+  out.seq(in.seq);
+  out.stamp_ns(stamp_ns);
+  out.session(session);
+  out.axes(static_cast<std::uint8_t>(in.env_force_hat_N.size()));
+  put(in.env_force_hat_N, out.env_force_hat_N());
+  put(in.position_hat_m, out.position_hat_m());
+  put(in.velocity_hat_m_per_s, out.velocity_hat_m_per_s());
+}
+
+void fromWire(const msg::MasterState& in, int axes, core::MasterToSlave& out) {
+  out.valid = true;
+  out.seq = in.seq();
+  out.stamp_s = static_cast<double>(in.stamp_ns()) * 1e-9;
+  get(in.position_hat_m(), axes, out.position_hat_m);
+  get(in.velocity_hat_m_per_s(), axes, out.velocity_hat_m_per_s);
+  get(in.human_force_hat_N(), axes, out.human_force_hat_N);
+  get(in.injection_m_per_s2(), axes, out.injection_m_per_s2);
+  get(in.env_force_hat_echo_N(), axes, out.env_force_hat_echo_N);
+  out.echo_seq = in.echo_seq();
+  out.echo_valid = in.echo_valid();
+}
+
+void fromWire(const msg::SlaveState& in, int axes, core::SlaveToMaster& out) {
+  out.valid = true;
+  out.seq = in.seq();
+  out.stamp_s = static_cast<double>(in.stamp_ns()) * 1e-9;
+  get(in.env_force_hat_N(), axes, out.env_force_hat_N);
+  get(in.position_hat_m(), axes, out.position_hat_m);
+  get(in.velocity_hat_m_per_s(), axes, out.velocity_hat_m_per_s);
+}
+
+}  // namespace teleop::dds

@@ -1,0 +1,80 @@
+#include "teleop/dds/entities.hpp"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/log/Log.hpp>
+#include <fastdds/dds/log/StdoutErrConsumer.hpp>
+
+#include <cstdlib>
+
+#include <fstream>
+#include <mutex>
+#include <set>
+
+namespace teleop::dds {
+
+using eprosima::fastrtps::types::ReturnCode_t;
+
+void configureMiddlewareLog() {
+  // Fast DDS logs multi-line, coloured messages to stdout; we report problems ourselves in one
+  // line. TELEOP_DDS_LOG=1 brings its log back (on stderr) for debugging.
+  const char* env = std::getenv("TELEOP_DDS_LOG");
+  fdds::Log::ClearConsumers();
+  if (env != nullptr && std::string(env) == "1") {
+    fdds::Log::RegisterConsumer(std::make_unique<fdds::StdoutErrConsumer>());
+    fdds::Log::SetVerbosity(fdds::Log::Kind::Warning);
+  }
+}
+
+void loadProfiles(const std::string& xml_path) {
+  static std::mutex mutex;
+  static std::set<std::string> loaded;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (loaded.count(xml_path) != 0) return;
+  if (!std::ifstream(xml_path)) throw DdsError(xml_path + ": cannot open DDS profile file");
+  if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(xml_path) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw DdsError(xml_path + ": not a valid Fast DDS XML profile file");
+  }
+  loaded.insert(xml_path);
+}
+
+Participant::Participant(std::uint32_t domain, const std::string& profile,
+                         const std::string& name) {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError("no participant profile '" + profile + "' in the loaded DDS profiles");
+  }
+  qos.name(name);
+  participant_ = factory->create_participant(domain, qos);
+  if (participant_ == nullptr) {
+    throw DdsError("cannot create a DDS participant on domain " + std::to_string(domain) +
+                   " with profile '" + profile + "'");
+  }
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    participant_->delete_contained_entities();
+    factory->delete_participant(participant_);
+    throw DdsError("cannot create a DDS publisher/subscriber");
+  }
+}
+
+Participant::~Participant() {
+  if (participant_ == nullptr) return;
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+fdds::Topic* Participant::makeTopic(const std::string& name, fdds::TypeSupport& type) {
+  if (participant_->find_type(type.get_type_name()).empty() &&
+      type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError("cannot register the type of topic '" + name + "'");
+  }
+  fdds::Topic* topic = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) throw DdsError("cannot create topic '" + name + "'");
+  topics_[name] = topic;
+  return topic;
+}
+
+}  // namespace teleop::dds

@@ -1,0 +1,49 @@
+// The simulated plant behind the Device interface: the paper's mass-spring-damper with the world
+// model (the operator at the master, the environment at the slave).
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "teleop/config/config.hpp"
+#include "teleop/core/plant.hpp"
+#include "teleop/core/world.hpp"
+#include "teleop/hw/device.hpp"
+
+namespace teleop::hw {
+
+enum class Side { kMaster, kSlave };
+
+class SimulatedDevice final : public Device {
+ public:
+  struct Config {
+    Side side = Side::kMaster;
+    std::vector<core::PlantSimulator::Config> plant;  ///< per axis
+    std::vector<core::HumanForce::Config> human;      ///< per axis (master)
+    std::vector<core::Environment::Config> environment;  ///< per axis (slave)
+  };
+
+  /// The device a SystemConfig describes for one side (the same plant teleop_sim integrates).
+  static Config fromSystem(const config::SystemConfig& system, Side side);
+
+  /// Throws std::invalid_argument for inconsistent axis counts.
+  explicit SimulatedDevice(Config config);
+
+  [[nodiscard]] int axes() const override { return axes_; }
+  Result configure() override;
+  Result activate() override;
+  Result deactivate() override;
+  Result read(double t_s, double dt_s, Reading& out) override;
+  Result write(double t_s, double dt_s, const core::AxisVector& command_N) override;
+
+ private:
+  Config config_;
+  int axes_;
+  bool configured_ = false;
+  bool active_ = false;
+  std::vector<core::PlantSimulator> plant_;
+  std::vector<core::HumanForce> human_;
+  std::vector<core::Environment> environment_;
+};
+
+}  // namespace teleop::hw

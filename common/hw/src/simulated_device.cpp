@@ -1,0 +1,99 @@
+#include "teleop/hw/simulated_device.hpp"
+
+#include <stdexcept>
+#include <utility>
+
+namespace teleop::hw {
+
+SimulatedDevice::Config SimulatedDevice::fromSystem(const config::SystemConfig& system, Side side) {
+  Config c;
+  c.side = side;
+  c.plant = side == Side::kMaster ? system.master_plant : system.slave_plant;
+  if (side == Side::kMaster) {
+    c.human = system.human;
+  } else {
+    c.environment = system.environment;
+  }
+  return c;
+}
+
+SimulatedDevice::SimulatedDevice(Config config)
+    : config_(std::move(config)), axes_(static_cast<int>(config_.plant.size())) {
+  if (axes_ < 1 || axes_ > core::kMaxAxes) {
+    throw std::invalid_argument("SimulatedDevice: needs 1 to 6 axes");
+  }
+  const auto n = config_.plant.size();
+  if (config_.side == Side::kMaster ? config_.human.size() != n
+                                    : config_.environment.size() != n) {
+    throw std::invalid_argument("SimulatedDevice: one world model per axis is needed");
+  }
+}
+
+Result SimulatedDevice::configure() {
+  plant_.clear();
+  human_.clear();
+  environment_.clear();
+  for (std::size_t i = 0; i < config_.plant.size(); ++i) {
+    plant_.emplace_back(config_.plant[i]);
+    if (config_.side == Side::kMaster) {
+      human_.emplace_back(config_.human[i]);
+    } else {
+      environment_.emplace_back(config_.environment[i]);
+    }
+  }
+  configured_ = true;
+  return Result::success();
+}
+
+Result SimulatedDevice::activate() {
+  if (!configured_) return Result::error("activate() before configure()");
+  active_ = true;
+  return Result::success();
+}
+
+Result SimulatedDevice::deactivate() {
+  active_ = false;
+  return Result::success();
+}
+
+Result SimulatedDevice::read(double t_s, double /*dt_s*/, Reading& out) {
+  if (!configured_) return Result::error("read() before configure()");
+  if (out.position_m.size() != axes_) {
+    out.position_m = core::zeroAxes(axes_);
+    out.true_position_m = core::zeroAxes(axes_);
+    out.true_velocity_m_per_s = core::zeroAxes(axes_);
+    out.true_force_N = core::zeroAxes(axes_);
+  }
+  out.truth_known = true;
+  for (int i = 0; i < axes_; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    const core::PlantState& s = plant_[ui].state();
+    out.position_m[i] = s.position_m;
+    out.true_position_m[i] = s.position_m;
+    out.true_velocity_m_per_s[i] = s.velocity_m_per_s;
+    out.true_force_N[i] = config_.side == Side::kMaster
+                              ? human_[ui].force_N(t_s)
+                              : environment_[ui].force_N(s.position_m, s.velocity_m_per_s);
+  }
+  return Result::success();
+}
+
+Result SimulatedDevice::write(double t_s, double /*dt_s*/, const core::AxisVector& command_N) {
+  if (!configured_) return Result::error("write() before configure()");
+  if (command_N.size() != axes_) return Result::error("command has the wrong axis count");
+  // The plant keeps moving whether or not we drive it; an inactive device ignores commands.
+  for (int i = 0; i < axes_; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    const double u = active_ ? command_N[i] : 0.0;
+    if (config_.side == Side::kMaster) {
+      const core::HumanForce& human = human_[ui];
+      plant_[ui].step(t_s, u, [&human](double ts, double, double) { return human.force_N(ts); });
+    } else {
+      const core::Environment& env = environment_[ui];
+      plant_[ui].step(t_s, u, [&env](double, double x, double v) { return -env.force_N(x, v); });
+    }
+  }
+  return Result::success();
+}
+
+}  // namespace teleop::hw

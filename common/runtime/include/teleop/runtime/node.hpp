@@ -1,0 +1,55 @@
+// The node loop shared by master_node and slave_node: device -> side (observer + controller) ->
+// device, with the peer's samples coming over DDS through the delay injection.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "teleop/hw/simulated_device.hpp"
+
+namespace teleop::runtime {
+
+enum class ClockMode {
+  /// Periodic at the control rate on CLOCK_MONOTONIC with absolute deadlines; the injected
+  /// delay holds each received sample until arrival + delay.
+  kRealtime,
+  /// Simulated time: tick k runs once the peer's sample for tick k - D is held (D = delay /
+  /// period, at least 1). Deterministic, and equal to teleop_sim sample for sample.
+  kLockstep,
+};
+
+/// Exit codes of the node executables.
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitRuntimeError = 1,  ///< a failure while running (no peer, lost peer, device error)
+  kExitBadInput = 2,      ///< command line, config or DDS profile problem
+};
+
+struct NodeOptions {
+  hw::Side side = hw::Side::kMaster;
+  std::string config_path;
+  std::vector<std::string> overrides;  ///< --set key.path=value
+  ClockMode clock = ClockMode::kRealtime;
+  double duration_s = -1.0;  ///< < 0: timing.duration_s from the config
+  std::uint32_t domain = 0;
+  std::string dds_profile;   ///< XML profiles file; empty: the built-in default (loopback)
+  std::string participant_profile = "teleop_participant";
+  std::string csv_path;      ///< this node's telemetry, teleop_sim's column names for its side
+  double peer_timeout_s = 30.0;  ///< how long to wait for the peer (start, and lock-step data)
+  int rt_priority = 0;       ///< > 0: SCHED_FIFO at this priority and mlockall (warn if denied)
+  bool quiet = false;        ///< no live status line
+  double status_interval_s = 0.5;
+};
+
+/// Runs one node to completion (duration reached, or SIGINT/SIGTERM). Prints errors as one
+/// line on stderr and a summary at exit; returns an ExitCode.
+int runNode(const NodeOptions& options);
+
+/// Parses the command line (CLI11) and runs the node: the whole of a node's main().
+int nodeMain(hw::Side side, int argc, char** argv);
+
+/// The profile file used when --dds-profile is not given.
+std::string defaultDdsProfile();
+
+}  // namespace teleop::runtime

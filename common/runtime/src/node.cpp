@@ -1,0 +1,716 @@
+#include "teleop/runtime/node.hpp"
+
+#include <semaphore.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cinttypes>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <memory>
+#include <random>
+#include <thread>
+
+#include "teleop.h"
+#include "teleopPubSubTypes.h"
+#include "teleop/config/config.hpp"
+#include "teleop/core/sides.hpp"
+#include "teleop/dds/convert.hpp"
+#include "teleop/dds/delay_injector.hpp"
+#include "teleop/dds/entities.hpp"
+#include "teleop/dds/link_health.hpp"
+#include "teleop/dds/spsc_queue.hpp"
+#include "teleop/telemetry/csv.hpp"
+
+namespace teleop::runtime {
+namespace {
+
+// ------------------------------------------------------------------------------------------
+// Process-wide: the stop request from SIGINT/SIGTERM.
+
+std::atomic<bool> g_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs a lock-free flag");
+
+extern "C" void onStopSignal(int /*signal*/) { g_stop.store(true); }
+
+void installSignalHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = onStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+std::int64_t monotonicNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+timespec toTimespec(std::int64_t ns) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(ns / 1000000000LL);
+  ts.tv_nsec = static_cast<long>(ns % 1000000000LL);
+  return ts;
+}
+
+/// Waits on `sem` until CLOCK_REALTIME-free deadline `ns_from_now` (sem_clockwait is glibc 2.30+).
+void semWaitFor(sem_t* sem, std::int64_t ns_from_now) {
+  timespec deadline = toTimespec(monotonicNs() + ns_from_now);
+  while (sem_clockwait(sem, CLOCK_MONOTONIC, &deadline) != 0 && errno == EINTR) {
+  }
+}
+
+// ------------------------------------------------------------------------------------------
+// Latency statistics without allocation in the loop: a fixed histogram in microseconds.
+
+class Histogram {
+ public:
+  void add(std::int64_t ns) {
+    const std::int64_t us = std::max<std::int64_t>(0, ns / 1000);
+    ++bins_[static_cast<std::size_t>(std::min<std::int64_t>(us, kBins - 1))];
+    ++count_;
+    max_ns_ = std::max(max_ns_, ns);
+  }
+  [[nodiscard]] std::uint64_t count() const { return count_; }
+  [[nodiscard]] double maxUs() const { return static_cast<double>(max_ns_) / 1000.0; }
+  /// The q-quantile in microseconds (bin resolution 1 us; the last bin is open-ended).
+  [[nodiscard]] double quantileUs(double q) const {
+    if (count_ == 0) return 0.0;
+    const auto target = static_cast<std::uint64_t>(q * static_cast<double>(count_ - 1)) + 1;
+    std::uint64_t seen = 0;
+    for (std::size_t i = 0; i < bins_.size(); ++i) {
+      seen += bins_[i];
+      if (seen >= target) return static_cast<double>(i);
+    }
+    return static_cast<double>(kBins - 1);
+  }
+
+ private:
+  static constexpr std::int64_t kBins = 100000;  // 100 ms in 1 us bins
+  std::vector<std::uint64_t> bins_ = std::vector<std::uint64_t>(kBins, 0);
+  std::uint64_t count_ = 0;
+  std::int64_t max_ns_ = 0;
+};
+
+// ------------------------------------------------------------------------------------------
+// What differs between the two nodes.
+
+struct MasterTraits {
+  using Side = core::MasterSide;
+  using OutWire = msg::MasterState;
+  using OutWirePubSub = msg::MasterStatePubSubType;
+  using InWire = msg::SlaveState;
+  using InWirePubSub = msg::SlaveStatePubSubType;
+  using InCore = core::SlaveToMaster;
+  static constexpr hw::Side kSide = hw::Side::kMaster;
+  static constexpr msg::Role kRole = msg::Role::MASTER;
+  static constexpr const char* kName = "master";
+  static constexpr const char* kPeer = "slave_node";
+  static constexpr const char* kOutTopic = "teleop/master_state";
+  static constexpr const char* kInTopic = "teleop/slave_state";
+  static constexpr const char* kTelemetryTopic = "teleop/master_telemetry";
+  static constexpr telemetry::CsvColumns kColumns = telemetry::CsvColumns::kMaster;
+
+  static const Side::Config& sideConfig(const config::SystemConfig& c) { return c.master; }
+  static std::uint32_t inDelayTicks(const config::SystemConfig& c) {
+    return c.delaySlaveToMasterTicks();
+  }
+  static double inDelayS(const config::SystemConfig& c) { return c.delay_slave_to_master_s; }
+  static const core::MasterToSlave& outgoing(const Side::Result& r) { return r.to_slave; }
+
+  static void fillRow(const hw::Reading& rd, const Side::Telemetry& t, core::TelemetryRow& row) {
+    row.xm = rd.true_position_m;
+    row.vm = rd.true_velocity_m_per_s;
+    row.fh = rd.true_force_N;
+    row.xm_hat = t.position_hat_m;
+    row.vm_hat = t.velocity_hat_m_per_s;
+    row.fh_hat = t.human_force_hat_N;
+    row.um = t.command_N;
+  }
+  static void fillTelemetry(const Side::Telemetry& t, msg::Telemetry& m) {
+    put(t.position_hat_m, m.position_hat_m());
+    put(t.velocity_hat_m_per_s, m.velocity_hat_m_per_s());
+    put(t.human_force_hat_N, m.force_hat_N());
+    put(t.env_force_hat_delayed_N, m.peer_force_N());
+    put(t.command_N, m.command_N());
+    m.sliding_variable().fill(0.0);
+  }
+  /// Live status: tick, the operator force estimate, the reflected force.
+  static void status(const Side::Telemetry& t, char* buf, std::size_t n) {
+    std::snprintf(buf, n, "Fh^ %+7.2f N  Fe^d %+7.2f N  um %+8.2f N", t.human_force_hat_N[0],
+                  t.env_force_hat_delayed_N[0], t.command_N[0]);
+  }
+
+  template <class Array>
+  static void put(const core::AxisVector& v, Array& a) {
+    a.fill(0.0);
+    for (int i = 0; i < v.size(); ++i) a[static_cast<std::size_t>(i)] = v[i];
+  }
+};
+
+struct SlaveTraits {
+  using Side = core::SlaveSide;
+  using OutWire = msg::SlaveState;
+  using OutWirePubSub = msg::SlaveStatePubSubType;
+  using InWire = msg::MasterState;
+  using InWirePubSub = msg::MasterStatePubSubType;
+  using InCore = core::MasterToSlave;
+  static constexpr hw::Side kSide = hw::Side::kSlave;
+  static constexpr msg::Role kRole = msg::Role::SLAVE;
+  static constexpr const char* kName = "slave";
+  static constexpr const char* kPeer = "master_node";
+  static constexpr const char* kOutTopic = "teleop/slave_state";
+  static constexpr const char* kInTopic = "teleop/master_state";
+  static constexpr const char* kTelemetryTopic = "teleop/slave_telemetry";
+  static constexpr telemetry::CsvColumns kColumns = telemetry::CsvColumns::kSlave;
+
+  static const Side::Config& sideConfig(const config::SystemConfig& c) { return c.slave; }
+  static std::uint32_t inDelayTicks(const config::SystemConfig& c) {
+    return c.delayMasterToSlaveTicks();
+  }
+  static double inDelayS(const config::SystemConfig& c) { return c.delay_master_to_slave_s; }
+  static const core::SlaveToMaster& outgoing(const Side::Result& r) { return r.to_master; }
+
+  static void fillRow(const hw::Reading& rd, const Side::Telemetry& t, core::TelemetryRow& row) {
+    row.xs = rd.true_position_m;
+    row.vs = rd.true_velocity_m_per_s;
+    row.fe = rd.true_force_N;
+    row.xs_hat = t.position_hat_m;
+    row.vs_hat = t.velocity_hat_m_per_s;
+    row.fe_hat = t.env_force_hat_N;
+    row.us = t.command_N;
+    row.s_hat = t.sliding_variable;
+  }
+  static void fillTelemetry(const Side::Telemetry& t, msg::Telemetry& m) {
+    MasterTraits::put(t.position_hat_m, m.position_hat_m());
+    MasterTraits::put(t.velocity_hat_m_per_s, m.velocity_hat_m_per_s());
+    MasterTraits::put(t.env_force_hat_N, m.force_hat_N());
+    m.peer_force_N().fill(0.0);
+    MasterTraits::put(t.master_position_hat_delayed_m, m.reference_position_m());
+    MasterTraits::put(t.command_N, m.command_N());
+    MasterTraits::put(t.sliding_variable, m.sliding_variable());
+  }
+  /// Live status: tracking error against the delayed master, the environment force estimate.
+  static void status(const Side::Telemetry& t, char* buf, std::size_t n) {
+    std::snprintf(buf, n, "e %+8.4f m  Fe^ %+7.2f N  s^ %+7.4f  us %+8.2f N",
+                  t.position_error_m[0], t.env_force_hat_N[0], t.sliding_variable[0],
+                  t.command_N[0]);
+  }
+};
+
+// ------------------------------------------------------------------------------------------
+
+/// What the loop hands the I/O thread every tick (copied into a preallocated queue).
+template <class Tr>
+struct TickRecord {
+  std::uint64_t tick = 0;
+  std::int64_t stamp_ns = 0;
+  hw::Reading reading;
+  typename Tr::Side::Telemetry side;
+  std::uint64_t peer_seq = 0;
+  std::int64_t peer_age_ns = 0;
+  std::uint64_t received = 0;
+  std::uint64_t lost = 0;
+  std::uint64_t rejected = 0;
+  std::uint64_t overruns = 0;
+};
+
+template <class Tr>
+struct Inbound {
+  typename Tr::InWire sample;
+  std::int64_t arrival_ns = 0;
+};
+
+template <class Tr>
+class Node {
+ public:
+  Node(const NodeOptions& options, const config::SystemConfig& cfg)
+      : opt_(options),
+        cfg_(cfg),
+        axes_(cfg.axes),
+        period_ns_(std::llround(cfg.control_period_s * 1e9)),
+        ticks_(cfg.durationTicks()),
+        in_delay_ticks_(Tr::inDelayTicks(cfg)),
+        side_(Tr::sideConfig(cfg)),
+        device_(hw::SimulatedDevice::fromSystem(cfg, Tr::kSide)),
+        // The lock-step pipeline holds at most both delays' worth of samples.
+        capacity_(std::max<std::size_t>(4096, 2 * (cfg.delayMasterToSlaveTicks() +
+                                                   cfg.delaySlaveToMasterTicks()) + 64)),
+        inbox_(capacity_),
+        state_out_(capacity_),
+        records_(capacity_),
+        injector_(dds::DelayConfig{std::llround(Tr::inDelayS(cfg) * 1e9), 0, true, 0.0, 1},
+                  capacity_),
+        slots_(capacity_),
+        slot_seq_(capacity_, UINT64_MAX) {
+    std::random_device rd;
+    session_ = static_cast<std::uint32_t>(rd()) | 1U;
+    sem_init(&inbox_sem_, 0, 0);
+    sem_init(&io_sem_, 0, 0);
+    peer_ = Tr::InCore::zeros(axes_);
+  }
+
+  ~Node() {
+    sem_destroy(&inbox_sem_);
+    sem_destroy(&io_sem_);
+  }
+
+  int run() {
+    const hw::Result conf = device_.configure();
+    if (!conf.ok()) return fail(std::string("device configure failed: ") + conf.message);
+    const hw::Result act = device_.activate();
+    if (!act.ok()) return fail(std::string("device activate failed: ") + act.message);
+
+    dds::Participant participant(opt_.domain, opt_.participant_profile,
+                                 std::string("teleop_") + Tr::kName);
+    dds::Writer<typename Tr::OutWirePubSub> state_writer(participant, Tr::kOutTopic,
+                                                         "state_writer");
+    dds::Writer<msg::TelemetryPubSubType> telemetry_writer(participant, Tr::kTelemetryTopic,
+                                                           "telemetry_writer");
+    dds::Writer<msg::StatusPubSubType> status_writer(
+        participant, std::string("teleop/") + Tr::kName + "_status", "status_writer");
+    dds::Reader<typename Tr::InWirePubSub> state_reader(
+        participant, Tr::kInTopic, "state_reader",
+        [this](const typename Tr::InWire& s, const dds::fdds::SampleInfo&) { onPeerSample(s); });
+    const std::string peer_status_topic =
+        std::string("teleop/") + (Tr::kSide == hw::Side::kMaster ? "slave" : "master") + "_status";
+    dds::Reader<msg::StatusPubSubType> status_reader(
+        participant, peer_status_topic, "status_reader",
+        [this](const msg::Status& s, const dds::fdds::SampleInfo&) {
+          peer_mode_.store(static_cast<int>(s.mode()));
+          peer_session_.store(s.session());
+        });
+
+    publishStatus(status_writer, msg::Mode::WAITING_FOR_PEER, false);
+    if (!quiet()) {
+      std::fprintf(stderr, "%s_node: waiting for %s on DDS domain %u (session %08x)\n",
+                   Tr::kName, Tr::kPeer, opt_.domain, session_);
+    }
+    const int wait = waitForPeer(state_writer, state_reader, status_writer);
+    if (wait != kExitOk) return wait;
+
+    std::thread io([&] { ioThread(state_writer, telemetry_writer); });
+    if (opt_.clock == ClockMode::kRealtime) prepareRealtime();
+    const std::int64_t wall_start = monotonicNs();
+    const bool completed = opt_.clock == ClockMode::kRealtime ? loopRealtime() : loopLockstep();
+    const std::int64_t wall_ns = monotonicNs() - wall_start;
+    device_.deactivate();
+
+    io_stop_.store(true);
+    sem_post(&io_sem_);
+    io.join();
+    publishStatus(status_writer, msg::Mode::STOPPED, true);
+    // Let the peer (and a recorder) acknowledge everything before the writers go away.
+    state_writer.waitForAcks(std::chrono::milliseconds(2000));
+    telemetry_writer.waitForAcks(std::chrono::milliseconds(2000));
+    status_writer.waitForAcks(std::chrono::milliseconds(500));
+
+    summary(wall_ns, completed);
+    if (!error_.empty()) return fail(error_);
+    return kExitOk;
+  }
+
+ private:
+  [[nodiscard]] bool quiet() const { return opt_.quiet; }
+
+  int fail(const std::string& what) {
+    std::fprintf(stderr, "%s_node: %s\n", Tr::kName, what.c_str());
+    return kExitRuntimeError;
+  }
+
+  // -- middleware threads: validate and hand over, nothing else -----------------------------
+
+  void onPeerSample(const typename Tr::InWire& s) {
+    if (dds::check(s, axes_) != dds::SampleCheck::kOk) {
+      rejected_.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    if (!inbox_.push(Inbound<Tr>{s, monotonicNs()})) {
+      inbox_overflow_.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    sem_post(&inbox_sem_);
+  }
+
+  // -- start -------------------------------------------------------------------------------
+
+  void publishStatus(dds::Writer<msg::StatusPubSubType>& w, msg::Mode mode, bool finished) {
+    msg::Status s;
+    s.role(Tr::kRole);
+    s.mode(mode);
+    s.session(session_);
+    s.tick(ticks_done_);
+    s.state_published(state_published_.load());
+    s.telemetry_published(telemetry_published_.load());
+    s.finished(finished);
+    w.write(s);
+  }
+
+  int waitForPeer(dds::Writer<typename Tr::OutWirePubSub>& writer,
+                  dds::Reader<typename Tr::InWirePubSub>& reader,
+                  dds::Writer<msg::StatusPubSubType>& status_writer) {
+    const std::int64_t deadline = monotonicNs() + std::llround(opt_.peer_timeout_s * 1e9);
+    auto timedOut = [&] {
+      std::fprintf(stderr,
+                   "%s_node: no %s found on DDS domain %u within %.0f s (start it with the same "
+                   "--domain and --dds-profile)\n",
+                   Tr::kName, Tr::kPeer, opt_.domain, opt_.peer_timeout_s);
+      return kExitRuntimeError;
+    };
+    // Both directions matched: every sample we write from now on reaches the peer.
+    while (writer.matched() < 1 || reader.matched() < 1) {
+      if (g_stop.load()) return kExitOk;
+      if (monotonicNs() > deadline) return timedOut();
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    if (opt_.clock == ClockMode::kLockstep) return kExitOk;
+    // Real time: a shared start so both tick counters agree. The master starts and announces
+    // it; the slave starts when the announcement arrives (one network latency later).
+    if (Tr::kSide == hw::Side::kMaster) {
+      publishStatus(status_writer, msg::Mode::RUNNING, false);
+      return kExitOk;
+    }
+    while (peer_mode_.load() != static_cast<int>(msg::Mode::RUNNING)) {
+      if (g_stop.load()) return kExitOk;
+      if (monotonicNs() > deadline) return timedOut();
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    publishStatus(status_writer, msg::Mode::RUNNING, false);
+    return kExitOk;
+  }
+
+  void prepareRealtime() {
+    prctl(PR_SET_TIMERSLACK, 1UL);  // wake up within 1 ns of the deadline, not 50 us
+    if (opt_.rt_priority > 0) {
+      sched_param sp{};
+      sp.sched_priority = opt_.rt_priority;
+      if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+        std::fprintf(stderr, "%s_node: warning: SCHED_FIFO %d not permitted (%s); running "
+                     "with the default scheduler\n", Tr::kName, opt_.rt_priority,
+                     std::strerror(errno));
+      }
+      if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+        std::fprintf(stderr, "%s_node: warning: mlockall not permitted (%s)\n", Tr::kName,
+                     std::strerror(errno));
+      }
+    }
+  }
+
+  // -- the loop ----------------------------------------------------------------------------
+
+  /// One control period. No allocation, no locks, no stdout, no exceptions.
+  bool tickOnce(std::uint64_t tick, std::int64_t stamp_ns) {
+    const double t = static_cast<double>(tick) * cfg_.control_period_s;
+    const hw::Result rd = device_.read(t, cfg_.control_period_s, record_.reading);
+    if (!rd.ok()) {
+      device_error_ = rd.message;
+      return false;
+    }
+    side_.step(tick, record_.reading.position_m, peer_, result_);
+    dds::toWire(Tr::outgoing(result_), stamp_ns, session_, out_wire_);
+    if (!state_out_.push(out_wire_)) state_out_overflow_.fetch_add(1, std::memory_order_relaxed);
+    const hw::Result wr = device_.write(t, cfg_.control_period_s, result_.command_N);
+    if (!wr.ok()) {
+      device_error_ = wr.message;
+      return false;
+    }
+    record_.tick = tick;
+    record_.stamp_ns = stamp_ns;
+    record_.side = result_.telemetry;
+    record_.peer_seq = health_.lastSeq();
+    record_.peer_age_ns = opt_.clock == ClockMode::kRealtime ? health_.silenceNs(stamp_ns) : 0;
+    record_.received = health_.received();
+    record_.lost = health_.lost() + injector_.droppedByLoss();
+    record_.rejected = rejected_.load(std::memory_order_relaxed);
+    record_.overruns = overruns_;
+    if (!records_.push(record_)) records_overflow_.fetch_add(1, std::memory_order_relaxed);
+    sem_post(&io_sem_);
+    ticks_done_ = tick + 1;
+    return true;
+  }
+
+  bool loopRealtime() {
+    const std::int64_t start = monotonicNs();
+    for (std::uint64_t k = 0; k < ticks_ && !g_stop.load(std::memory_order_relaxed); ++k) {
+      const std::int64_t deadline = start + static_cast<std::int64_t>(k) * period_ns_;
+      const timespec ts = toTimespec(deadline);
+      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+      }
+      const std::int64_t now = monotonicNs();
+      lateness_.add(now - deadline);
+      // Samples that arrived are held until arrival + delay, then the newest is used.
+      Inbound<Tr> in;
+      while (inbox_.pop(in)) injector_.arrive(in, in.arrival_ns);
+      injector_.release(now, [this](const Inbound<Tr>& s, std::int64_t release_ns) {
+        if (health_.accept(s.sample.seq(), release_ns, s.sample.stamp_ns(), s.arrival_ns)) {
+          dds::fromWire(s.sample, axes_, peer_);
+          transit_.add(health_.lastTransitNs());
+          extra_delay_.add(health_.lastDelayNs() - injector_.config().delay_ns);
+        }
+      });
+      if (!tickOnce(k, now)) return false;
+      if (monotonicNs() > deadline + period_ns_) ++overruns_;
+    }
+    return !g_stop.load();
+  }
+
+  bool loopLockstep() {
+    for (std::uint64_t k = 0; k < ticks_ && !g_stop.load(std::memory_order_relaxed); ++k) {
+      if (k >= in_delay_ticks_ && !holdPeerSample(k - in_delay_ticks_)) return false;
+      if (!tickOnce(k, static_cast<std::int64_t>(k) * period_ns_)) return false;
+    }
+    return !g_stop.load();
+  }
+
+  /// Lock-step: waits until the peer's sample `seq` is held, then makes it the current one.
+  bool holdPeerSample(std::uint64_t seq) {
+    const std::size_t slot = seq % capacity_;
+    std::int64_t waited_from = 0;
+    while (true) {
+      Inbound<Tr> in;
+      while (inbox_.pop(in)) {
+        const std::size_t s = in.sample.seq() % capacity_;
+        slots_[s] = in.sample;
+        slot_seq_[s] = in.sample.seq();
+      }
+      if (slot_seq_[slot] == seq) break;
+      if (g_stop.load(std::memory_order_relaxed)) return false;
+      const std::int64_t now = monotonicNs();
+      if (waited_from == 0) waited_from = now;
+      if (now - waited_from > std::llround(opt_.peer_timeout_s * 1e9)) {
+        lost_peer_at_ = seq;
+        return false;
+      }
+      semWaitFor(&inbox_sem_, 100000000);
+    }
+    health_.accept(seq, 0, 0, 0);
+    dds::fromWire(slots_[slot], axes_, peer_);
+    return true;
+  }
+
+  // -- I/O thread: DDS writes, telemetry, CSV and the live status line -----------------------
+
+  void ioThread(dds::Writer<typename Tr::OutWirePubSub>& state_writer,
+                dds::Writer<msg::TelemetryPubSubType>& telemetry_writer) {
+    std::unique_ptr<telemetry::CsvWriter> csv;
+    if (!opt_.csv_path.empty()) {
+      try {
+        csv = std::make_unique<telemetry::CsvWriter>(opt_.csv_path, axes_, Tr::kColumns);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s_node: %s\n", Tr::kName, e.what());
+      }
+    }
+    core::TelemetryRow row = core::TelemetryRow::zeros(axes_);
+    msg::Telemetry tm;
+    typename Tr::OutWire out;
+    TickRecord<Tr> rec;
+    std::int64_t next_status = monotonicNs();
+    const bool live = !quiet();
+    bool printed = false;
+    while (true) {
+      semWaitFor(&io_sem_, 100000000);
+      bool any = false;
+      while (state_out_.pop(out)) {
+        if (state_writer.write(out)) state_published_.fetch_add(1);
+        any = true;
+      }
+      while (records_.pop(rec)) {
+        any = true;
+        toTelemetry(rec, tm);
+        if (telemetry_writer.write(tm)) telemetry_published_.fetch_add(1);
+        if (csv) {
+          row.t_s = static_cast<double>(rec.tick) * cfg_.control_period_s;
+          Tr::fillRow(rec.reading, rec.side, row);
+          csv->write(row);
+        }
+        const std::int64_t now = monotonicNs();
+        if (live && now >= next_status) {
+          next_status = now + std::llround(opt_.status_interval_s * 1e9);
+          char line[160];
+          Tr::status(rec.side, line, sizeof line);
+          std::fprintf(stderr, "\r%s t %7.2f s  %s  link age %5.1f ms  lost %" PRIu64
+                       "  overruns %" PRIu64 "   ", Tr::kName,
+                       static_cast<double>(rec.tick) * cfg_.control_period_s, line,
+                       static_cast<double>(rec.peer_age_ns) * 1e-6, rec.lost, rec.overruns);
+          printed = true;
+        }
+      }
+      if (!any && io_stop_.load()) break;
+    }
+    if (printed) std::fputc('\n', stderr);
+    if (csv) {
+      try {
+        csv->close();
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s_node: %s\n", Tr::kName, e.what());
+      }
+    }
+  }
+
+  void toTelemetry(const TickRecord<Tr>& rec, msg::Telemetry& m) const {
+    m.seq(rec.tick);
+    m.stamp_ns(rec.stamp_ns);
+    m.session(session_);
+    m.role(Tr::kRole);
+    m.mode(msg::Mode::RUNNING);
+    m.axes(static_cast<std::uint8_t>(axes_));
+    m.truth_known(rec.reading.truth_known);
+    MasterTraits::put(rec.reading.position_m, m.measured_position_m());
+    MasterTraits::put(rec.reading.true_position_m, m.true_position_m());
+    MasterTraits::put(rec.reading.true_velocity_m_per_s, m.true_velocity_m_per_s());
+    MasterTraits::put(rec.reading.true_force_N, m.true_force_N());
+    Tr::fillTelemetry(rec.side, m);
+    m.peer_valid(rec.side.peer_valid);
+    m.peer_seq(rec.peer_seq);
+    m.peer_age_ns(rec.peer_age_ns);
+    m.samples_received(rec.received);
+    m.samples_lost(rec.lost);
+    m.samples_rejected(rec.rejected);
+    m.overruns(rec.overruns);
+  }
+
+  // -- exit --------------------------------------------------------------------------------
+
+  void summary(std::int64_t wall_ns, bool completed) {
+    if (!completed && error_.empty()) {
+      if (device_error_ != nullptr) {
+        error_ = std::string("device error: ") + device_error_;
+      } else if (lost_peer_at_ != UINT64_MAX) {
+        error_ = "lost " + std::string(Tr::kPeer) + ": no sample for its tick " +
+                 std::to_string(lost_peer_at_) + " within " +
+                 std::to_string(static_cast<int>(opt_.peer_timeout_s)) + " s";
+      }
+    }
+    const double wall_s = static_cast<double>(wall_ns) * 1e-9;
+    const double sim_s = static_cast<double>(ticks_done_) * cfg_.control_period_s;
+    std::fprintf(stderr,
+                 "%s_node: %s after %" PRIu64 " ticks (%.3f s simulated, %.3f s wall, %.1fx real "
+                 "time)\n",
+                 Tr::kName,
+                 completed ? "finished" : (g_stop.load() ? "stopped by signal" : "aborted"),
+                 ticks_done_, sim_s, wall_s, wall_s > 0 ? sim_s / wall_s : 0.0);
+    std::fprintf(stderr,
+                 "%s_node: link: %" PRIu64 " samples received, %" PRIu64 " lost, %" PRIu64
+                 " rejected, %" PRIu64 " stale; published %" PRIu64 " state, %" PRIu64
+                 " telemetry\n",
+                 Tr::kName, health_.received(), health_.lost() + injector_.droppedByLoss(),
+                 rejected_.load(), health_.stale(), state_published_.load(),
+                 telemetry_published_.load());
+    if (opt_.clock == ClockMode::kRealtime) {
+      std::fprintf(stderr,
+                   "%s_node: real time: %" PRIu64 " overruns; wake-up lateness p50 %.0f us, p99 "
+                   "%.0f us, max %.0f us\n",
+                   Tr::kName, overruns_, lateness_.quantileUs(0.5), lateness_.quantileUs(0.99),
+                   lateness_.maxUs());
+      if (transit_.count() > 0) {
+        std::fprintf(stderr,
+                     "%s_node: one-way (same-host clock): transit p50 %.0f us, p99 %.0f us; "
+                     "delay at use = configured %.3f ms + p50 %.0f us, p99 %.0f us\n",
+                     Tr::kName, transit_.quantileUs(0.5), transit_.quantileUs(0.99),
+                     Tr::inDelayS(cfg_) * 1000.0, extra_delay_.quantileUs(0.5),
+                     extra_delay_.quantileUs(0.99));
+      }
+    }
+    const std::uint64_t overflow =
+        inbox_overflow_.load() + state_out_overflow_.load() + records_overflow_.load();
+    if (overflow > 0) {
+      std::fprintf(stderr, "%s_node: warning: %" PRIu64 " samples dropped by full queues\n",
+                   Tr::kName, overflow);
+    }
+  }
+
+  const NodeOptions& opt_;
+  const config::SystemConfig& cfg_;
+  int axes_;
+  std::int64_t period_ns_;
+  std::uint64_t ticks_;
+  std::uint32_t in_delay_ticks_;
+  typename Tr::Side side_;
+  hw::SimulatedDevice device_;
+  std::size_t capacity_;
+  std::uint32_t session_ = 0;
+
+  dds::SpscQueue<Inbound<Tr>> inbox_;
+  dds::SpscQueue<typename Tr::OutWire> state_out_;
+  dds::SpscQueue<TickRecord<Tr>> records_;
+  dds::DelayInjector<Inbound<Tr>> injector_;
+  std::vector<typename Tr::InWire> slots_;  // lock-step reorder buffer, by seq % capacity
+  std::vector<std::uint64_t> slot_seq_;
+  dds::LinkHealth health_;
+  sem_t inbox_sem_{};
+  sem_t io_sem_{};
+
+  typename Tr::InCore peer_;
+  typename Tr::Side::Result result_;
+  typename Tr::OutWire out_wire_;
+  TickRecord<Tr> record_;
+  std::uint64_t ticks_done_ = 0;
+  std::uint64_t overruns_ = 0;
+  std::uint64_t lost_peer_at_ = UINT64_MAX;
+  const char* device_error_ = nullptr;
+  std::string error_;
+  Histogram lateness_;
+  Histogram transit_;
+  Histogram extra_delay_;  // delay at use minus the injected delay
+
+  std::atomic<std::uint64_t> rejected_{0};
+  std::atomic<std::uint64_t> inbox_overflow_{0};
+  std::atomic<std::uint64_t> state_out_overflow_{0};
+  std::atomic<std::uint64_t> records_overflow_{0};
+  std::atomic<std::uint64_t> state_published_{0};
+  std::atomic<std::uint64_t> telemetry_published_{0};
+  std::atomic<int> peer_mode_{-1};
+  std::atomic<std::uint32_t> peer_session_{0};
+  std::atomic<bool> io_stop_{false};
+};
+
+}  // namespace
+
+std::string defaultDdsProfile() {
+  return TELEOP_DEFAULT_DDS_PROFILE;
+}
+
+int runNode(const NodeOptions& options) {
+  const char* name = options.side == hw::Side::kMaster ? "master_node" : "slave_node";
+  installSignalHandlers();
+  config::SystemConfig cfg;
+  try {
+    std::vector<std::string> overrides = options.overrides;
+    if (options.duration_s > 0.0) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "timing.duration_s=%.17g", options.duration_s);
+      overrides.emplace_back(buf);
+    }
+    cfg = config::loadConfig(options.config_path, overrides);
+    for (const std::string& w : cfg.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    dds::configureMiddlewareLog();
+    dds::loadProfiles(options.dds_profile.empty() ? defaultDdsProfile() : options.dds_profile);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", name, e.what());
+    return kExitBadInput;
+  }
+  try {
+    if (options.side == hw::Side::kMaster) {
+      Node<MasterTraits> node(options, cfg);
+      return node.run();
+    }
+    Node<SlaveTraits> node(options, cfg);
+    return node.run();
+  } catch (const dds::DdsError& e) {
+    std::fprintf(stderr, "%s: %s\n", name, e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", name, e.what());
+    return kExitRuntimeError;
+  }
+}
+
+}  // namespace teleop::runtime

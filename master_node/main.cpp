@@ -1,0 +1,4 @@
+// master_node: thin wiring; everything is in teleop::runtime.
+#include "teleop/runtime/node.hpp"
+
+int main(int argc, char** argv) { return teleop::runtime::nodeMain(teleop::hw::Side::kMaster, argc, argv); }
