@@ -13,6 +13,8 @@ timing:
 link:
   delay_master_to_slave_s: 0.25   # T = 0.25 s each way, 0.5 s round trip
   delay_slave_to_master_s: 0.25
+  # Real-time runs only: jitter_s (extra delay in [0, jitter_s]), keep_order, loss_probability
+  # and seed; all default to an ideal link (0, true, 0, 1).
 
 master:
   plant:       { mass_kg: 5.0, damping_Ns_per_m: 1.5, stiffness_N_per_m: 1.0 }

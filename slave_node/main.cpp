@@ -1,4 +1,6 @@
 // slave_node: thin wiring; everything is in teleop::runtime.
 #include "teleop/runtime/node.hpp"
 
-int main(int argc, char** argv) { return teleop::runtime::nodeMain(teleop::hw::Side::kSlave, argc, argv); }
+int main(int argc, char** argv) {
+  return teleop::runtime::nodeMain(teleop::hw::Side::kSlave, argc, argv);
+}

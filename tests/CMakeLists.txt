@@ -23,6 +23,12 @@ teleop_add_gtest(test_scenario SOURCES scenario/test_scenario.cpp
   LIBS teleop::core teleop::config TIMEOUT 300)
 teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config)
 
+if(TELEOP_BUILD_DDS)
+  # Header-only DDS-free parts of teleop::dds: no Fast DDS headers are compiled here.
+  teleop_add_gtest(test_delay_injector SOURCES unit/test_delay_injector.cpp)
+  target_include_directories(test_delay_injector PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include)
+endif()
+
 # The tools as real subprocesses, and the analysis scripts (Debian's python3 with numpy and
 # matplotlib, not whatever python3 comes first on PATH).
 set(TELEOP_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with numpy and matplotlib")
@@ -41,3 +47,15 @@ add_test(NAME install.find_package
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test
           -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run.cmake)
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 300)
+
+if(TELEOP_BUILD_DDS)
+  # Real master_node/slave_node processes over Fast DDS on the loopback profile; each test on its
+  # own DDS domain. The real-time class runs alone: its timing checks need a quiet machine.
+  foreach(suite LockStep RealTime BadInput)
+    add_test(NAME integration.nodes.${suite}
+      COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_nodes.py
+              --bin-dir ${PROJECT_BINARY_DIR} ${suite})
+    set_tests_properties(integration.nodes.${suite} PROPERTIES TIMEOUT 300)
+  endforeach()
+  set_tests_properties(integration.nodes.RealTime PROPERTIES RUN_SERIAL TRUE)
+endif()

@@ -437,6 +437,21 @@ SystemConfig build(YAML::Node root, Context& ctx) {
                                fmt(cfg.control_period_s) + " s), the least a sample can take");
       }
     }
+    cfg.link_jitter_s = l.number("jitter_s", 0.0, Constraint::kNonNegative);
+    if (cfg.link_jitter_s > kMaxDelayS) {
+      l.fail("jitter_s",
+             "must be at most " + fmt(kMaxDelayS) + " s, got " + fmt(cfg.link_jitter_s));
+    }
+    cfg.link_keep_order = l.boolean("keep_order", true);
+    cfg.link_loss_probability = l.number("loss_probability", 0.0, Constraint::kNonNegative);
+    if (cfg.link_loss_probability >= 1.0) {
+      l.fail("loss_probability", "must be in [0, 1), got " + fmt(cfg.link_loss_probability));
+    }
+    const double seed = l.number("seed", 1.0, Constraint::kNonNegative);
+    if (seed != std::floor(seed) || seed > 9.007199254740992e15) {
+      l.fail("seed", "expected a non-negative integer, got " + fmt(seed));
+    }
+    cfg.link_seed = static_cast<std::uint64_t>(seed);
     l.finish();
   }
 

@@ -71,7 +71,8 @@ fdds::Topic* Participant::makeTopic(const std::string& name, fdds::TypeSupport& 
       type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
     throw DdsError("cannot register the type of topic '" + name + "'");
   }
-  fdds::Topic* topic = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  fdds::Topic* topic =
+      participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   if (topic == nullptr) throw DdsError("cannot create topic '" + name + "'");
   topics_[name] = topic;
   return topic;

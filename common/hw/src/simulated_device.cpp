@@ -23,8 +23,7 @@ SimulatedDevice::SimulatedDevice(Config config)
     throw std::invalid_argument("SimulatedDevice: needs 1 to 6 axes");
   }
   const auto n = config_.plant.size();
-  if (config_.side == Side::kMaster ? config_.human.size() != n
-                                    : config_.environment.size() != n) {
+  if (config_.side == Side::kMaster ? config_.human.size() != n : config_.environment.size() != n) {
     throw std::invalid_argument("SimulatedDevice: one world model per axis is needed");
   }
 }

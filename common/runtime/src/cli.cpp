@@ -17,8 +17,9 @@ int nodeMain(hw::Side side, int argc, char** argv) {
   std::string clock = "realtime";
   app.add_option("--config", o.config_path, "YAML configuration (e.g. config/paper.yaml)")
       ->required();
-  app.add_option("--clock", clock, "realtime (1 kHz on CLOCK_MONOTONIC) or lockstep (simulated "
-                                   "time, deterministic)")
+  app.add_option("--clock", clock,
+                 "realtime (1 kHz on CLOCK_MONOTONIC) or lockstep (simulated "
+                 "time, deterministic)")
       ->check(CLI::IsMember({"realtime", "lockstep"}));
   app.add_option("--duration", o.duration_s, "run length in seconds (default: timing.duration_s)")
       ->check(CLI::PositiveNumber);

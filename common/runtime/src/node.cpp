@@ -19,7 +19,6 @@
 #include <thread>
 
 #include "teleop.h"
-#include "teleopPubSubTypes.h"
 #include "teleop/config/config.hpp"
 #include "teleop/core/sides.hpp"
 #include "teleop/dds/convert.hpp"
@@ -28,6 +27,7 @@
 #include "teleop/dds/link_health.hpp"
 #include "teleop/dds/spsc_queue.hpp"
 #include "teleop/telemetry/csv.hpp"
+#include "teleopPubSubTypes.h"
 
 namespace teleop::runtime {
 namespace {
@@ -200,9 +200,8 @@ struct SlaveTraits {
   }
   /// Live status: tracking error against the delayed master, the environment force estimate.
   static void status(const Side::Telemetry& t, char* buf, std::size_t n) {
-    std::snprintf(buf, n, "e %+8.4f m  Fe^ %+7.2f N  s^ %+7.4f  us %+8.2f N",
-                  t.position_error_m[0], t.env_force_hat_N[0], t.sliding_variable[0],
-                  t.command_N[0]);
+    std::snprintf(buf, n, "e %+8.4f m  Fe^ %+7.2f N  s^ %+7.4f  us %+8.2f N", t.position_error_m[0],
+                  t.env_force_hat_N[0], t.sliding_variable[0], t.command_N[0]);
   }
 };
 
@@ -216,6 +215,7 @@ struct TickRecord {
   hw::Reading reading;
   typename Tr::Side::Telemetry side;
   std::uint64_t peer_seq = 0;
+  std::int64_t peer_stamp_ns = 0;
   std::int64_t peer_age_ns = 0;
   std::uint64_t received = 0;
   std::uint64_t lost = 0;
@@ -242,12 +242,15 @@ class Node {
         side_(Tr::sideConfig(cfg)),
         device_(hw::SimulatedDevice::fromSystem(cfg, Tr::kSide)),
         // The lock-step pipeline holds at most both delays' worth of samples.
-        capacity_(std::max<std::size_t>(4096, 2 * (cfg.delayMasterToSlaveTicks() +
-                                                   cfg.delaySlaveToMasterTicks()) + 64)),
+        capacity_(std::max<std::size_t>(
+            4096, 2 * (cfg.delayMasterToSlaveTicks() + cfg.delaySlaveToMasterTicks()) + 64)),
         inbox_(capacity_),
         state_out_(capacity_),
         records_(capacity_),
-        injector_(dds::DelayConfig{std::llround(Tr::inDelayS(cfg) * 1e9), 0, true, 0.0, 1},
+        injector_(dds::DelayConfig{std::llround(Tr::inDelayS(cfg) * 1e9),
+                                   std::llround(cfg.link_jitter_s * 1e9), cfg.link_keep_order,
+                                   cfg.link_loss_probability,
+                                   cfg.link_seed ^ (Tr::kSide == hw::Side::kMaster ? 0x5u : 0xAu)},
                   capacity_),
         slots_(capacity_),
         slot_seq_(capacity_, UINT64_MAX) {
@@ -285,16 +288,23 @@ class Node {
     dds::Reader<msg::StatusPubSubType> status_reader(
         participant, peer_status_topic, "status_reader",
         [this](const msg::Status& s, const dds::fdds::SampleInfo&) {
-          peer_mode_.store(static_cast<int>(s.mode()));
+          // The master repeats RUNNING during its start lead; a copy delivered late (after a
+          // retransmission) implies a later start, so the earliest implied start is the one.
+          if (s.mode() == msg::Mode::RUNNING && s.start_in_ns() > 0) {
+            const std::int64_t implied = monotonicNs() + s.start_in_ns();
+            const std::int64_t known = peer_start_ns_.load();
+            if (known == 0 || implied < known) peer_start_ns_.store(implied);
+          }
           peer_session_.store(s.session());
+          peer_mode_.store(static_cast<int>(s.mode()));
         });
 
     publishStatus(status_writer, msg::Mode::WAITING_FOR_PEER, false);
     if (!quiet()) {
-      std::fprintf(stderr, "%s_node: waiting for %s on DDS domain %u (session %08x)\n",
-                   Tr::kName, Tr::kPeer, opt_.domain, session_);
+      std::fprintf(stderr, "%s_node: waiting for %s on DDS domain %u (session %08x)\n", Tr::kName,
+                   Tr::kPeer, opt_.domain, session_);
     }
-    const int wait = waitForPeer(state_writer, state_reader, status_writer);
+    const int wait = waitForPeer(state_writer, state_reader, status_writer, status_reader);
     if (wait != kExitOk) return wait;
 
     std::thread io([&] { ioThread(state_writer, telemetry_writer); });
@@ -342,8 +352,10 @@ class Node {
 
   // -- start -------------------------------------------------------------------------------
 
-  void publishStatus(dds::Writer<msg::StatusPubSubType>& w, msg::Mode mode, bool finished) {
+  void publishStatus(dds::Writer<msg::StatusPubSubType>& w, msg::Mode mode, bool finished,
+                     std::int64_t start_at_ns = 0) {
     msg::Status s;
+    s.start_in_ns(start_at_ns > 0 ? start_at_ns - monotonicNs() : 0);
     s.role(Tr::kRole);
     s.mode(mode);
     s.session(session_);
@@ -354,34 +366,57 @@ class Node {
     w.write(s);
   }
 
+  /// Start handshake. Local matching alone is not enough: a reader that has not yet discovered
+  /// a writer drops its samples until a retransmission (tens of ms later). So the slave says
+  /// READY once its readers know the master's writers; the master then picks its tick-0 time a
+  /// little in the future and says RUNNING with "tick 0 is start_in_ns from now"; the slave
+  /// starts at its receipt time plus that, i.e. one network latency after the master, on its
+  /// own clock (no clock synchronisation between hosts). Both loops start at an absolute
+  /// deadline, so the set-up each side still does after the handshake costs nothing.
   int waitForPeer(dds::Writer<typename Tr::OutWirePubSub>& writer,
                   dds::Reader<typename Tr::InWirePubSub>& reader,
-                  dds::Writer<msg::StatusPubSubType>& status_writer) {
+                  dds::Writer<msg::StatusPubSubType>& status_writer,
+                  dds::Reader<msg::StatusPubSubType>& status_reader) {
     const std::int64_t deadline = monotonicNs() + std::llround(opt_.peer_timeout_s * 1e9);
     auto timedOut = [&] {
       std::fprintf(stderr,
-                   "%s_node: no %s found on DDS domain %u within %.0f s (start it with the same "
+                   "%s_node: no %s found on DDS domain %u within %g s (start it with the same "
                    "--domain and --dds-profile)\n",
                    Tr::kName, Tr::kPeer, opt_.domain, opt_.peer_timeout_s);
       return kExitRuntimeError;
     };
-    // Both directions matched: every sample we write from now on reaches the peer.
-    while (writer.matched() < 1 || reader.matched() < 1) {
-      if (g_stop.load()) return kExitOk;
-      if (monotonicNs() > deadline) return timedOut();
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    auto waitUntil = [&](auto&& done) {
+      while (!done()) {
+        if (g_stop.load()) return false;
+        if (monotonicNs() > deadline) return false;
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+      }
+      return true;
+    };
+    auto peerMode = [&] { return peer_mode_.load(); };
+    const int ready = static_cast<int>(msg::Mode::READY);
+    const int running = static_cast<int>(msg::Mode::RUNNING);
+    // Both directions of the state topic and the status topic matched locally.
+    if (!waitUntil([&] {
+          return writer.matched() >= 1 && reader.matched() >= 1 && status_reader.matched() >= 1;
+        })) {
+      return g_stop.load() ? kExitOk : timedOut();
     }
-    if (opt_.clock == ClockMode::kLockstep) return kExitOk;
-    // Real time: a shared start so both tick counters agree. The master starts and announces
-    // it; the slave starts when the announcement arrives (one network latency later).
+    if (opt_.clock == ClockMode::kLockstep) return kExitOk;  // the data itself paces lock-step
     if (Tr::kSide == hw::Side::kMaster) {
-      publishStatus(status_writer, msg::Mode::RUNNING, false);
+      if (!waitUntil([&] { return peerMode() == ready || peerMode() == running; })) {
+        return g_stop.load() ? kExitOk : timedOut();
+      }
+      start_ns_ = monotonicNs() + kStartLeadNs;
+      while (monotonicNs() < start_ns_ - kStartLeadNs / 10) {
+        publishStatus(status_writer, msg::Mode::RUNNING, false, start_ns_);
+        std::this_thread::sleep_for(std::chrono::nanoseconds(kStartLeadNs / 10));
+      }
       return kExitOk;
     }
-    while (peer_mode_.load() != static_cast<int>(msg::Mode::RUNNING)) {
-      if (g_stop.load()) return kExitOk;
-      if (monotonicNs() > deadline) return timedOut();
-      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    publishStatus(status_writer, msg::Mode::READY, false);
+    if (!waitUntil([&] { return peerMode() == running; })) {
+      return g_stop.load() ? kExitOk : timedOut();
     }
     publishStatus(status_writer, msg::Mode::RUNNING, false);
     return kExitOk;
@@ -393,9 +428,10 @@ class Node {
       sched_param sp{};
       sp.sched_priority = opt_.rt_priority;
       if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
-        std::fprintf(stderr, "%s_node: warning: SCHED_FIFO %d not permitted (%s); running "
-                     "with the default scheduler\n", Tr::kName, opt_.rt_priority,
-                     std::strerror(errno));
+        std::fprintf(stderr,
+                     "%s_node: warning: SCHED_FIFO %d not permitted (%s); running "
+                     "with the default scheduler\n",
+                     Tr::kName, opt_.rt_priority, std::strerror(errno));
       }
       if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
         std::fprintf(stderr, "%s_node: warning: mlockall not permitted (%s)\n", Tr::kName,
@@ -426,6 +462,7 @@ class Node {
     record_.stamp_ns = stamp_ns;
     record_.side = result_.telemetry;
     record_.peer_seq = health_.lastSeq();
+    record_.peer_stamp_ns = health_.lastStampNs();
     record_.peer_age_ns = opt_.clock == ClockMode::kRealtime ? health_.silenceNs(stamp_ns) : 0;
     record_.received = health_.received();
     record_.lost = health_.lost() + injector_.droppedByLoss();
@@ -438,7 +475,8 @@ class Node {
   }
 
   bool loopRealtime() {
-    const std::int64_t start = monotonicNs();
+    if (Tr::kSide == hw::Side::kSlave) start_ns_ = peer_start_ns_.load();  // latest estimate
+    const std::int64_t start = start_ns_ > 0 ? start_ns_ : monotonicNs();
     for (std::uint64_t k = 0; k < ticks_ && !g_stop.load(std::memory_order_relaxed); ++k) {
       const std::int64_t deadline = start + static_cast<std::int64_t>(k) * period_ns_;
       const timespec ts = toTimespec(deadline);
@@ -491,7 +529,7 @@ class Node {
       }
       semWaitFor(&inbox_sem_, 100000000);
     }
-    health_.accept(seq, 0, 0, 0);
+    health_.accept(seq, 0, slots_[slot].stamp_ns(), 0);
     dds::fromWire(slots_[slot], axes_, peer_);
     return true;
   }
@@ -504,6 +542,7 @@ class Node {
     if (!opt_.csv_path.empty()) {
       try {
         csv = std::make_unique<telemetry::CsvWriter>(opt_.csv_path, axes_, Tr::kColumns);
+        csv->linkColumns();
       } catch (const std::exception& e) {
         std::fprintf(stderr, "%s_node: %s\n", Tr::kName, e.what());
       }
@@ -529,16 +568,17 @@ class Node {
         if (csv) {
           row.t_s = static_cast<double>(rec.tick) * cfg_.control_period_s;
           Tr::fillRow(rec.reading, rec.side, row);
-          csv->write(row);
+          csv->writeWithLink(row, rec.tick, rec.stamp_ns, rec.peer_seq, rec.peer_stamp_ns);
         }
         const std::int64_t now = monotonicNs();
         if (live && now >= next_status) {
           next_status = now + std::llround(opt_.status_interval_s * 1e9);
           char line[160];
           Tr::status(rec.side, line, sizeof line);
-          std::fprintf(stderr, "\r%s t %7.2f s  %s  link age %5.1f ms  lost %" PRIu64
-                       "  overruns %" PRIu64 "   ", Tr::kName,
-                       static_cast<double>(rec.tick) * cfg_.control_period_s, line,
+          std::fprintf(stderr,
+                       "\r%s t %7.2f s  %s  link age %5.1f ms  lost %" PRIu64 "  overruns %" PRIu64
+                       "   ",
+                       Tr::kName, static_cast<double>(rec.tick) * cfg_.control_period_s, line,
                        static_cast<double>(rec.peer_age_ns) * 1e-6, rec.lost, rec.overruns);
           printed = true;
         }
@@ -592,21 +632,22 @@ class Node {
     const double wall_s = static_cast<double>(wall_ns) * 1e-9;
     const double sim_s = static_cast<double>(ticks_done_) * cfg_.control_period_s;
     std::fprintf(stderr,
-                 "%s_node: %s after %" PRIu64 " ticks (%.3f s simulated, %.3f s wall, %.1fx real "
+                 "%s_node: %s after %" PRIu64
+                 " ticks (%.3f s simulated, %.3f s wall, %.1fx real "
                  "time)\n",
                  Tr::kName,
                  completed ? "finished" : (g_stop.load() ? "stopped by signal" : "aborted"),
                  ticks_done_, sim_s, wall_s, wall_s > 0 ? sim_s / wall_s : 0.0);
-    std::fprintf(stderr,
-                 "%s_node: link: %" PRIu64 " samples received, %" PRIu64 " lost, %" PRIu64
-                 " rejected, %" PRIu64 " stale; published %" PRIu64 " state, %" PRIu64
-                 " telemetry\n",
-                 Tr::kName, health_.received(), health_.lost() + injector_.droppedByLoss(),
-                 rejected_.load(), health_.stale(), state_published_.load(),
-                 telemetry_published_.load());
+    std::fprintf(
+        stderr,
+        "%s_node: link: %" PRIu64 " samples received, %" PRIu64 " lost, %" PRIu64
+        " rejected, %" PRIu64 " stale; published %" PRIu64 " state, %" PRIu64 " telemetry\n",
+        Tr::kName, health_.received(), health_.lost() + injector_.droppedByLoss(), rejected_.load(),
+        health_.stale(), state_published_.load(), telemetry_published_.load());
     if (opt_.clock == ClockMode::kRealtime) {
       std::fprintf(stderr,
-                   "%s_node: real time: %" PRIu64 " overruns; wake-up lateness p50 %.0f us, p99 "
+                   "%s_node: real time: %" PRIu64
+                   " overruns; wake-up lateness p50 %.0f us, p99 "
                    "%.0f us, max %.0f us\n",
                    Tr::kName, overruns_, lateness_.quantileUs(0.5), lateness_.quantileUs(0.99),
                    lateness_.maxUs());
@@ -668,15 +709,16 @@ class Node {
   std::atomic<std::uint64_t> state_published_{0};
   std::atomic<std::uint64_t> telemetry_published_{0};
   std::atomic<int> peer_mode_{-1};
+  std::atomic<std::int64_t> peer_start_ns_{0};
+  std::int64_t start_ns_ = 0;  // real time: the shared tick-0 deadline on this host's clock
+  static constexpr std::int64_t kStartLeadNs = 100000000;  // 100 ms: covers set-up and latency
   std::atomic<std::uint32_t> peer_session_{0};
   std::atomic<bool> io_stop_{false};
 };
 
 }  // namespace
 
-std::string defaultDdsProfile() {
-  return TELEOP_DEFAULT_DDS_PROFILE;
-}
+std::string defaultDdsProfile() { return TELEOP_DEFAULT_DDS_PROFILE; }
 
 int runNode(const NodeOptions& options) {
   const char* name = options.side == hw::Side::kMaster ? "master_node" : "slave_node";
@@ -691,6 +733,13 @@ int runNode(const NodeOptions& options) {
     }
     cfg = config::loadConfig(options.config_path, overrides);
     for (const std::string& w : cfg.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    if (options.clock == ClockMode::kLockstep &&
+        (cfg.link_jitter_s > 0.0 || cfg.link_loss_probability > 0.0)) {
+      std::fprintf(stderr,
+                   "warning: %s: link.jitter_s and link.loss_probability apply to real "
+                   "time only; the lock-step run uses the exact delays\n",
+                   cfg.source.c_str());
+    }
     dds::configureMiddlewareLog();
     dds::loadProfiles(options.dds_profile.empty() ? defaultDdsProfile() : options.dds_profile);
   } catch (const std::exception& e) {

@@ -51,18 +51,44 @@ CsvWriter::CsvWriter(const std::string& path, int axes, CsvColumns columns)
     throw std::runtime_error("cannot open CSV file '" + path +
                              "' for writing: " + std::strerror(errno));
   }
-  const std::vector<std::string> header = csvHeader(axes, columns);
-  for (std::size_t i = 0; i < header.size(); ++i) {
-    std::fprintf(file_, i == 0 ? "%s" : ",%s", header[i].c_str());
+  header_ = csvHeader(axes, columns);
+}
+
+void CsvWriter::linkColumns() {
+  if (header_done_) return;
+  link_columns_ = true;
+  for (const char* c : {"tick", "stamp_ns", "peer_seq", "peer_stamp_ns"}) header_.emplace_back(c);
+}
+
+void CsvWriter::finishHeader() {
+  for (std::size_t i = 0; i < header_.size(); ++i) {
+    std::fprintf(file_, i == 0 ? "%s" : ",%s", header_[i].c_str());
   }
   std::fputc('\n', file_);
+  header_done_ = true;
 }
 
 CsvWriter::~CsvWriter() {
+  if (file_ != nullptr && !header_done_) finishHeader();
   if (file_ != nullptr) std::fclose(file_);
 }
 
-void CsvWriter::write(const core::TelemetryRow& r) {
+void CsvWriter::writeWithLink(const core::TelemetryRow& row, std::uint64_t tick,
+                              std::int64_t stamp_ns, std::uint64_t peer_seq,
+                              std::int64_t peer_stamp_ns) {
+  writeFields(row);
+  std::fprintf(file_, ",%llu,%lld,%llu,%lld\n", static_cast<unsigned long long>(tick),
+               static_cast<long long>(stamp_ns), static_cast<unsigned long long>(peer_seq),
+               static_cast<long long>(peer_stamp_ns));
+}
+
+void CsvWriter::write(const core::TelemetryRow& row) {
+  writeFields(row);
+  std::fputc('\n', file_);
+}
+
+void CsvWriter::writeFields(const core::TelemetryRow& r) {
+  if (!header_done_) finishHeader();
   std::fprintf(file_, "%.17g", r.t_s);
   for (int i = 0; i < axes_; ++i) {
     const double v[] = {r.xm[i],     r.xm_hat[i], r.vm[i],     r.vm_hat[i], r.xs[i],
@@ -70,11 +96,11 @@ void CsvWriter::write(const core::TelemetryRow& r) {
                         r.fe[i],     r.fe_hat[i], r.um[i],     r.us[i],     r.s_hat[i]};
     for (std::size_t k : selected_) std::fprintf(file_, ",%.17g", v[k]);
   }
-  std::fputc('\n', file_);
 }
 
 void CsvWriter::close() {
   if (file_ == nullptr) return;
+  if (!header_done_) finishHeader();
   const bool failed = std::ferror(file_) != 0;
   const bool close_failed = std::fclose(file_) != 0;
   file_ = nullptr;

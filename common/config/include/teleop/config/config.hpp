@@ -27,6 +27,13 @@ struct SystemConfig {
   double duration_s = 0.0;
   double delay_master_to_slave_s = 0.0;
   double delay_slave_to_master_s = 0.0;
+  /// Real-time runs only (lock-step delays are exact): extra delay drawn per sample from
+  /// [0, jitter_s], whether jitter may reorder samples, and the probability that a received
+  /// sample is dropped. Both directions; the seed makes a run repeatable.
+  double link_jitter_s = 0.0;
+  bool link_keep_order = true;
+  double link_loss_probability = 0.0;
+  std::uint64_t link_seed = 1;
 
   core::MasterSide::Config master;
   core::SlaveSide::Config slave;

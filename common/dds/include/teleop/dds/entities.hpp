@@ -111,9 +111,8 @@ class Writer : private fdds::DataWriterListener, public MatchCounter {
   bool waitForAcks(std::chrono::milliseconds timeout) {
     const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
     const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout - s);
-    return writer_->wait_for_acknowledgments(
-               eprosima::fastrtps::Duration_t(static_cast<int32_t>(s.count()),
-                                              static_cast<uint32_t>(ns.count()))) ==
+    return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+               static_cast<int32_t>(s.count()), static_cast<uint32_t>(ns.count()))) ==
            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
   }
 

@@ -21,6 +21,7 @@ class LinkHealth {
     has_last_ = true;
     last_seq_ = seq;
     last_release_ns_ = release_ns;
+    last_stamp_ns_ = sender_stamp_ns;
     last_transit_ns_ = arrival_ns - sender_stamp_ns;
     last_delay_ns_ = release_ns - sender_stamp_ns;
     return true;
@@ -28,6 +29,8 @@ class LinkHealth {
 
   [[nodiscard]] bool hasSample() const { return has_last_; }
   [[nodiscard]] std::uint64_t lastSeq() const { return last_seq_; }
+  /// The sender's clock on the last sample used.
+  [[nodiscard]] std::int64_t lastStampNs() const { return last_stamp_ns_; }
   [[nodiscard]] std::uint64_t received() const { return received_; }
   [[nodiscard]] std::uint64_t lost() const { return lost_; }
   [[nodiscard]] std::uint64_t stale() const { return stale_; }
@@ -48,6 +51,7 @@ class LinkHealth {
   std::uint64_t lost_ = 0;
   std::uint64_t stale_ = 0;
   std::int64_t last_release_ns_ = 0;
+  std::int64_t last_stamp_ns_ = 0;
   std::int64_t last_transit_ns_ = 0;
   std::int64_t last_delay_ns_ = 0;
 };

@@ -13,7 +13,8 @@ template <class T>
 class SpscQueue {
  public:
   /// Storage for at least `capacity` elements, allocated once here.
-  explicit SpscQueue(std::size_t capacity) : buffer_(roundUp(capacity + 1)), mask_(buffer_.size() - 1) {}
+  explicit SpscQueue(std::size_t capacity)
+      : buffer_(roundUp(capacity + 1)), mask_(buffer_.size() - 1) {}
 
   /// Producer side. False when full (the caller counts the overflow).
   bool push(const T& value) {

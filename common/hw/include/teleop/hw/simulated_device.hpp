@@ -18,8 +18,8 @@ class SimulatedDevice final : public Device {
  public:
   struct Config {
     Side side = Side::kMaster;
-    std::vector<core::PlantSimulator::Config> plant;  ///< per axis
-    std::vector<core::HumanForce::Config> human;      ///< per axis (master)
+    std::vector<core::PlantSimulator::Config> plant;     ///< per axis
+    std::vector<core::HumanForce::Config> human;         ///< per axis (master)
     std::vector<core::Environment::Config> environment;  ///< per axis (slave)
   };
 

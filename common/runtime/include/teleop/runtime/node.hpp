@@ -33,12 +33,12 @@ struct NodeOptions {
   ClockMode clock = ClockMode::kRealtime;
   double duration_s = -1.0;  ///< < 0: timing.duration_s from the config
   std::uint32_t domain = 0;
-  std::string dds_profile;   ///< XML profiles file; empty: the built-in default (loopback)
+  std::string dds_profile;  ///< XML profiles file; empty: the built-in default (loopback)
   std::string participant_profile = "teleop_participant";
-  std::string csv_path;      ///< this node's telemetry, teleop_sim's column names for its side
+  std::string csv_path;          ///< this node's telemetry, teleop_sim's column names for its side
   double peer_timeout_s = 30.0;  ///< how long to wait for the peer (start, and lock-step data)
-  int rt_priority = 0;       ///< > 0: SCHED_FIFO at this priority and mlockall (warn if denied)
-  bool quiet = false;        ///< no live status line
+  int rt_priority = 0;           ///< > 0: SCHED_FIFO at this priority and mlockall (warn if denied)
+  bool quiet = false;            ///< no live status line
   double status_interval_s = 0.5;
 };
 

@@ -1,6 +1,7 @@
 // The analysis contract: the per-tick CSV that teleop_sim, the nodes and the recorder export write.
 #pragma once
 
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -30,6 +31,15 @@ class CsvWriter {
   CsvWriter& operator=(const CsvWriter&) = delete;
 
   void write(const core::TelemetryRow& row);
+
+  /// For a node's own file: the contract columns, then the link columns `tick, stamp_ns,
+  /// peer_seq, peer_stamp_ns` (this tick's clock, and the sender's tick and clock of the peer
+  /// sample used), from which the one-way delay at use is measured. Enable with
+  /// linkColumns(true) before the first row.
+  void writeWithLink(const core::TelemetryRow& row, std::uint64_t tick, std::int64_t stamp_ns,
+                     std::uint64_t peer_seq, std::int64_t peer_stamp_ns);
+  /// Appends the link column names to the header (call before any row).
+  void linkColumns();
   /// Flushes and closes; throws std::runtime_error if a write failed (e.g. disk full).
   void close();
 
@@ -38,6 +48,12 @@ class CsvWriter {
   int axes_;
   std::vector<std::size_t> selected_;  ///< indices into csvQuantities()
   std::FILE* file_;
+  bool header_done_ = false;
+  bool link_columns_ = false;
+  std::vector<std::string> header_;
+
+  void finishHeader();
+  void writeFields(const core::TelemetryRow& row);
 };
 
 }  // namespace teleop::telemetry

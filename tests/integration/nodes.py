@@ -1,0 +1,103 @@
+"""Helpers for the multi-process tests: start real master_node/slave_node/teleop_sim processes
+on the loopback DDS profile, each test on its own DDS domain, and always end them by PID."""
+import csv
+import os
+import random
+import signal
+import subprocess
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+PAPER = os.path.join(ROOT, "config", "paper.yaml")
+BIN = {}  # name -> path, filled by the test runner from --bin-dir
+
+
+def free_domain():
+    """A DDS domain unlikely to collide with a test running in parallel (0-232 are valid)."""
+    return random.Random(os.getpid() * 7919 + time.time_ns()).randrange(20, 232)
+
+
+class Proc:
+    """A started process whose stderr goes to a file; killed by PID on close()."""
+
+    def __init__(self, name, args, workdir):
+        self.name = name
+        self.err_path = os.path.join(workdir, f"{name}.{len(os.listdir(workdir))}.stderr")
+        self.err = open(self.err_path, "w")
+        self.p = subprocess.Popen([BIN[name], *args], stdout=subprocess.DEVNULL, stderr=self.err,
+                                  stdin=subprocess.DEVNULL)
+
+    @property
+    def pid(self):
+        return self.p.pid
+
+    def wait(self, timeout):
+        try:
+            return self.p.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.close()
+            raise AssertionError(f"{self.name} did not finish within {timeout} s:\n{self.stderr()}")
+
+    def signal(self, sig):
+        if self.p.poll() is None:
+            os.kill(self.p.pid, sig)
+
+    def stderr(self):
+        self.err.flush()
+        with open(self.err_path) as f:
+            return f.read()
+
+    def close(self):
+        if self.p.poll() is None:
+            os.kill(self.p.pid, signal.SIGKILL)
+            self.p.wait(timeout=10)
+        self.err.close()
+
+
+def node_args(domain, clock, duration, csv_path=None, extra=(), peer_timeout=20):
+    args = ["--config", PAPER, "--clock", clock, "--duration", str(duration), "--domain",
+            str(domain), "--quiet", "--peer-timeout", str(peer_timeout)]
+    if csv_path:
+        args += ["--csv", csv_path]
+    return args + list(extra)
+
+
+def read_csv(path):
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    return rows[0], rows[1:]
+
+
+def columns(path):
+    """{column name: list of floats}"""
+    header, rows = read_csv(path)
+    return {h: [float(r[i]) for r in rows] for i, h in enumerate(header)}
+
+
+def shm_files():
+    try:
+        return {f for f in os.listdir("/dev/shm") if f.startswith(("fastrtps", "fast_datasharing",
+                                                                    "sem.fastrtps"))}
+    except FileNotFoundError:
+        return set()
+
+
+class Workdir:
+    def __init__(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.path = self.tmp.name
+        self.procs = []
+
+    def start(self, name, args):
+        p = Proc(name, args, self.path)
+        self.procs.append(p)
+        return p
+
+    def file(self, name):
+        return os.path.join(self.path, name)
+
+    def cleanup(self):
+        for p in self.procs:
+            p.close()
+        self.tmp.cleanup()

@@ -1,0 +1,213 @@
+#!/usr/bin/python3
+"""master_node and slave_node as real processes over Fast DDS (loopback profile).
+
+Usage: test_nodes.py --bin-dir BUILD_DIR [unittest args]
+"""
+import argparse
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+import unittest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import nodes  # noqa: E402
+from nodes import PAPER, Workdir, columns, free_domain, node_args, read_csv  # noqa: E402
+
+
+def run_sim(workdir, duration, extra=()):
+    out = workdir.file("sim.csv")
+    r = subprocess.run([nodes.BIN["teleop_sim"], "--config", PAPER, "--duration", str(duration),
+                        "--csv", out, "--quiet", *extra], capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0, r.stderr
+    return out
+
+
+class LockStep(unittest.TestCase):
+    def setUp(self):
+        self.w = Workdir()
+
+    def tearDown(self):
+        self.w.cleanup()
+
+    def run_pair(self, duration, slave_first=True, gap_s=0.0, domain=None):
+        domain = domain or free_domain()
+        m_csv, s_csv = self.w.file(f"m{domain}.csv"), self.w.file(f"s{domain}.csv")
+        order = [("slave_node", s_csv), ("master_node", m_csv)]
+        if not slave_first:
+            order.reverse()
+        procs = []
+        for name, path in order:
+            procs.append(self.w.start(name, node_args(domain, "lockstep", duration, path)))
+            time.sleep(gap_s)
+        for p in procs:
+            self.assertEqual(p.wait(120), 0, p.stderr())
+        return m_csv, s_csv, procs
+
+    def assert_equal_to_sim(self, m_csv, s_csv, sim_csv):
+        sh, srows = read_csv(sim_csv)
+        for path in (m_csv, s_csv):
+            h, rows = read_csv(path)
+            self.assertEqual(len(rows), len(srows))
+            # The contract columns (the node adds link columns after them).
+            shared = [c for c in h if c in sh]
+            self.assertEqual(shared, h[:len(shared)])
+            self.assertGreaterEqual(len(shared), 8)
+            idx = [sh.index(c) for c in shared]
+            for k, (a, b) in enumerate(zip(rows, srows)):
+                if [b[i] for i in idx] != a[:len(shared)]:
+                    self.fail(f"{os.path.basename(path)} differs from teleop_sim at row {k}: "
+                              f"{a} != {[b[i] for i in idx]}")
+
+    def test_lockstep_pair_equals_teleop_sim_exactly(self):
+        sim = run_sim(self.w, 6)
+        m_csv, s_csv, procs = self.run_pair(6)
+        self.assert_equal_to_sim(m_csv, s_csv, sim)
+        for p in procs:
+            self.assertIn("finished after 6000 ticks", p.stderr())
+            self.assertIn(" 0 lost", p.stderr())
+
+    def test_start_order_does_not_matter(self):
+        sim = run_sim(self.w, 2)
+        for slave_first in (True, False):
+            with self.subTest(slave_first=slave_first):
+                m_csv, s_csv, _ = self.run_pair(2, slave_first=slave_first, gap_s=1.0)
+                self.assert_equal_to_sim(m_csv, s_csv, sim)
+
+    def test_a_killed_peer_is_reported_not_waited_for_forever(self):
+        domain = free_domain()
+        master = self.w.start("master_node", node_args(domain, "lockstep", 600, peer_timeout=2))
+        slave = self.w.start("slave_node", node_args(domain, "lockstep", 600))
+        time.sleep(2.0)
+        slave.signal(signal.SIGKILL)
+        rc = master.wait(30)
+        self.assertEqual(rc, 1, master.stderr())
+        self.assertRegex(master.stderr(), r"master_node: lost slave_node: no sample for its tick")
+
+
+class RealTime(unittest.TestCase):
+    def setUp(self):
+        self.w = Workdir()
+
+    def tearDown(self):
+        self.w.cleanup()
+
+    def test_paper_behaviour_and_measured_delay(self):
+        domain = free_domain()
+        dur = 4
+        m_csv, s_csv = self.w.file("m.csv"), self.w.file("s.csv")
+        # SCHED_FIFO where permitted (a warning otherwise): this machine is shared and noisy.
+        rt = ["--rt-priority", "20"]
+        slave = self.w.start("slave_node", node_args(domain, "realtime", dur, s_csv, rt))
+        master = self.w.start("master_node", node_args(domain, "realtime", dur, m_csv, rt))
+        self.assertEqual(master.wait(60), 0, master.stderr())
+        self.assertEqual(slave.wait(60), 0, slave.stderr())
+        m, s = columns(m_csv), columns(s_csv)
+        self.assertEqual(len(m["t"]), dur * 1000)
+        self.assertEqual(len(s["t"]), dur * 1000)
+        # Estimates converge within 0.5 s (50 ms RMS of the force error, paper-mode ripple).
+        after = [i for i, t in enumerate(m["t"]) if t >= 0.5]
+        for F, Fh in (("Fh", "Fh_hat"),):
+            err = [m[Fh][i] - m[F][i] for i in after]
+            self.assertLess(math.sqrt(sum(e * e for e in err) / len(err)), 2.0)
+        err = [s["Fe_hat"][i] - s["Fe"][i] for i in after]
+        self.assertLess(math.sqrt(sum(e * e for e in err) / len(err)), 2.0)
+        # The one-way delay at use, measured per tick on the shared host clock: the stamp of
+        # the tick minus the sender's stamp on the peer sample it used. It must be the
+        # configured 250 ms plus the link latency the node measured (transit) plus the wait
+        # for the next tick after release (under one period).
+        for p, rows in ((master, m), (slave, s)):
+            text = p.stderr()
+            found = re.search(r"transit p50 (\d+) us", text)
+            self.assertIsNotNone(found, text)
+            transit_ms = int(found.group(1)) / 1000.0
+            delays = sorted((rows["stamp_ns"][i] - rows["peer_stamp_ns"][i]) / 1e6
+                            for i in range(len(rows["t"])) if rows["peer_stamp_ns"][i] > 0)
+            p50, p99 = delays[len(delays) // 2], delays[int(0.99 * (len(delays) - 1))]
+            self.assertGreaterEqual(p50, 250.0 + transit_ms - 0.2, f"{p.name}: p50 {p50} ms")
+            self.assertLessEqual(p50, 250.0 + transit_ms + 1.2, f"{p.name}: p50 {p50} ms")
+            self.assertLess(p99, 256.0, f"{p.name}: p99 {p99} ms")
+        # Tracking: the slave follows the master delayed by the ticks it actually used, as well
+        # as in the in-process run (within 2 mm RMS).
+        sim = columns(run_sim(self.w, dur))
+        lag = sorted(s["tick"][i] - s["peer_seq"][i] for i in range(1000, dur * 1000))
+        d = int(lag[len(lag) // 2])
+        # Tick counters agree within the start offset (one latency, under a period).
+        self.assertIn(d, (249, 250, 251))
+
+        def tracking_rms(mm, ss, k):
+            free = [i for i in range(1000, dur * 1000) if ss["Fe"][i] == 0.0]
+            return math.sqrt(sum((ss["xs"][i] - mm["xm"][i - k]) ** 2 for i in free) / len(free))
+
+        rt, ref = tracking_rms(m, s, d), tracking_rms(sim, sim, 250)
+        self.assertLess(rt, ref + 2e-3, f"real time {rt} m, in-process {ref} m")
+        self.assertLess(rt, 5e-3)
+
+    def test_missing_peer_times_out_with_a_clear_error(self):
+        master = self.w.start("master_node", node_args(free_domain(), "realtime", 5,
+                                                       peer_timeout=1.5))
+        t0 = time.monotonic()
+        self.assertEqual(master.wait(20), 1)
+        self.assertLess(time.monotonic() - t0, 10)
+        lines = [l for l in master.stderr().splitlines() if "no slave_node" in l]
+        self.assertEqual(len(lines), 1, master.stderr())
+        self.assertIn("DDS domain", lines[0])
+
+    def test_sigint_mid_run_exits_cleanly_with_a_summary(self):
+        before = nodes.shm_files()
+        domain = free_domain()
+        slave = self.w.start("slave_node", node_args(domain, "realtime", 60))
+        master = self.w.start("master_node", node_args(domain, "realtime", 60))
+        time.sleep(3.0)
+        for p in (master, slave):
+            p.signal(signal.SIGINT)
+        for p in (master, slave):
+            self.assertEqual(p.wait(15), 0, p.stderr())
+            self.assertIn("stopped by signal", p.stderr())
+            self.assertRegex(p.stderr(), r"link: \d+ samples received")
+        self.assertEqual(nodes.shm_files() - before, set())
+
+
+class BadInput(unittest.TestCase):
+    def setUp(self):
+        self.w = Workdir()
+
+    def tearDown(self):
+        self.w.cleanup()
+
+    def test_bad_input_gives_one_line_and_exit_2(self):
+        bad_xml = self.w.file("bad.xml")
+        with open(bad_xml, "w") as f:
+            f.write("<dds><profiles><participant profile_name='x'><rtps><nonsense/>")
+        cases = {
+            "missing config": (["--config", self.w.file("none.yaml")], "cannot open"),
+            "bad clock": (["--config", PAPER, "--clock", "sundial"], "--clock"),
+            "bad key": (["--config", PAPER, "--set", "slave.plant.mass_kg=0"],
+                        "slave.plant.mass_kg"),
+            "missing profile": (["--config", PAPER, "--dds-profile", self.w.file("no.xml")],
+                                "no.xml"),
+            "invalid profile": (["--config", PAPER, "--dds-profile", bad_xml], "bad.xml"),
+            "unknown participant profile": (["--config", PAPER, "--participant-profile", "zz"],
+                                            "zz"),
+        }
+        for name, (args, word) in cases.items():
+            with self.subTest(name):
+                p = self.w.start("master_node", args + ["--domain", str(free_domain())])
+                self.assertEqual(p.wait(20), 2, p.stderr())
+                lines = p.stderr().strip().splitlines()
+                self.assertEqual(len(lines), 1, p.stderr())
+                self.assertIn(word, lines[0])
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--bin-dir", required=True)
+    args, rest = parser.parse_known_args()
+    for name, sub in (("master_node", "master_node"), ("slave_node", "slave_node"),
+                      ("teleop_sim", "tools/teleop_sim")):
+        nodes.BIN[name] = os.path.join(os.path.abspath(args.bin_dir), sub, name)
+    unittest.main(argv=[sys.argv[0], *rest])
