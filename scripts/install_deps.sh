@@ -8,7 +8,9 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless
   python3 python3-numpy python3-matplotlib
+  iproute2 procps clang-format
 )
 
 missing=()

@@ -58,4 +58,9 @@ if(TELEOP_BUILD_DDS)
     set_tests_properties(integration.nodes.${suite} PROPERTIES TIMEOUT 300)
   endforeach()
   set_tests_properties(integration.nodes.RealTime PROPERTIES RUN_SERIAL TRUE)
+  add_test(NAME integration.two_hosts
+    COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_two_hosts.py
+            --bin-dir ${PROJECT_BINARY_DIR})
+  set_tests_properties(integration.two_hosts PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
+    RUN_SERIAL TRUE)
 endif()

@@ -6,4 +6,4 @@ target_link_libraries(teleop_runtime
   PUBLIC teleop::hw
   PRIVATE teleop::dds teleop::config teleop::telemetry CLI11::CLI11 Threads::Threads teleop_warnings)
 target_compile_definitions(teleop_runtime PRIVATE
-  TELEOP_DEFAULT_DDS_PROFILE="${PROJECT_SOURCE_DIR}/config/fastdds/loopback.xml")
+  TELEOP_DDS_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config/fastdds")

@@ -126,7 +126,7 @@ TEST(LinkHealth, CountsGapsDuplicatesAndAge) {
   EXPECT_EQ(h.silenceNs(100), 0);
   EXPECT_TRUE(h.accept(0, 10, 0, 5));
   EXPECT_TRUE(h.accept(1, 20, 10, 14));
-  EXPECT_TRUE(h.accept(5, 30, 20, 23));  // 2, 3, 4 lost
+  EXPECT_TRUE(h.accept(5, 30, 20, 23));   // 2, 3, 4 lost
   EXPECT_FALSE(h.accept(5, 31, 20, 23));  // duplicate
   EXPECT_FALSE(h.accept(4, 32, 20, 23));  // older than the last used
   EXPECT_EQ(h.lost(), 3U);

@@ -25,7 +25,10 @@ int nodeMain(hw::Side side, int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--dds-profile", o.dds_profile,
-                 "Fast DDS XML profiles (default: config/fastdds/loopback.xml)");
+                 "Fast DDS transport/participant XML (default: config/fastdds/loopback.xml; "
+                 "two hosts: a copy of lan.xml)");
+  app.add_option("--dds-qos", o.dds_qos,
+                 "Fast DDS QoS XML, writer/reader profiles (default: config/fastdds/qos.xml)");
   app.add_option("--participant-profile", o.participant_profile,
                  "participant profile name in that file");
   app.add_option("--csv", o.csv_path, "write this node's telemetry (teleop_sim's columns)");

@@ -718,7 +718,8 @@ class Node {
 
 }  // namespace
 
-std::string defaultDdsProfile() { return TELEOP_DEFAULT_DDS_PROFILE; }
+std::string defaultDdsProfile() { return TELEOP_DDS_CONFIG_DIR "/loopback.xml"; }
+std::string defaultDdsQos() { return TELEOP_DDS_CONFIG_DIR "/qos.xml"; }
 
 int runNode(const NodeOptions& options) {
   const char* name = options.side == hw::Side::kMaster ? "master_node" : "slave_node";
@@ -741,6 +742,7 @@ int runNode(const NodeOptions& options) {
                    cfg.source.c_str());
     }
     dds::configureMiddlewareLog();
+    dds::loadProfiles(options.dds_qos.empty() ? defaultDdsQos() : options.dds_qos);
     dds::loadProfiles(options.dds_profile.empty() ? defaultDdsProfile() : options.dds_profile);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", name, e.what());

@@ -33,7 +33,8 @@ struct NodeOptions {
   ClockMode clock = ClockMode::kRealtime;
   double duration_s = -1.0;  ///< < 0: timing.duration_s from the config
   std::uint32_t domain = 0;
-  std::string dds_profile;  ///< XML profiles file; empty: the built-in default (loopback)
+  std::string dds_profile;  ///< transport/participant XML; empty: config/fastdds/loopback.xml
+  std::string dds_qos;      ///< QoS XML (writer/reader profiles); empty: config/fastdds/qos.xml
   std::string participant_profile = "teleop_participant";
   std::string csv_path;          ///< this node's telemetry, teleop_sim's column names for its side
   double peer_timeout_s = 30.0;  ///< how long to wait for the peer (start, and lock-step data)
@@ -49,7 +50,8 @@ int runNode(const NodeOptions& options);
 /// Parses the command line (CLI11) and runs the node: the whole of a node's main().
 int nodeMain(hw::Side side, int argc, char** argv);
 
-/// The profile file used when --dds-profile is not given.
+/// The files used when --dds-profile / --dds-qos are not given.
 std::string defaultDdsProfile();
+std::string defaultDdsQos();
 
 }  // namespace teleop::runtime

@@ -1,0 +1,101 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  teleop-dds QoS profiles, loaded by every node and tool before the transport profile
+  (loopback.xml, lan.xml or your own). Data sharing is off everywhere: with history depth 1 it
+  drops samples even when RELIABLE (seen on Fast DDS 2.9.1), and it would put segments in
+  /dev/shm. Replace with --dds-qos FILE.
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <!-- Per-tick state: reliable, deep enough for the lock-step pipeline (delay window). -->
+    <data_writer profile_name="state_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4096</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>4096</max_samples>
+          <allocated_samples>4096</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+      </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>10000000</nanosec></heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="state_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4096</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>4096</max_samples>
+          <allocated_samples>4096</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- Per-tick telemetry: reliable and deep, so a recorder loses nothing. -->
+    <data_writer profile_name="telemetry_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>8192</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>8192</max_samples>
+          <allocated_samples>8192</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="telemetry_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>8192</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>8192</max_samples>
+          <allocated_samples>8192</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- Node status: the last one is kept for late joiners (start handshake, recorder). -->
+    <data_writer profile_name="status_writer">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
+    <data_reader profile_name="status_reader">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+  </profiles>
+</dds>

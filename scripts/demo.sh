@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# The main job: master_node and slave_node talking over Fast DDS (loopback profile) with the
+# paper's parameters, in real time for the paper's 20 s, recorded (each node's telemetry CSV,
+# merged into the analysis table) and plotted (the paper's Figs. 1-3). Installs dependencies and
+# builds first. Prints the output folder.
+#
+#   scripts/demo.sh [--lockstep] [--duration S] [--config FILE] [--out DIR] [--set k=v ...]
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${BUILD_DIR:-$root/build}
+clock=realtime
+duration=20
+config=$root/config/paper.yaml
+out=""
+sets=()
+while (( $# )); do
+  case $1 in
+    --lockstep) clock=lockstep ;;
+    --duration) duration=$2; shift ;;
+    --config) config=$2; shift ;;
+    --out) out=$2; shift ;;
+    --set) sets+=(--set "$2"); shift ;;
+    -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+    *) echo "demo.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
+  esac
+  shift
+done
+out=${out:-$root/out/demo-$(date +%Y%m%d-%H%M%S)}
+
+"$root/scripts/install_deps.sh"
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DTELEOP_BUILD_TESTS=OFF \
+  -DTELEOP_BUILD_BENCHMARKS=OFF >/dev/null
+cmake --build "$build" --parallel "$(nproc)" --target master_node slave_node teleop_sim
+mkdir -p "$out"
+py=/usr/bin/python3
+domain=$(( (RANDOM % 200) + 20 ))
+# Real time: SCHED_FIFO where permitted (the nodes warn and carry on where it is not).
+rt=()
+[[ $clock == realtime ]] && rt=(--rt-priority 20)
+
+echo "demo: slave_node and master_node, $clock clock, ${duration} s, DDS domain $domain"
+"$build/slave_node/slave_node" --config "$config" --clock "$clock" --duration "$duration" \
+  --domain "$domain" --csv "$out/slave.csv" "${rt[@]}" "${sets[@]}" 2>"$out/slave.log" &
+slave=$!
+trap 'kill "$slave" 2>/dev/null || true' EXIT
+set +e
+"$build/master_node/master_node" --config "$config" --clock "$clock" --duration "$duration" \
+  --domain "$domain" --csv "$out/master.csv" "${rt[@]}" "${sets[@]}" 2> >(tee "$out/master.log" >&2)
+master_rc=$?
+wait "$slave"
+slave_rc=$?
+set -e
+trap - EXIT
+tail -n 4 "$out/slave.log" >&2
+if (( master_rc != 0 || slave_rc != 0 )); then
+  echo "demo: a node failed (master $master_rc, slave $slave_rc); logs in $out" >&2
+  exit 1
+fi
+
+# The same configuration in one process: the reference to compare the distributed run with.
+"$build/tools/teleop_sim/teleop_sim" --config "$config" --duration "$duration" \
+  --csv "$out/teleop_sim.csv" --quiet "${sets[@]}"
+"$py" "$root/scripts/merge_node_csv.py" "$out/master.csv" "$out/slave.csv" --out "$out/run.csv" >/dev/null
+"$py" "$root/scripts/plot.py" "$out/run.csv" --out-dir "$out/figures" \
+  --title "master_node + slave_node over DDS ($clock)" >/dev/null
+"$py" "$root/scripts/plot.py" "$out/teleop_sim.csv" --out-dir "$out/figures/teleop_sim" \
+  --title "teleop_sim (in-process reference)" >/dev/null
+"$py" "$root/scripts/metrics.py" "$out/run.csv" > "$out/metrics.json"
+"$py" "$root/scripts/metrics.py" "$out/teleop_sim.csv" > "$out/teleop_sim_metrics.json"
+echo "demo: done. Output in $out"
+echo "  run.csv (merged analysis table), master.csv/slave.csv (per node), *.log"
+echo "  figures/fig1_positions.png fig2_environment_force.png fig3_human_force.png"
+echo "  metrics.json; teleop_sim.csv and figures/teleop_sim/ for the in-process reference"
