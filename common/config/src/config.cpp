@@ -75,6 +75,9 @@ class MapReader {
 
   MapReader child(const std::string& key) { return MapReader(get(key), pathOf(key), ctx_); }
 
+  /// Marks an optional key as known when it is absent (so finish() does not need it).
+  void allow(const std::string& key) { used_.insert(key); }
+
   double number(const std::string& key, Constraint c = Constraint::kAny) {
     return toNumber(get(key), pathOf(key), c);
   }
@@ -335,6 +338,55 @@ core::Environment::Config readEnvironment(MapReader r, std::size_t axis) {
   return e;
 }
 
+DeviceConfig readDevice(MapReader& side, const Context& ctx) {
+  DeviceConfig d;
+  const auto axes = static_cast<std::size_t>(ctx.axes);
+  d.encoder_resolution_m.assign(axes, 0.0);
+  d.noise_stddev_m.assign(axes, 0.0);
+  d.force_limit_N.assign(axes, 0.0);
+  if (!side.has("device")) {
+    side.allow("device");
+    return d;
+  }
+  MapReader r = side.child("device");
+  const std::string driver = r.choice("driver", {"simulated", "plugin"}, "simulated");
+  if (driver == "plugin") {
+    d.driver = DeviceConfig::Driver::kPlugin;
+    const YAML::Node lib = r.get("library");
+    if (!lib.IsScalar() || lib.Scalar().empty()) r.fail("library", "expected a file name");
+    d.library = lib.Scalar().front() == '/' ? lib.Scalar() : ctx.base_dir + "/" + lib.Scalar();
+    if (r.has("params")) {
+      const YAML::Node params = r.get("params");
+      if (!params.IsMap()) r.fail("params", "expected a map of names to values");
+      for (const auto& kv : params) {
+        if (!kv.first.IsScalar() || !kv.second.IsScalar()) {
+          r.fail("params", "names and values must be plain scalars");
+        }
+        d.params.emplace_back(kv.first.Scalar(), kv.second.Scalar());
+      }
+    } else {
+      r.allow("params");
+    }
+  } else {
+    d.encoder_resolution_m = r.perAxis("encoder_resolution_m", 0.0, Constraint::kNonNegative);
+    d.noise_stddev_m = r.perAxis("noise_stddev_m", 0.0, Constraint::kNonNegative);
+    const double seed = r.number("noise_seed", 1.0, Constraint::kNonNegative);
+    if (seed != std::floor(seed) || seed > 9.007199254740992e15) {
+      r.fail("noise_seed", "expected a non-negative integer, got " + fmt(seed));
+    }
+    d.noise_seed = static_cast<std::uint64_t>(seed);
+    const double delay = r.number("sample_delay_ticks", 0.0, Constraint::kNonNegative);
+    if (delay != std::floor(delay) || delay > 10000.0) {
+      r.fail("sample_delay_ticks",
+             "expected a whole number of ticks up to 10000, got " + fmt(delay));
+    }
+    d.sample_delay_ticks = static_cast<int>(delay);
+    d.force_limit_N = r.perAxis("force_limit_N", 0.0, Constraint::kNonNegative);
+  }
+  r.finish();
+  return d;
+}
+
 core::PlantSimulator::Config plantSim(const core::Impedance& plant, const Timing& t, double x0,
                                       double v0) {
   core::PlantSimulator::Config p;
@@ -477,6 +529,8 @@ SystemConfig build(YAML::Node root, Context& ctx) {
   const std::vector<double> vm0 = master.perAxis("initial_velocity_m_per_s", 0.0);
   const std::vector<double> xs0 = slave.perAxis("initial_position_m", 0.0);
   const std::vector<double> vs0 = slave.perAxis("initial_velocity_m_per_s", 0.0);
+  cfg.master_device = readDevice(master, ctx);
+  cfg.slave_device = readDevice(slave, ctx);
 
   std::vector<YAML::Node> human_nodes;
   if (master.has("human")) {

@@ -26,6 +26,8 @@
 #include "teleop/dds/entities.hpp"
 #include "teleop/dds/link_health.hpp"
 #include "teleop/dds/spsc_queue.hpp"
+#include "teleop/hw/factory.hpp"
+#include "teleop/hw/plugin_loader.hpp"
 #include "teleop/telemetry/csv.hpp"
 #include "teleopPubSubTypes.h"
 
@@ -221,6 +223,7 @@ struct TickRecord {
   std::uint64_t lost = 0;
   std::uint64_t rejected = 0;
   std::uint64_t overruns = 0;
+  std::uint64_t saturations = 0;
 };
 
 template <class Tr>
@@ -240,7 +243,7 @@ class Node {
         ticks_(cfg.durationTicks()),
         in_delay_ticks_(Tr::inDelayTicks(cfg)),
         side_(Tr::sideConfig(cfg)),
-        device_(hw::SimulatedDevice::fromSystem(cfg, Tr::kSide)),
+        device_(hw::makeDevice(cfg, Tr::kSide)),
         // The lock-step pipeline holds at most both delays' worth of samples.
         capacity_(std::max<std::size_t>(
             4096, 2 * (cfg.delayMasterToSlaveTicks() + cfg.delaySlaveToMasterTicks()) + 64)),
@@ -267,10 +270,17 @@ class Node {
   }
 
   int run() {
-    const hw::Result conf = device_.configure();
-    if (!conf.ok()) return fail(std::string("device configure failed: ") + conf.message);
-    const hw::Result act = device_.activate();
-    if (!act.ok()) return fail(std::string("device activate failed: ") + act.message);
+    const hw::Result conf = device_->configure();
+    // A driver that cannot start is a setup problem, like a bad config: exit 2.
+    if (!conf.ok()) {
+      fail(std::string("device configure failed: ") + conf.message);
+      return kExitBadInput;
+    }
+    const hw::Result act = device_->activate();
+    if (!act.ok()) {
+      fail(std::string("device activate failed: ") + act.message);
+      return kExitBadInput;
+    }
 
     dds::Participant participant(opt_.domain, opt_.participant_profile,
                                  std::string("teleop_") + Tr::kName);
@@ -312,7 +322,7 @@ class Node {
     const std::int64_t wall_start = monotonicNs();
     const bool completed = opt_.clock == ClockMode::kRealtime ? loopRealtime() : loopLockstep();
     const std::int64_t wall_ns = monotonicNs() - wall_start;
-    device_.deactivate();
+    device_->deactivate();
 
     io_stop_.store(true);
     sem_post(&io_sem_);
@@ -445,7 +455,7 @@ class Node {
   /// One control period. No allocation, no locks, no stdout, no exceptions.
   bool tickOnce(std::uint64_t tick, std::int64_t stamp_ns) {
     const double t = static_cast<double>(tick) * cfg_.control_period_s;
-    const hw::Result rd = device_.read(t, cfg_.control_period_s, record_.reading);
+    const hw::Result rd = device_->read(t, cfg_.control_period_s, record_.reading);
     if (!rd.ok()) {
       device_error_ = rd.message;
       return false;
@@ -453,7 +463,7 @@ class Node {
     side_.step(tick, record_.reading.position_m, peer_, result_);
     dds::toWire(Tr::outgoing(result_), stamp_ns, session_, out_wire_);
     if (!state_out_.push(out_wire_)) state_out_overflow_.fetch_add(1, std::memory_order_relaxed);
-    const hw::Result wr = device_.write(t, cfg_.control_period_s, result_.command_N);
+    const hw::Result wr = device_->write(t, cfg_.control_period_s, result_.command_N);
     if (!wr.ok()) {
       device_error_ = wr.message;
       return false;
@@ -468,6 +478,7 @@ class Node {
     record_.lost = health_.lost() + injector_.droppedByLoss();
     record_.rejected = rejected_.load(std::memory_order_relaxed);
     record_.overruns = overruns_;
+    record_.saturations = device_->saturationCount();
     if (!records_.push(record_)) records_overflow_.fetch_add(1, std::memory_order_relaxed);
     sem_post(&io_sem_);
     ticks_done_ = tick + 1;
@@ -615,6 +626,7 @@ class Node {
     m.samples_lost(rec.lost);
     m.samples_rejected(rec.rejected);
     m.overruns(rec.overruns);
+    m.actuator_saturations(rec.saturations);
   }
 
   // -- exit --------------------------------------------------------------------------------
@@ -675,7 +687,7 @@ class Node {
   std::uint64_t ticks_;
   std::uint32_t in_delay_ticks_;
   typename Tr::Side side_;
-  hw::SimulatedDevice device_;
+  std::unique_ptr<hw::Device> device_;
   std::size_t capacity_;
   std::uint32_t session_ = 0;
 
@@ -756,6 +768,9 @@ int runNode(const NodeOptions& options) {
     Node<SlaveTraits> node(options, cfg);
     return node.run();
   } catch (const dds::DdsError& e) {
+    std::fprintf(stderr, "%s: %s\n", name, e.what());
+    return kExitBadInput;
+  } catch (const hw::PluginError& e) {
     std::fprintf(stderr, "%s: %s\n", name, e.what());
     return kExitBadInput;
   } catch (const std::exception& e) {

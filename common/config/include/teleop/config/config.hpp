@@ -16,6 +16,21 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Which device a node drives, and how (config key `master.device` / `slave.device`).
+struct DeviceConfig {
+  enum class Driver { kSimulated, kPlugin };
+  Driver driver = Driver::kSimulated;
+  // Simulated device realism (all per axis; 0 means ideal):
+  std::vector<double> encoder_resolution_m;  ///< positions are quantised to this step
+  std::vector<double> noise_stddev_m;        ///< seeded Gaussian measurement noise
+  std::uint64_t noise_seed = 1;
+  int sample_delay_ticks = 0;         ///< the position read is this many ticks old
+  std::vector<double> force_limit_N;  ///< actuator saturation, |u| <= limit
+  // Plugin:
+  std::string library;  ///< path to the driver's shared library (relative to the YAML file)
+  std::vector<std::pair<std::string, std::string>> params;  ///< passed to the driver as text
+};
+
 /// Everything a run needs, already converted to the core's configs. The same file configures
 /// teleop_sim and both nodes, so the slave knows the master's target impedance (eq. 21).
 struct SystemConfig {
@@ -41,6 +56,8 @@ struct SystemConfig {
   std::vector<core::PlantSimulator::Config> slave_plant;   ///< simulated slave device, per axis
   std::vector<core::HumanForce::Config> human;             ///< per axis
   std::vector<core::Environment::Config> environment;      ///< per axis
+  DeviceConfig master_device;
+  DeviceConfig slave_device;
 
   /// Non-fatal findings (e.g. a boundary layer that will act as a relay), one line each.
   std::vector<std::string> warnings;

@@ -3,6 +3,8 @@
 // force come from the observer. Ground truth is optional and only for telemetry.
 #pragma once
 
+#include <cstdint>
+
 #include "teleop/core/axes.hpp"
 
 namespace teleop::hw {
@@ -50,6 +52,8 @@ class Device {
   virtual Result read(double t_s, double dt_s, Reading& out) = 0;
   /// Applies `command_N` over [t_s, t_s + dt_s).
   virtual Result write(double t_s, double dt_s, const core::AxisVector& command_N) = 0;
+  /// Commands clipped at the actuator's force limit so far (reported in telemetry).
+  [[nodiscard]] virtual std::uint64_t saturationCount() const { return 0; }
 };
 
 }  // namespace teleop::hw

@@ -2,7 +2,9 @@
 // model (the operator at the master, the environment at the slave).
 #pragma once
 
+#include <cstdint>
 #include <memory>
+#include <random>
 #include <vector>
 
 #include "teleop/config/config.hpp"
@@ -21,9 +23,17 @@ class SimulatedDevice final : public Device {
     std::vector<core::PlantSimulator::Config> plant;     ///< per axis
     std::vector<core::HumanForce::Config> human;         ///< per axis (master)
     std::vector<core::Environment::Config> environment;  ///< per axis (slave)
+    // Sensor and actuator realism (per axis; 0 = ideal). Order of effects on a reading:
+    // the true position -> sample delay -> noise -> encoder quantisation.
+    std::vector<double> encoder_resolution_m;
+    std::vector<double> noise_stddev_m;
+    std::uint64_t noise_seed = 1;
+    int sample_delay_ticks = 0;
+    std::vector<double> force_limit_N;  ///< commands are clipped to +/- this
   };
 
-  /// The device a SystemConfig describes for one side (the same plant teleop_sim integrates).
+  /// The device a SystemConfig describes for one side (the same plant teleop_sim integrates),
+  /// with the realism options of its `device` section.
   static Config fromSystem(const config::SystemConfig& system, Side side);
 
   /// Throws std::invalid_argument for inconsistent axis counts.
@@ -35,6 +45,7 @@ class SimulatedDevice final : public Device {
   Result deactivate() override;
   Result read(double t_s, double dt_s, Reading& out) override;
   Result write(double t_s, double dt_s, const core::AxisVector& command_N) override;
+  [[nodiscard]] std::uint64_t saturationCount() const override { return saturations_; }
 
  private:
   Config config_;
@@ -44,6 +55,11 @@ class SimulatedDevice final : public Device {
   std::vector<core::PlantSimulator> plant_;
   std::vector<core::HumanForce> human_;
   std::vector<core::Environment> environment_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  std::vector<core::AxisVector> history_;  // sample delay line of true positions
+  std::size_t history_head_ = 0;
+  std::uint64_t saturations_ = 0;
 };
 
 }  // namespace teleop::hw
