@@ -23,6 +23,22 @@ teleop_add_gtest(test_scenario SOURCES scenario/test_scenario.cpp
   LIBS teleop::core teleop::config TIMEOUT 300)
 teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config)
 
+# Driver plugins for the loader tests: a good one, one built for another ABI version, one
+# without the entry point.
+foreach(variant "" _wrong_abi _no_entry)
+  add_library(teleop_test_plugin${variant} MODULE plugins/test_plugins.cpp)
+  target_link_libraries(teleop_test_plugin${variant} PRIVATE teleop::device_api)
+  set_target_properties(teleop_test_plugin${variant} PROPERTIES PREFIX "lib"
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/plugins CXX_VISIBILITY_PRESET hidden)
+endforeach()
+target_compile_definitions(teleop_test_plugin_wrong_abi PRIVATE TEST_PLUGIN_ABI=999)
+target_compile_definitions(teleop_test_plugin_no_entry PRIVATE TEST_PLUGIN_NO_ENTRY)
+teleop_add_gtest(test_devices SOURCES unit/test_devices.cpp LIBS teleop::hw)
+target_compile_definitions(test_devices PRIVATE
+  TELEOP_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/plugins")
+add_dependencies(test_devices teleop_test_plugin teleop_test_plugin_wrong_abi
+  teleop_test_plugin_no_entry)
+
 if(TELEOP_BUILD_DDS)
   # Header-only DDS-free parts of teleop::dds: no Fast DDS headers are compiled here.
   teleop_add_gtest(test_delay_injector SOURCES unit/test_delay_injector.cpp)

@@ -5,8 +5,8 @@
 namespace teleop::hw {
 
 std::unique_ptr<Device> makeDevice(const config::SystemConfig& system, Side side) {
-  const config::DeviceConfig& d = side == Side::kMaster ? system.master_device
-                                                        : system.slave_device;
+  const config::DeviceConfig& d =
+      side == Side::kMaster ? system.master_device : system.slave_device;
   if (d.driver == config::DeviceConfig::Driver::kSimulated) {
     return std::make_unique<SimulatedDevice>(SimulatedDevice::fromSystem(system, side));
   }

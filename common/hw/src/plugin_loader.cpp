@@ -44,14 +44,15 @@ std::unique_ptr<Device> loadDevicePlugin(const std::string& library, const Devic
   void* handle = dlopen(library.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (handle == nullptr) {
     const char* why = dlerror();
-    throw PluginError("cannot load device driver '" + library + "': " +
-                      (why != nullptr ? why : "unknown error"));
+    throw PluginError("cannot load device driver '" + library +
+                      "': " + (why != nullptr ? why : "unknown error"));
   }
   using EntryPoint = const DevicePlugin* (*)();
   void* symbol = dlsym(handle, TELEOP_DEVICE_PLUGIN_SYMBOL);
   if (symbol == nullptr) {
     dlclose(handle);
-    throw PluginError("device driver '" + library + "' has no " TELEOP_DEVICE_PLUGIN_SYMBOL
+    throw PluginError("device driver '" + library +
+                      "' has no " TELEOP_DEVICE_PLUGIN_SYMBOL
                       "() entry point (not a teleop driver, or built without "
                       "TELEOP_DEVICE_PLUGIN)");
   }
@@ -60,25 +61,26 @@ std::unique_ptr<Device> loadDevicePlugin(const std::string& library, const Devic
     const std::string got = plugin == nullptr ? "none" : std::to_string(plugin->abi_version);
     dlclose(handle);
     throw PluginError("device driver '" + library + "' was built for driver ABI version " + got +
-                      ", this build needs version " +
-                      std::to_string(TELEOP_DEVICE_ABI_VERSION) + " (rebuild the driver)");
+                      ", this build needs version " + std::to_string(TELEOP_DEVICE_ABI_VERSION) +
+                      " (rebuild the driver)");
   }
   std::array<char, 256> error{};
   Device* device = plugin->create(params, error.data(), error.size());
   if (device == nullptr) {
     error.back() = '\0';
+    // Build the message before dlclose: the driver's name lives in its library.
+    const std::string message =
+        "device driver '" + library + "' (" + plugin->name +
+        ") failed to create its device: " + (error[0] != '\0' ? error.data() : "no reason given");
     dlclose(handle);
-    throw PluginError("device driver '" + library + "' (" + plugin->name +
-                      ") failed to create its device: " +
-                      (error[0] != '\0' ? error.data() : "no reason given"));
+    throw PluginError(message);
   }
   if (device->axes() != params.axes) {
     const int got = device->axes();
     plugin->destroy(device);
     dlclose(handle);
-    throw PluginError("device driver '" + library + "' made a device with " +
-                      std::to_string(got) + " axes, the config has " +
-                      std::to_string(params.axes));
+    throw PluginError("device driver '" + library + "' made a device with " + std::to_string(got) +
+                      " axes, the config has " + std::to_string(params.axes));
   }
   return std::make_unique<PluginDevice>(handle, plugin, device);
 }

@@ -49,8 +49,8 @@ struct DevicePlugin {
 #define TELEOP_DEVICE_PLUGIN_SYMBOL "teleop_device_plugin"
 
 /// Defines the entry point: TELEOP_DEVICE_PLUGIN(plugin_struct_instance)
-#define TELEOP_DEVICE_PLUGIN(instance)                                                  \
-  extern "C" __attribute__((visibility("default"))) const teleop::hw::DevicePlugin*     \
-  teleop_device_plugin() {                                                              \
-    return &(instance);                                                                 \
+#define TELEOP_DEVICE_PLUGIN(instance)                                              \
+  extern "C" __attribute__((visibility("default"))) const teleop::hw::DevicePlugin* \
+  teleop_device_plugin() {                                                          \
+    return &(instance);                                                             \
   }

@@ -78,7 +78,7 @@ struct Header {
 struct Footer {
   std::uint64_t summary_start = 0;         ///< offset of the first summary record, 0 if none
   std::uint64_t summary_offset_start = 0;  ///< offset of the first Summary Offset record, 0 if none
-  std::uint32_t summary_crc = 0;           ///< CRC32 from summary_start through summary_offset_start
+  std::uint32_t summary_crc = 0;  ///< CRC32 from summary_start through summary_offset_start
 };
 
 /// "Schema (op=0x03)". Ids are nonzero.

@@ -1,0 +1,215 @@
+// The Device contract, run against every implementation: the simulated device and a driver
+// plugin loaded at run time. Plus the plugin loader's errors and the simulated device's
+// sensor and actuator realism.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "teleop/config/config.hpp"
+#include "teleop/hw/factory.hpp"
+#include "teleop/hw/plugin_loader.hpp"
+#include "teleop/hw/simulated_device.hpp"
+
+namespace th = teleop::hw;
+namespace tc = teleop::core;
+
+namespace {
+
+const std::string kPaper = TELEOP_SOURCE_DIR "/config/paper.yaml";
+
+std::string plugin(const std::string& name) {
+  return std::string(TELEOP_PLUGIN_DIR) + "/lib" + name + ".so";
+}
+
+teleop::config::SystemConfig paper(std::vector<std::string> overrides = {}) {
+  return teleop::config::loadConfig(kPaper, std::move(overrides));
+}
+
+using Factory = std::function<std::unique_ptr<th::Device>()>;
+
+struct Implementation {
+  std::string name;
+  Factory make;
+};
+
+std::vector<Implementation> implementations() {
+  return {
+      {"simulated_master",
+       [] { return th::makeDevice(paper(), th::Side::kMaster); }},
+      {"simulated_slave", [] { return th::makeDevice(paper(), th::Side::kSlave); }},
+      {"plugin", [] {
+         th::DeviceParams p;
+         p.axes = 1;
+         return th::loadDevicePlugin(plugin("teleop_test_plugin"), p);
+       }},
+  };
+}
+
+class DeviceContract : public ::testing::TestWithParam<Implementation> {};
+
+}  // namespace
+
+TEST_P(DeviceContract, LifecycleOrderIsEnforced) {
+  auto d = GetParam().make();
+  th::Reading r;
+  EXPECT_EQ(d->read(0.0, 1e-3, r).status, th::Status::kError);  // before configure
+  EXPECT_EQ(d->activate().status, th::Status::kError);          // before configure
+  ASSERT_TRUE(d->configure().ok());
+  EXPECT_TRUE(d->read(0.0, 1e-3, r).ok());  // configured: readable, not yet active
+  EXPECT_EQ(r.position_m.size(), d->axes());
+  ASSERT_TRUE(d->activate().ok());
+  EXPECT_TRUE(d->deactivate().ok());
+}
+
+TEST_P(DeviceContract, CommandsAreIgnoredWhileInactive) {
+  // Two devices: one gets a large command while inactive, the other zero. Their readings must
+  // stay identical (the world still moves both the same way); once active they must differ.
+  auto a = GetParam().make();
+  auto b = GetParam().make();
+  ASSERT_TRUE(a->configure().ok());
+  ASSERT_TRUE(b->configure().ok());
+  const tc::AxisVector big = tc::AxisVector::Constant(a->axes(), 50.0);
+  const tc::AxisVector zero = tc::zeroAxes(a->axes());
+  th::Reading ra;
+  th::Reading rb;
+  for (int k = 0; k < 200; ++k) {
+    const double t = k * 1e-3;
+    ASSERT_TRUE(a->read(t, 1e-3, ra).ok());
+    ASSERT_TRUE(b->read(t, 1e-3, rb).ok());
+    ASSERT_EQ(ra.position_m, rb.position_m) << "tick " << k;
+    ASSERT_TRUE(a->write(t, 1e-3, big).ok());
+    ASSERT_TRUE(b->write(t, 1e-3, zero).ok());
+  }
+  ASSERT_TRUE(a->activate().ok());
+  ASSERT_TRUE(b->activate().ok());
+  for (int k = 200; k < 400; ++k) {
+    const double t = k * 1e-3;
+    ASSERT_TRUE(a->write(t, 1e-3, big).ok());
+    ASSERT_TRUE(b->write(t, 1e-3, zero).ok());
+  }
+  ASSERT_TRUE(a->read(0.4, 1e-3, ra).ok());
+  ASSERT_TRUE(b->read(0.4, 1e-3, rb).ok());
+  EXPECT_GT((ra.position_m - rb.position_m).cwiseAbs().minCoeff(), 1e-3);
+}
+
+TEST_P(DeviceContract, ErrorsAreReportedNotThrown) {
+  auto d = GetParam().make();
+  ASSERT_TRUE(d->configure().ok());
+  ASSERT_TRUE(d->activate().ok());
+  const th::Result r = d->write(0.0, 1e-3, tc::zeroAxes(d->axes() + 1));
+  EXPECT_EQ(r.status, th::Status::kError);
+  EXPECT_NE(std::string(r.message), "");
+}
+
+INSTANTIATE_TEST_SUITE_P(AllDevices, DeviceContract, ::testing::ValuesIn(implementations()),
+                         [](const ::testing::TestParamInfo<Implementation>& p) {
+                           return p.param.name;
+                         });
+
+TEST(PluginLoader, LoadsAGoodDriver) {
+  th::DeviceParams p;
+  p.axes = 3;
+  auto d = th::loadDevicePlugin(plugin("teleop_test_plugin"), p);
+  EXPECT_EQ(d->axes(), 3);
+}
+
+namespace {
+
+std::string loadError(const std::string& lib, std::vector<std::pair<std::string, std::string>> v = {}) {
+  th::DeviceParams p;
+  p.values = std::move(v);
+  try {
+    th::loadDevicePlugin(lib, p);
+  } catch (const th::PluginError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+}  // namespace
+
+TEST(PluginLoader, EachFailureHasItsMessage) {
+  const std::string missing = loadError(plugin("does_not_exist"));
+  EXPECT_NE(missing.find("cannot load device driver"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("does_not_exist"), std::string::npos) << missing;
+
+  const std::string abi = loadError(plugin("teleop_test_plugin_wrong_abi"));
+  EXPECT_NE(abi.find("ABI version 999"), std::string::npos) << abi;
+  EXPECT_NE(abi.find("needs version 1"), std::string::npos) << abi;
+
+  const std::string symbol = loadError(plugin("teleop_test_plugin_no_entry"));
+  EXPECT_NE(symbol.find("no teleop_device_plugin() entry point"), std::string::npos) << symbol;
+
+  const std::string create = loadError(plugin("teleop_test_plugin"), {{"fail_create", "true"}});
+  EXPECT_NE(create.find("failed to create its device: test driver told to fail create"),
+            std::string::npos)
+      << create;
+
+  for (const std::string& m : {missing, abi, symbol, create}) {
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+}
+
+TEST(PluginLoader, FailingConfigureIsReportedByTheDevice) {
+  th::DeviceParams p;
+  p.values = {{"fail_configure", "true"}};
+  auto d = th::loadDevicePlugin(plugin("teleop_test_plugin"), p);
+  const th::Result r = d->configure();
+  EXPECT_EQ(r.status, th::Status::kError);
+  EXPECT_EQ(std::string(r.message), "test driver told to fail configure");
+}
+
+TEST(PluginLoader, TheConfigSelectsTheDriver) {
+  auto cfg = paper({"slave.device={driver: plugin, library: " + plugin("teleop_test_plugin") +
+                    ", params: {fail_configure: false}}"});
+  auto d = th::makeDevice(cfg, th::Side::kSlave);
+  ASSERT_TRUE(d->configure().ok());
+  th::Reading r;
+  ASSERT_TRUE(d->read(0, 1e-3, r).ok());
+  EXPECT_FALSE(r.truth_known);  // the plugin cannot know the truth; the simulation does
+}
+
+TEST(SimulatedDevice, QuantisationNoiseDelayAndSaturation) {
+  auto cfg = paper({"master.device={encoder_resolution_m: 1.0e-3, force_limit_N: 5.0}",
+                    "master.human={profile: constant, force_N: 3.0}"});
+  th::SimulatedDevice d(th::SimulatedDevice::fromSystem(cfg, th::Side::kMaster));
+  ASSERT_TRUE(d.configure().ok());
+  ASSERT_TRUE(d.activate().ok());
+  th::Reading r;
+  for (int k = 0; k < 2000; ++k) {
+    ASSERT_TRUE(d.read(k * 1e-3, 1e-3, r).ok());
+    const double steps = r.position_m[0] / 1e-3;
+    ASSERT_NEAR(steps, std::round(steps), 1e-9);  // on the encoder grid
+    ASSERT_LE(std::abs(r.position_m[0] - r.true_position_m[0]), 0.5e-3 + 1e-12);
+    ASSERT_TRUE(d.write(k * 1e-3, 1e-3, tc::AxisVector::Constant(1, k % 2 ? 20.0 : 1.0)).ok());
+  }
+  EXPECT_EQ(d.saturationCount(), 1000U);  // every 20 N command was clipped to 5 N
+
+  auto noisy = paper({"master.device={noise_stddev_m: 1.0e-4, noise_seed: 7, sample_delay_ticks: 3}"});
+  th::SimulatedDevice n1(th::SimulatedDevice::fromSystem(noisy, th::Side::kMaster));
+  th::SimulatedDevice n2(th::SimulatedDevice::fromSystem(noisy, th::Side::kMaster));
+  ASSERT_TRUE(n1.configure().ok());
+  ASSERT_TRUE(n2.configure().ok());
+  double sum2 = 0.0;
+  std::vector<double> truth;
+  std::vector<double> measured;
+  for (int k = 0; k < 5000; ++k) {
+    th::Reading a;
+    th::Reading b;
+    ASSERT_TRUE(n1.read(k * 1e-3, 1e-3, a).ok());
+    ASSERT_TRUE(n2.read(k * 1e-3, 1e-3, b).ok());
+    ASSERT_EQ(a.position_m, b.position_m);  // seeded: repeatable
+    truth.push_back(a.true_position_m[0]);
+    measured.push_back(a.position_m[0]);
+    ASSERT_TRUE(n1.write(k * 1e-3, 1e-3, tc::zeroAxes(1)).ok());
+    ASSERT_TRUE(n2.write(k * 1e-3, 1e-3, tc::zeroAxes(1)).ok());
+  }
+  for (std::size_t k = 3; k < truth.size(); ++k) {
+    const double e = measured[k] - truth[k - 3];  // three ticks old, plus noise
+    sum2 += e * e;
+  }
+  EXPECT_NEAR(std::sqrt(sum2 / static_cast<double>(truth.size() - 3)), 1e-4, 1e-5);
+}
