@@ -27,6 +27,7 @@ add_subdirectory(common/config)
 add_subdirectory(common/telemetry)
 add_subdirectory(common/hw)
 add_subdirectory(tools/teleop_sim)
+add_subdirectory(examples/drivers/udp_device)
 
 if(TELEOP_BUILD_DDS)
   find_package(Threads REQUIRED)

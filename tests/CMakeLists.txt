@@ -56,11 +56,13 @@ add_test(NAME scripts.plot_metrics
   COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_plot_metrics.py)
 set_tests_properties(scripts.plot_metrics PROPERTIES TIMEOUT 120)
 
-# The installed package: a consumer project outside the tree finds teleop::core.
+# The installed package: a consumer project and a device driver outside the tree find
+# teleop::core and teleop::device_api.
 add_test(NAME install.find_package
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
           -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test
+          -DDRIVER_DIR=${PROJECT_SOURCE_DIR}/examples/drivers/udp_device
           -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run.cmake)
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 300)
 
@@ -74,6 +76,10 @@ if(TELEOP_BUILD_DDS)
     set_tests_properties(integration.nodes.${suite} PROPERTIES TIMEOUT 300)
   endforeach()
   set_tests_properties(integration.nodes.RealTime PROPERTIES RUN_SERIAL TRUE)
+  add_test(NAME integration.devices_udp
+    COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_devices_udp.py
+            --bin-dir ${PROJECT_BINARY_DIR})
+  set_tests_properties(integration.devices_udp PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
   add_test(NAME integration.two_hosts
     COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_two_hosts.py
             --bin-dir ${PROJECT_BINARY_DIR})

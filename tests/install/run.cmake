@@ -20,3 +20,15 @@ if(NOT rc EQUAL 0 OR NOT out MATCHES "u_m = -1.2")
   message(FATAL_ERROR "the consumer did not run as expected (rc ${rc}): ${out}")
 endif()
 message(STATUS "consumer: ${out}")
+
+# A device driver built out of tree against the installed package (the example UDP driver).
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${DRIVER_DIR} -B ${WORK_DIR}/driver -G Ninja
+  -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "configuring the out-of-tree driver failed: ${rc}")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/driver RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0 OR NOT EXISTS ${WORK_DIR}/driver/libteleop_udp_device.so)
+  message(FATAL_ERROR "building the out-of-tree driver failed: ${rc}")
+endif()
+message(STATUS "out-of-tree driver: ${WORK_DIR}/driver/libteleop_udp_device.so")

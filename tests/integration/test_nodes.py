@@ -78,6 +78,24 @@ class LockStep(unittest.TestCase):
                 m_csv, s_csv, _ = self.run_pair(2, slave_first=slave_first, gap_s=1.0)
                 self.assert_equal_to_sim(m_csv, s_csv, sim)
 
+    def test_three_axes_over_dds_equal_teleop_sim(self):
+        # Every topic, the telemetry and the CSVs carry N axes: the 3-axis pair is the 3-axis
+        # in-process run exactly (whose axes each equal their own 1-axis run: test_scenario).
+        three = os.path.join(nodes.ROOT, "config", "three_axis.yaml")
+        out = self.w.file("sim3.csv")
+        r = subprocess.run([nodes.BIN["teleop_sim"], "--config", three, "--duration", "2",
+                            "--csv", out, "--quiet"], capture_output=True, text=True, timeout=60)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        domain = free_domain()
+        m_csv, s_csv = self.w.file("m3.csv"), self.w.file("s3.csv")
+        procs = [self.w.start(name, ["--config", three, "--clock", "lockstep", "--duration", "2",
+                                     "--domain", str(domain), "--quiet", "--csv", path])
+                 for name, path in (("slave_node", s_csv), ("master_node", m_csv))]
+        for p in procs:
+            self.assertEqual(p.wait(120), 0, p.stderr())
+        self.assert_equal_to_sim(m_csv, s_csv, out)
+        self.assertIn("xs_2", read_csv(s_csv)[0])
+
     def test_a_killed_peer_is_reported_not_waited_for_forever(self):
         domain = free_domain()
         master = self.w.start("master_node", node_args(domain, "lockstep", 600, peer_timeout=2))

@@ -307,3 +307,46 @@ TEST(Determinism, TwoRunsAreIdenticalSampleForSample) {
   EXPECT_EQ(a.us, b.us);
   EXPECT_EQ(a.xs, b.xs);
 }
+
+namespace {
+
+/// Axis `i` of a multi-axis configuration as a 1-axis configuration.
+tc::Simulation::Config sliceAxis(const tc::Simulation::Config& c, std::size_t i) {
+  tc::Simulation::Config s = c;
+  s.master.axes = s.slave.axes = 1;
+  s.master.axis = {c.master.axis[i]};
+  s.slave.axis = {c.slave.axis[i]};
+  s.master_plant = {c.master_plant[i]};
+  s.slave_plant = {c.slave_plant[i]};
+  s.human = {c.human[i]};
+  s.environment = {c.environment[i]};
+  return s;
+}
+
+}  // namespace
+
+TEST(MultiAxis, EachAxisOfAThreeAxisRunIsItsOwnOneAxisRun) {
+  const auto cfg = teleop::config::loadConfig(TELEOP_SOURCE_DIR "/config/three_axis.yaml",
+                                              {"timing.duration_s=5"});
+  ASSERT_EQ(cfg.axes, 3);
+  // The file gives the axes different plants, targets, operators and environments.
+  EXPECT_NE(cfg.slave_plant[0].plant.mass_kg, cfg.slave_plant[1].plant.mass_kg);
+  EXPECT_NE(cfg.environment[0].kind, cfg.environment[1].kind);
+  tc::Simulation three(cfg.simulation());
+  std::vector<tc::Simulation> ones;
+  for (std::size_t i = 0; i < 3; ++i) ones.emplace_back(sliceAxis(cfg.simulation(), i));
+  double max_motion = 0.0;
+  while (!three.done()) {
+    const tc::TelemetryRow r3 = three.step();
+    for (std::size_t i = 0; i < 3; ++i) {
+      const tc::TelemetryRow& r1 = ones[i].step();
+      const int a = static_cast<int>(i);
+      ASSERT_EQ(r3.xs[a], r1.xs[0]) << "axis " << i << " t " << r3.t_s;
+      ASSERT_EQ(r3.fe_hat[a], r1.fe_hat[0]) << "axis " << i << " t " << r3.t_s;
+      ASSERT_EQ(r3.um[a], r1.um[0]) << "axis " << i << " t " << r3.t_s;
+      ASSERT_EQ(r3.s_hat[a], r1.s_hat[0]) << "axis " << i << " t " << r3.t_s;
+      max_motion = std::max(max_motion, std::abs(r3.xm[a]));
+    }
+  }
+  EXPECT_GT(max_motion, 0.05);  // the axes really moved
+}

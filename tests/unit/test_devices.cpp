@@ -37,10 +37,10 @@ struct Implementation {
 
 std::vector<Implementation> implementations() {
   return {
-      {"simulated_master",
-       [] { return th::makeDevice(paper(), th::Side::kMaster); }},
+      {"simulated_master", [] { return th::makeDevice(paper(), th::Side::kMaster); }},
       {"simulated_slave", [] { return th::makeDevice(paper(), th::Side::kSlave); }},
-      {"plugin", [] {
+      {"plugin",
+       [] {
          th::DeviceParams p;
          p.axes = 1;
          return th::loadDevicePlugin(plugin("teleop_test_plugin"), p);
@@ -118,7 +118,8 @@ TEST(PluginLoader, LoadsAGoodDriver) {
 
 namespace {
 
-std::string loadError(const std::string& lib, std::vector<std::pair<std::string, std::string>> v = {}) {
+std::string loadError(const std::string& lib,
+                      std::vector<std::pair<std::string, std::string>> v = {}) {
   th::DeviceParams p;
   p.values = std::move(v);
   try {
@@ -188,7 +189,8 @@ TEST(SimulatedDevice, QuantisationNoiseDelayAndSaturation) {
   }
   EXPECT_EQ(d.saturationCount(), 1000U);  // every 20 N command was clipped to 5 N
 
-  auto noisy = paper({"master.device={noise_stddev_m: 1.0e-4, noise_seed: 7, sample_delay_ticks: 3}"});
+  auto noisy =
+      paper({"master.device={noise_stddev_m: 1.0e-4, noise_seed: 7, sample_delay_ticks: 3}"});
   th::SimulatedDevice n1(th::SimulatedDevice::fromSystem(noisy, th::Side::kMaster));
   th::SimulatedDevice n2(th::SimulatedDevice::fromSystem(noisy, th::Side::kMaster));
   ASSERT_TRUE(n1.configure().ok());
