@@ -11,14 +11,23 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless
   python3 python3-numpy python3-matplotlib
   iproute2 procps clang-format
+  libzstd-dev liblz4-dev
 )
 
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# The MCAP reference reader (npm) that the recorder tests validate files with.
+npm_deps() { bash "$(dirname "${BASH_SOURCE[0]}")/../tests/mcap/install.sh"; }
+
+# Node.js for the reference MCAP reader: the machine's own when present (do not replace it),
+# Debian's otherwise.
+command -v node >/dev/null 2>&1 || missing+=(nodejs npm)
+
 if (( ${#missing[@]} == 0 )); then
   echo "install_deps: all ${#packages[@]} packages present"
+  npm_deps
   exit 0
 fi
 
@@ -33,3 +42,4 @@ fi
 echo "install_deps: installing ${missing[*]}"
 "${sudo[@]}" apt-get update -qq
 DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+npm_deps

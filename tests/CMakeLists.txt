@@ -22,6 +22,18 @@ teleop_add_gtest(test_property SOURCES unit/test_property.cpp LIBS teleop::core 
 teleop_add_gtest(test_scenario SOURCES scenario/test_scenario.cpp
   LIBS teleop::core teleop::config TIMEOUT 300)
 teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config)
+teleop_add_gtest(test_mcap SOURCES unit/test_mcap.cpp LIBS teleop::mcap)
+
+# teleop::mcap files checked by the MCAP reference TypeScript reader (tests/mcap/validate.mjs,
+# npm packages installed by tests/mcap/install.sh): each compression built, and a truncated copy
+# in recovery mode. Skipped (77) only where node is missing.
+add_executable(mcap_write_sample mcap/write_sample.cpp)
+target_link_libraries(mcap_write_sample PRIVATE teleop::mcap teleop_warnings)
+string(REPLACE ";" "," _teleop_mcap_compressions "${TELEOP_MCAP_COMPRESSIONS}")
+add_test(NAME mcap.validate_reference_reader
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap/run_validate.sh $<TARGET_FILE:mcap_write_sample>
+          ${CMAKE_CURRENT_BINARY_DIR}/mcap_validate ${_teleop_mcap_compressions})
+set_tests_properties(mcap.validate_reference_reader PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
 
 # Driver plugins for the loader tests: a good one, one built for another ABI version, one
 # without the entry point.

@@ -88,7 +88,8 @@ LZ4F_preferences_t lz4Preferences(int level, std::size_t content_size) {
 #endif
 }  // namespace
 
-Compressor::Compressor(Compression compression, int level) : compression_(compression), level_(level) {
+Compressor::Compressor(Compression compression, int level)
+    : compression_(compression), level_(level) {
   if (!compressionAvailable(compression)) notBuilt(compressionName(compression));
 #if TELEOP_MCAP_HAVE_ZSTD
   if (compression == Compression::Zstd) {

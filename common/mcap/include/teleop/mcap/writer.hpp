@@ -21,7 +21,7 @@
 // --recovered). To bound the loss in time rather than size, call flushChunk() periodically.
 //
 // All errors are std::runtime_error with one line naming the file. After an I/O error the writer
-// refuses further writes.
+// refuses further writes. A Writer is not thread-safe: one thread (the recorder's) calls it.
 #pragma once
 
 #include <cstddef>
@@ -93,6 +93,7 @@ class Writer {
   struct ChannelState {
     Channel channel;
     std::vector<std::uint64_t> index;  // open chunk's (log_time, offset) pairs, flattened
+    std::uint64_t message_count = 0;
   };
 
   [[noreturn]] void fail(const std::string& what) const;
