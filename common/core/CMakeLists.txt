@@ -5,6 +5,7 @@ add_library(teleop_core
   src/low_pass_filter.cpp
   src/plant.cpp
   src/sides.cpp
+  src/sensor.cpp
   src/simulation.cpp
   src/sliding_mode_controller.cpp
   src/sliding_mode_observer.cpp

@@ -320,6 +320,15 @@ tc::Simulation::Config sliceAxis(const tc::Simulation::Config& c, std::size_t i)
   s.slave_plant = {c.slave_plant[i]};
   s.human = {c.human[i]};
   s.environment = {c.environment[i]};
+  auto one = [i](const std::vector<double>& v) {
+    return v.empty() ? v : std::vector<double>{v[i]};
+  };
+  for (tc::SensorModel::Config* sensor : {&s.master_sensor, &s.slave_sensor}) {
+    sensor->resolution_m = one(sensor->resolution_m);
+    sensor->noise_stddev_m = one(sensor->noise_stddev_m);
+  }
+  s.master_force_limit_N = one(s.master_force_limit_N);
+  s.slave_force_limit_N = one(s.slave_force_limit_N);
   return s;
 }
 
@@ -349,4 +358,40 @@ TEST(MultiAxis, EachAxisOfAThreeAxisRunIsItsOwnOneAxisRun) {
     }
   }
   EXPECT_GT(max_motion, 0.05);  // the axes really moved
+}
+
+TEST(SensorEffects, QuantisationAndNoiseDegradeTheEstimatesBoundedly) {
+  // The README table (scripts/sensor_effects.py): RMS force-estimate errors after 0.5 s with
+  // the same sensor on both devices. Measured values with a 30 % margin.
+  struct Case {
+    const char* device;
+    const char* mode;
+    double fh_max, fe_max;
+  };
+  const Case cases[] = {
+      {"{encoder_resolution_m: 1.0e-5}", "paper", 1.8, 1.5},
+      {"{encoder_resolution_m: 1.0e-5}", "improved", 1.4, 1.4},
+      {"{encoder_resolution_m: 1.0e-4}", "paper", 2.1, 2.0},
+      {"{encoder_resolution_m: 1.0e-4}", "improved", 2.6, 3.0},
+      {"{noise_stddev_m: 1.0e-5}", "paper", 1.9, 1.6},
+      {"{noise_stddev_m: 1.0e-5}", "improved", 2.3, 2.3},
+  };
+  auto rms = [](const Trace& r, const std::vector<double>& a, const std::vector<double>& b) {
+    double s = 0.0;
+    for (std::size_t i = r.index(0.5); i < a.size(); ++i) s += (a[i] - b[i]) * (a[i] - b[i]);
+    return std::sqrt(s / static_cast<double>(a.size() - r.index(0.5)));
+  };
+  const Trace ideal = simulate(modeOverrides("improved"));
+  const double ideal_fe = rms(ideal, ideal.fe_hat, ideal.fe);
+  for (const Case& c : cases) {
+    auto o = modeOverrides(c.mode);
+    o.push_back(std::string("master.device=") + c.device);
+    o.push_back(std::string("slave.device=") + c.device);
+    const Trace r = simulate(o);
+    ASSERT_TRUE(r.finite) << c.device << " " << c.mode;
+    EXPECT_LT(rms(r, r.fh_hat, r.fh), c.fh_max) << c.device << " " << c.mode;
+    EXPECT_LT(rms(r, r.fe_hat, r.fe), c.fe_max) << c.device << " " << c.mode;
+    // The sensor really is degrading: worse than the ideal improved run.
+    EXPECT_GT(rms(r, r.fe_hat, r.fe), 2.0 * ideal_fe) << c.device << " " << c.mode;
+  }
 }

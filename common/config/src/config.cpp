@@ -636,6 +636,19 @@ core::Simulation::Config SystemConfig::simulation() const {
   s.delay_master_to_slave_ticks = delayMasterToSlaveTicks();
   s.delay_slave_to_master_ticks = delaySlaveToMasterTicks();
   s.ticks = durationTicks();
+  auto sensor = [](const DeviceConfig& d) {
+    return core::SensorModel::Config{d.encoder_resolution_m, d.noise_stddev_m, d.noise_seed,
+                                     d.sample_delay_ticks};
+  };
+  // A plugin device has no simulation here; teleop_sim runs its side ideal.
+  if (master_device.driver == DeviceConfig::Driver::kSimulated) {
+    s.master_sensor = sensor(master_device);
+    s.master_force_limit_N = master_device.force_limit_N;
+  }
+  if (slave_device.driver == DeviceConfig::Driver::kSimulated) {
+    s.slave_sensor = sensor(slave_device);
+    s.slave_force_limit_N = slave_device.force_limit_N;
+  }
   return s;
 }
 

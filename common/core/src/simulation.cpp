@@ -15,6 +15,13 @@ void requireAxes(const std::vector<T>& v, int axes, const char* what) {
   }
 }
 
+AxisVector initialPositions(const std::vector<PlantSimulator::Config>& plants) {
+  AxisVector x = zeroAxes(static_cast<int>(plants.size()));
+  for (std::size_t i = 0; i < plants.size(); ++i)
+    x[static_cast<int>(i)] = plants[i].initial.position_m;
+  return x;
+}
+
 }  // namespace
 
 TelemetryRow TelemetryRow::zeros(int axes) {
@@ -30,6 +37,11 @@ Simulation::Simulation(const Config& config)
     : config_(config),
       master_(config.master),
       slave_(config.slave),
+      master_sensor_(config.master_sensor, config.master.axes,
+                     initialPositions(config.master_plant)),
+      slave_sensor_(config.slave_sensor, config.master.axes, initialPositions(config.slave_plant)),
+      master_limit_(config.master_force_limit_N, config.master.axes),
+      slave_limit_(config.slave_force_limit_N, config.master.axes),
       to_slave_(config.delay_master_to_slave_ticks, MasterToSlave::zeros(config.master.axes)),
       to_master_(config.delay_slave_to_master_ticks, SlaveToMaster::zeros(config.master.axes)) {
   const int n = config.master.axes;
@@ -62,8 +74,9 @@ const TelemetryRow& Simulation::step() {
     xs_[i] = slave_plant_[ui].state().position_m;
   }
   // Both sides run tick k on what the peer sent at k - D: the delay lines hand it over.
-  master_.step(tick_, xm_, to_master_.oldest(), master_out_);
-  slave_.step(tick_, xs_, to_slave_.oldest(), slave_out_);
+  // The observers see what the sensors measure (ideal by default: the true positions).
+  master_.step(tick_, master_sensor_.measure(xm_), to_master_.oldest(), master_out_);
+  slave_.step(tick_, slave_sensor_.measure(xs_), to_slave_.oldest(), slave_out_);
   to_slave_.push(master_out_.to_slave);
   to_master_.push(slave_out_.to_master);
 
@@ -93,11 +106,12 @@ const TelemetryRow& Simulation::step() {
     const auto ui = static_cast<std::size_t>(i);
     const HumanForce& human = human_[ui];
     const Environment& env = environment_[ui];
-    master_plant_[ui].step(t, master_out_.command_N[i],
+    master_plant_[ui].step(t, master_limit_.apply(i, master_out_.command_N[i]),
                            [&human](double ts, double, double) { return human.force_N(ts); });
-    slave_plant_[ui].step(t, slave_out_.command_N[i], [&env](double, double x, double v) {
-      return -env.force_N(x, v);  // eq. (11): the environment pushes back
-    });
+    slave_plant_[ui].step(t, slave_limit_.apply(i, slave_out_.command_N[i]),
+                          [&env](double, double x, double v) {
+                            return -env.force_N(x, v);  // eq. (11): the environment pushes back
+                          });
   }
   ++tick_;
   return row_;

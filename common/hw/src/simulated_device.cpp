@@ -48,14 +48,13 @@ Result SimulatedDevice::configure() {
       environment_.emplace_back(config_.environment[i]);
     }
   }
-  rng_.seed(config_.noise_seed);
-  normal_.reset();
-  history_.assign(static_cast<std::size_t>(config_.sample_delay_ticks) + 1, core::zeroAxes(axes_));
-  for (auto& h : history_) {
-    for (int i = 0; i < axes_; ++i) h[i] = plant_[static_cast<std::size_t>(i)].state().position_m;
-  }
-  history_head_ = 0;
-  saturations_ = 0;
+  truth_ = core::zeroAxes(axes_);
+  for (int i = 0; i < axes_; ++i)
+    truth_[i] = plant_[static_cast<std::size_t>(i)].state().position_m;
+  sensor_.emplace(core::SensorModel::Config{config_.encoder_resolution_m, config_.noise_stddev_m,
+                                            config_.noise_seed, config_.sample_delay_ticks},
+                  axes_, truth_);
+  limit_.emplace(config_.force_limit_N, axes_);
   configured_ = true;
   return Result::success();
 }
@@ -80,20 +79,13 @@ Result SimulatedDevice::read(double t_s, double /*dt_s*/, Reading& out) {
     out.true_force_N = core::zeroAxes(axes_);
   }
   out.truth_known = true;
-  // The delay line holds the last sample_delay_ticks + 1 true positions; the oldest is read.
-  core::AxisVector& newest = history_[history_head_];
   for (int i = 0; i < axes_; ++i)
-    newest[i] = plant_[static_cast<std::size_t>(i)].state().position_m;
-  history_head_ = (history_head_ + 1) % history_.size();
-  const core::AxisVector& sampled = history_[history_head_];
+    truth_[i] = plant_[static_cast<std::size_t>(i)].state().position_m;
+  const core::AxisVector& measured = sensor_->measure(truth_);
   for (int i = 0; i < axes_; ++i) {
     const auto ui = static_cast<std::size_t>(i);
     const core::PlantState& s = plant_[ui].state();
-    double y = sampled[i];
-    if (config_.noise_stddev_m[ui] > 0.0) y += config_.noise_stddev_m[ui] * normal_(rng_);
-    const double q = config_.encoder_resolution_m[ui];
-    if (q > 0.0) y = q * std::round(y / q);
-    out.position_m[i] = y;
+    out.position_m[i] = measured[i];
     out.true_position_m[i] = s.position_m;
     out.true_velocity_m_per_s[i] = s.velocity_m_per_s;
     out.true_force_N[i] = config_.side == Side::kMaster
@@ -109,12 +101,7 @@ Result SimulatedDevice::write(double t_s, double /*dt_s*/, const core::AxisVecto
   // The plant keeps moving whether or not we drive it; an inactive device ignores commands.
   for (int i = 0; i < axes_; ++i) {
     const auto ui = static_cast<std::size_t>(i);
-    double u = active_ ? command_N[i] : 0.0;
-    const double limit = config_.force_limit_N[ui];
-    if (limit > 0.0 && std::abs(u) > limit) {
-      u = std::copysign(limit, u);
-      ++saturations_;
-    }
+    const double u = active_ ? limit_->apply(i, command_N[i]) : 0.0;
     if (config_.side == Side::kMaster) {
       const core::HumanForce& human = human_[ui];
       plant_[ui].step(t_s, u, [&human](double ts, double, double) { return human.force_N(ts); });

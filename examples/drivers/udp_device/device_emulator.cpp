@@ -5,11 +5,11 @@
 //
 //   device_emulator --config config/paper.yaml --side slave --port 47000 [--bind 127.0.0.1]
 //                   [--duration S] [--set key=value ...]
-#include <CLI/CLI.hpp>
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <atomic>
 #include <csignal>
@@ -45,8 +45,9 @@ int main(int argc, char** argv) {
   app.add_option("--side", side_name, "master or slave")->check(CLI::IsMember({"master", "slave"}));
   app.add_option("--port", port, "UDP port to listen on")->required()->check(CLI::Range(1, 65535));
   app.add_option("--bind", bind_addr, "IPv4 address to listen on");
-  app.add_option("--duration", duration_s, "stop after this many seconds (default: run until "
-                                           "SIGINT/SIGTERM)");
+  app.add_option("--duration", duration_s,
+                 "stop after this many seconds (default: run until "
+                 "SIGINT/SIGTERM)");
   app.add_option("--set", overrides, "override a config key");
   try {
     app.parse(argc, argv);
@@ -98,7 +99,8 @@ int main(int argc, char** argv) {
       while (true) {
         sockaddr_in from{};
         socklen_t len = sizeof from;
-        const ssize_t n = recvfrom(fd, buf, sizeof buf, 0, reinterpret_cast<sockaddr*>(&from), &len);
+        const ssize_t n =
+            recvfrom(fd, buf, sizeof buf, 0, reinterpret_cast<sockaddr*>(&from), &len);
         if (n < 0) break;
         if (!teleop_example::decode(buf, static_cast<std::size_t>(n), in) ||
             in.type != static_cast<std::uint16_t>(teleop_example::PacketType::kCommand) ||

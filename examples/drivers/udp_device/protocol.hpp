@@ -24,8 +24,8 @@ struct Packet {
   std::uint8_t active = 0;       ///< COMMAND: drive the actuators
   std::uint8_t truth_known = 0;  ///< STATE: the fields below are ground truth (an emulator)
   std::uint8_t reserved = 0;
-  std::int64_t stamp_ns = 0;     ///< sender clock
-  double value[kMaxAxes] = {};   ///< STATE: positions; COMMAND: forces
+  std::int64_t stamp_ns = 0;    ///< sender clock
+  double value[kMaxAxes] = {};  ///< STATE: positions; COMMAND: forces
   double true_velocity[kMaxAxes] = {};
   double true_force[kMaxAxes] = {};
 };
@@ -36,8 +36,7 @@ static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the protocol is little
 inline bool decode(const void* data, std::size_t size, Packet& out) {
   if (size != sizeof(Packet)) return false;
   std::memcpy(&out, data, sizeof(Packet));
-  return out.magic == kMagic && out.version == kVersion && out.axes >= 1 &&
-         out.axes <= kMaxAxes;
+  return out.magic == kMagic && out.version == kVersion && out.axes >= 1 && out.axes <= kMaxAxes;
 }
 
 }  // namespace teleop_example

@@ -8,6 +8,7 @@
 #include "teleop/core/axes.hpp"
 #include "teleop/core/delay_line.hpp"
 #include "teleop/core/plant.hpp"
+#include "teleop/core/sensor.hpp"
 #include "teleop/core/sides.hpp"
 #include "teleop/core/world.hpp"
 
@@ -38,6 +39,10 @@ class Simulation {
     std::uint32_t delay_master_to_slave_ticks = 1;     ///< >= 1
     std::uint32_t delay_slave_to_master_ticks = 1;     ///< >= 1
     std::uint64_t ticks = 0;                           ///< run length
+    SensorModel::Config master_sensor;                 ///< default: ideal
+    SensorModel::Config slave_sensor;
+    std::vector<double> master_force_limit_N;  ///< empty: unlimited
+    std::vector<double> slave_force_limit_N;
   };
 
   /// Throws std::invalid_argument for inconsistent axis counts or bad blocks.
@@ -52,6 +57,9 @@ class Simulation {
   [[nodiscard]] std::uint64_t tick() const { return tick_; }
   [[nodiscard]] int axes() const { return config_.master.axes; }
   [[nodiscard]] const Config& config() const { return config_; }
+  [[nodiscard]] std::uint64_t saturations() const {
+    return master_limit_.saturations() + slave_limit_.saturations();
+  }
 
  private:
   Config config_;
@@ -61,6 +69,10 @@ class Simulation {
   std::vector<PlantSimulator> slave_plant_;
   std::vector<HumanForce> human_;
   std::vector<Environment> environment_;
+  SensorModel master_sensor_;
+  SensorModel slave_sensor_;
+  ActuatorLimit master_limit_;
+  ActuatorLimit slave_limit_;
   DelayLine<MasterToSlave> to_slave_;
   DelayLine<SlaveToMaster> to_master_;
   MasterSide::Result master_out_;

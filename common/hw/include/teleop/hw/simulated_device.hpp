@@ -4,11 +4,12 @@
 
 #include <cstdint>
 #include <memory>
-#include <random>
+#include <optional>
 #include <vector>
 
 #include "teleop/config/config.hpp"
 #include "teleop/core/plant.hpp"
+#include "teleop/core/sensor.hpp"
 #include "teleop/core/world.hpp"
 #include "teleop/hw/device.hpp"
 
@@ -45,7 +46,9 @@ class SimulatedDevice final : public Device {
   Result deactivate() override;
   Result read(double t_s, double dt_s, Reading& out) override;
   Result write(double t_s, double dt_s, const core::AxisVector& command_N) override;
-  [[nodiscard]] std::uint64_t saturationCount() const override { return saturations_; }
+  [[nodiscard]] std::uint64_t saturationCount() const override {
+    return limit_ ? limit_->saturations() : 0;
+  }
 
  private:
   Config config_;
@@ -55,11 +58,9 @@ class SimulatedDevice final : public Device {
   std::vector<core::PlantSimulator> plant_;
   std::vector<core::HumanForce> human_;
   std::vector<core::Environment> environment_;
-  std::mt19937_64 rng_;
-  std::normal_distribution<double> normal_{0.0, 1.0};
-  std::vector<core::AxisVector> history_;  // sample delay line of true positions
-  std::size_t history_head_ = 0;
-  std::uint64_t saturations_ = 0;
+  std::optional<core::SensorModel> sensor_;
+  std::optional<core::ActuatorLimit> limit_;
+  core::AxisVector truth_;
 };
 
 }  // namespace teleop::hw
