@@ -47,9 +47,11 @@ target_compile_definitions(teleop_test_plugin_wrong_abi PRIVATE TEST_PLUGIN_ABI=
 target_compile_definitions(teleop_test_plugin_no_entry PRIVATE TEST_PLUGIN_NO_ENTRY)
 teleop_add_gtest(test_devices SOURCES unit/test_devices.cpp LIBS teleop::hw)
 target_compile_definitions(test_devices PRIVATE
-  TELEOP_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/plugins")
+  TELEOP_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/plugins"
+  TELEOP_EMULATOR="$<TARGET_FILE:device_emulator>"
+  TELEOP_UDP_PLUGIN="$<TARGET_FILE:teleop_udp_device>")
 add_dependencies(test_devices teleop_test_plugin teleop_test_plugin_wrong_abi
-  teleop_test_plugin_no_entry)
+  teleop_test_plugin_no_entry device_emulator teleop_udp_device)
 
 if(TELEOP_BUILD_DDS)
   # Header-only DDS-free parts of teleop::dds: no Fast DDS headers are compiled here.

@@ -3,10 +3,18 @@
 // sensor and actuator realism.
 #include <gtest/gtest.h>
 
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "teleop/config/config.hpp"
 #include "teleop/hw/factory.hpp"
@@ -28,6 +36,59 @@ teleop::config::SystemConfig paper(std::vector<std::string> overrides = {}) {
   return teleop::config::loadConfig(kPaper, std::move(overrides));
 }
 
+/// The example UDP driver with its own device_emulator process (a real subprocess on a free
+/// loopback port), ended by PID when the device is destroyed.
+class EmulatedUdpDevice final : public th::Device {
+ public:
+  EmulatedUdpDevice() {
+    const int port = freePort();
+    pid_ = fork();
+    if (pid_ == 0) {
+      const std::string p = std::to_string(port);
+      execl(TELEOP_EMULATOR, TELEOP_EMULATOR, "--config", kPaper.c_str(), "--side", "slave",
+            "--port", p.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    th::DeviceParams params;
+    params.values = {{"device_port", std::to_string(port)}, {"timeout_ms", "200"}};
+    inner_ = th::loadDevicePlugin(TELEOP_UDP_PLUGIN, params);
+  }
+  ~EmulatedUdpDevice() override {
+    inner_.reset();
+    kill(pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+  }
+  EmulatedUdpDevice(const EmulatedUdpDevice&) = delete;
+  EmulatedUdpDevice& operator=(const EmulatedUdpDevice&) = delete;
+
+  [[nodiscard]] int axes() const override { return inner_->axes(); }
+  th::Result configure() override { return inner_->configure(); }
+  th::Result activate() override { return inner_->activate(); }
+  th::Result deactivate() override { return inner_->deactivate(); }
+  th::Result read(double t, double dt, th::Reading& r) override { return inner_->read(t, dt, r); }
+  th::Result write(double t, double dt, const tc::AxisVector& u) override {
+    // The emulator runs on its own clock: pace the writes at the control period, as a node does.
+    std::this_thread::sleep_for(std::chrono::microseconds(1000));
+    return inner_->write(t, dt, u);
+  }
+
+ private:
+  static int freePort() {
+    const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+    socklen_t len = sizeof a;
+    getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+    close(fd);
+    return ntohs(a.sin_port);
+  }
+
+  pid_t pid_ = -1;
+  std::unique_ptr<th::Device> inner_;
+};
+
 using Factory = std::function<std::unique_ptr<th::Device>()>;
 
 struct Implementation {
@@ -45,6 +106,7 @@ std::vector<Implementation> implementations() {
          p.axes = 1;
          return th::loadDevicePlugin(plugin("teleop_test_plugin"), p);
        }},
+      {"udp_example", [] { return std::make_unique<EmulatedUdpDevice>(); }},
   };
 }
 
@@ -73,13 +135,15 @@ TEST_P(DeviceContract, CommandsAreIgnoredWhileInactive) {
   ASSERT_TRUE(b->configure().ok());
   const tc::AxisVector big = tc::AxisVector::Constant(a->axes(), 50.0);
   const tc::AxisVector zero = tc::zeroAxes(a->axes());
+  const double tolerance_m = GetParam().name == "udp_example" ? 1e-4 : 0.0;
   th::Reading ra;
   th::Reading rb;
   for (int k = 0; k < 200; ++k) {
     const double t = k * 1e-3;
     ASSERT_TRUE(a->read(t, 1e-3, ra).ok());
     ASSERT_TRUE(b->read(t, 1e-3, rb).ok());
-    ASSERT_EQ(ra.position_m, rb.position_m) << "tick " << k;
+    // Two emulators run on their own clocks: equal up to the plant's motion in one period.
+    ASSERT_LE((ra.position_m - rb.position_m).cwiseAbs().maxCoeff(), tolerance_m) << "tick " << k;
     ASSERT_TRUE(a->write(t, 1e-3, big).ok());
     ASSERT_TRUE(b->write(t, 1e-3, zero).ok());
   }
