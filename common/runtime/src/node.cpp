@@ -480,7 +480,10 @@ class Node {
     record_.overruns = overruns_;
     record_.saturations = device_->saturationCount();
     if (!records_.push(record_)) records_overflow_.fetch_add(1, std::memory_order_relaxed);
-    sem_post(&io_sem_);
+    // Real time wakes the I/O thread every tick (the peer needs the sample now). Lock-step
+    // hands over in batches, and before it blocks for the peer (holdPeerSample), so a small
+    // delay never waits for a batch: waking a thread per tick costs more than the tick.
+    if (opt_.clock == ClockMode::kRealtime || ++unposted_ >= kIoBatch) wakeIo();
     ticks_done_ = tick + 1;
     return true;
   }
@@ -538,11 +541,18 @@ class Node {
         lost_peer_at_ = seq;
         return false;
       }
+      wakeIo();  // what we owe the peer goes out before we wait for it
       semWaitFor(&inbox_sem_, 100000000);
     }
     health_.accept(seq, 0, slots_[slot].stamp_ns(), 0);
     dds::fromWire(slots_[slot], axes_, peer_);
     return true;
+  }
+
+  void wakeIo() {
+    if (unposted_ == 0 && opt_.clock == ClockMode::kLockstep) return;
+    unposted_ = 0;
+    sem_post(&io_sem_);
   }
 
   // -- I/O thread: DDS writes, telemetry, CSV and the live status line -----------------------
@@ -706,6 +716,8 @@ class Node {
   typename Tr::OutWire out_wire_;
   TickRecord<Tr> record_;
   std::uint64_t ticks_done_ = 0;
+  int unposted_ = 0;  // lock-step: records queued since the I/O thread was last woken
+  static constexpr int kIoBatch = 32;
   std::uint64_t overruns_ = 0;
   std::uint64_t lost_peer_at_ = UINT64_MAX;
   const char* device_error_ = nullptr;
