@@ -8,3 +8,23 @@ add_executable(bench_core bench_core.cpp)
 target_link_libraries(bench_core PRIVATE teleop::core teleop::config benchmark::benchmark
   teleop_warnings)
 target_compile_definitions(bench_core PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# bench_loop: wake-up lateness and period jitter of the node's periodic loop, bare and with the
+# node's per-tick work, side by side (see the comment at the top of bench_loop.cpp). Needs only
+# the header-only SpscQueue from common/dds, not Fast DDS.
+find_package(Threads REQUIRED)
+add_executable(bench_loop bench_loop.cpp)
+target_include_directories(bench_loop PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include)
+target_link_libraries(bench_loop PRIVATE teleop::core teleop::config Threads::Threads
+  teleop_warnings)
+target_compile_definitions(bench_loop PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# bench_link: one-way latency and RTT of the state topic over Fast DDS beside a raw UDP
+# ping-pong in the same run (see the comment at the top of bench_link.cpp).
+if(TELEOP_BUILD_DDS)
+  add_executable(bench_link bench_link.cpp)
+  target_link_libraries(bench_link PRIVATE teleop::dds teleop::idl Threads::Threads
+    teleop_warnings)
+  target_compile_definitions(bench_link PRIVATE
+    TELEOP_DDS_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config/fastdds")
+endif()

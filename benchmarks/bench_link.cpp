@@ -1,0 +1,1033 @@
+// bench_link: one-way latency of the state topic (msg::MasterState over Fast DDS) at the
+// control rate on this machine, beside a raw UDP socket ping-pong measured in the same run.
+//
+// Run (the binary is <build>/benchmarks/bench_link; about 2 x seconds + set-up):
+//   bench_link [--seconds 10] [--rate 1000] [--profile FILE] [--participant-profile NAME]
+//              [--qos FILE] [--best-effort] [--shm] [--domain N (13)]
+//   bench_link                 reliable (qos.xml state_writer/state_reader) over loopback.xml
+//   bench_link --best-effort   the same QoS with BEST_EFFORT (profiles written to /tmp)
+//   bench_link --shm           shared-memory transport only (participant profile written to
+//                              /tmp: SHM, useBuiltinTransports false), reliable unless
+//                              --best-effort too; /dev/shm is checked before and after
+// Both links run in the same run, each for --seconds at --rate, alternating in 1 s blocks
+// (UDP, DDS, UDP, ...) so that both see the same background load; the echo children of both
+// are forked before the parent touches Fast DDS or starts a thread:
+//   UDP    two UDP sockets on 127.0.0.1, the echo side in a fork()ed child. The parent sends a
+//          296-byte datagram (seq, CLOCK_MONOTONIC send stamp, padding) every period from a
+//          clock_nanosleep(TIMER_ABSTIME) loop; the child stamps the arrival, puts it in the
+//          datagram and sends it back; a receiver thread in the parent stamps the echo.
+//   DDS    a fork()ed child (forked before the parent touches Fast DDS) with a Participant, a
+//          Reader<MasterStatePubSubType> on "bench/ping" and a Writer on "bench/pong": its
+//          listener stamps the arrival, puts it in echo_seq (ns) and writes the sample back.
+//          The parent writes a MasterState with stamp_ns = CLOCK_MONOTONIC every period and its
+//          pong listener stamps the echo. The parent waits for matching (10 s) and for a first
+//          echo (10 s, unmeasured samples) before the measured samples.
+// Figures (microseconds, nearest-rank quantiles over the measured samples after dropping the
+// first 200 as warm-up):
+//   one-way   child arrival stamp - sender stamp (one host, one CLOCK_MONOTONIC: exact). For
+//             DDS the arrival is when the Reader's listener runs (what the node calls arrival).
+//   RTT/2     (parent's echo arrival - sender stamp) / 2.
+//   lost      samples whose echo never came back (within 2 s of the end).
+//   ratio     DDS / UDP of the p50 and the p99 of each figure.
+//   send call the duration of sendto() / DataWriter::write() (SYNCHRONOUS: the send happens in
+//             the call).
+// Exit status: 0 done, 1 runtime failure (e.g. the peer never matched within 10 s), 2 bad
+// command line or profile; every failure prints one line. On any error the children are asked
+// to end (their control pipe is closed, so they delete their entities) and are killed by PID
+// (SIGKILL + waitpid) if still there 3 s later; they also die with the parent
+// (PR_SET_PDEATHSIG), and a watchdog (SIGALRM) kills them and exits if a run hangs.
+
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/socket.h>
+#include <sys/types.h>
+#include <sys/utsname.h>
+#include <sys/wait.h>
+#include <arpa/inet.h>
+#include <dirent.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <exception>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "teleop.h"
+#include "teleop/dds/entities.hpp"
+#include "teleopPubSubTypes.h"
+
+namespace {
+
+namespace msg = teleop::msg;
+namespace fdds = teleop::dds::fdds;
+
+constexpr int kExitOk = 0;
+constexpr int kExitRuntime = 1;
+constexpr int kExitUsage = 2;
+constexpr std::size_t kWarmup = 200;
+constexpr int kMatchTimeoutMs = 10000;
+constexpr std::uint64_t kPreBase = 1ULL << 62;  // seq of the samples sent before measuring
+
+// ------------------------------------------------------------------------------------------
+
+std::int64_t monotonicNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+timespec toTimespec(std::int64_t ns) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(ns / 1000000000LL);
+  ts.tv_nsec = static_cast<long>(ns % 1000000000LL);
+  return ts;
+}
+
+void sleepUntil(std::int64_t deadline_ns) {
+  const timespec ts = toTimespec(deadline_ns);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+/// The children the watchdog must kill (async-signal-safe access), 0 = free slot.
+constexpr int kMaxChildren = 4;
+volatile sig_atomic_t g_child_pid[kMaxChildren] = {0, 0, 0, 0};
+
+void registerChild(pid_t pid) {
+  for (int i = 0; i < kMaxChildren; ++i) {
+    if (g_child_pid[i] == 0) {
+      g_child_pid[i] = pid;
+      return;
+    }
+  }
+}
+
+void forgetChild(pid_t pid) {
+  for (int i = 0; i < kMaxChildren; ++i) {
+    if (g_child_pid[i] == pid) g_child_pid[i] = 0;
+  }
+}
+/// SIGINT/SIGTERM: stop sending, clean up as after a normal run, exit 1.
+volatile sig_atomic_t g_stop = 0;
+
+extern "C" void onStop(int /*signal*/) { g_stop = 1; }
+
+void checkStop() {
+  if (g_stop != 0) throw std::runtime_error("interrupted by a signal");
+}
+
+extern "C" void onWatchdog(int /*signal*/) {
+  for (int i = 0; i < kMaxChildren; ++i) {
+    const auto child = static_cast<pid_t>(g_child_pid[i]);
+    if (child > 0) {
+      kill(child, SIGKILL);
+      waitpid(child, nullptr, 0);
+    }
+  }
+  const char text[] = "bench_link: watchdog: the run took far longer than planned, aborting\n";
+  ssize_t ignored = write(STDERR_FILENO, text, sizeof text - 1);
+  (void)ignored;
+  _exit(kExitRuntime);
+}
+
+std::string cpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      return colon == std::string::npos ? line : line.substr(colon + 2);
+    }
+  }
+  return "unknown";
+}
+
+std::set<std::string> listDevShm() {
+  std::set<std::string> names;
+  if (DIR* d = opendir("/dev/shm")) {
+    while (dirent* e = readdir(d)) {
+      const std::string n = e->d_name;
+      if (n != "." && n != "..") names.insert(n);
+    }
+    closedir(d);
+  }
+  return names;
+}
+
+// ------------------------------------------------------------------------------------------
+// A forked child with two pipes: control (parent -> child; closing it asks the child to end)
+// and status (child -> parent, one line per event: "R" ready, "E <why>" error, "D <...>" done).
+
+void writeLine(int fd, const std::string& line) {
+  const std::string text = line + "\n";
+  std::size_t off = 0;
+  while (off < text.size()) {
+    const ssize_t n = write(fd, text.data() + off, text.size() - off);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return;
+    off += static_cast<std::size_t>(n);
+  }
+}
+
+/// Blocks until the control pipe is closed (EOF) or fails.
+void waitForEof(int fd) {
+  char c = 0;
+  while (true) {
+    const ssize_t n = read(fd, &c, 1);
+    if (n == 0 || (n < 0 && errno != EINTR)) return;
+  }
+}
+
+/// True if the control pipe was closed (non-blocking check).
+bool eofNow(int fd) {
+  pollfd p{fd, POLLIN, 0};
+  if (poll(&p, 1, 0) <= 0) return false;
+  char c = 0;
+  return read(fd, &c, 1) <= 0;
+}
+
+/// The parent's ends of every child's pipes: a later child closes them, or an earlier child
+/// would never see its control pipe close while the later one lives.
+std::set<int>& parentPipeEnds() {
+  static std::set<int> fds;
+  return fds;
+}
+
+class Child {
+ public:
+  using Body = std::function<int(int ctl_read, int status_write)>;
+
+  explicit Child(const Body& body) {
+    int ctl[2];
+    int status[2];
+    if (pipe(ctl) != 0 || pipe(status) != 0) {
+      throw std::runtime_error(std::string("pipe failed: ") + std::strerror(errno));
+    }
+    std::fflush(stdout);  // or the child would print the parent's buffered output again
+    std::fflush(stderr);
+    const pid_t parent = getpid();
+    pid_ = fork();
+    if (pid_ < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+    if (pid_ == 0) {
+      prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (getppid() != parent) _exit(kExitRuntime);
+      close(ctl[1]);
+      close(status[0]);
+      for (const int fd : parentPipeEnds()) close(fd);
+      signal(SIGALRM, SIG_DFL);
+      alarm(0);
+      const int rc = body(ctl[0], status[1]);
+      close(status[1]);
+      std::fflush(stdout);
+      std::fflush(stderr);
+      std::exit(rc);  // static destructors too (Fast DDS's factory in the DDS child)
+    }
+    registerChild(pid_);
+    close(ctl[0]);
+    close(status[1]);
+    ctl_ = ctl[1];
+    status_ = status[0];
+    parentPipeEnds().insert(ctl_);
+    parentPipeEnds().insert(status_);
+  }
+  /// On an error path: the closed control pipe lets the child delete its entities (and its
+  /// shared-memory segments); it is killed if it has not exited within 3 s.
+  ~Child() {
+    if (pid_ > 0) finish(3000);
+    if (status_ >= 0) {
+      parentPipeEnds().erase(status_);
+      close(status_);
+    }
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+
+  /// The next status line, or "" on timeout or EOF (the child ended).
+  std::string readLine(int timeout_ms) {
+    std::string line;
+    const std::int64_t end = monotonicNs() + static_cast<std::int64_t>(timeout_ms) * 1000000LL;
+    while (true) {
+      const auto left_ms = static_cast<int>((end - monotonicNs()) / 1000000LL);
+      if (left_ms < 0) return "";
+      pollfd p{status_, POLLIN, 0};
+      const int r = poll(&p, 1, left_ms);
+      if (r < 0 && errno == EINTR) continue;
+      if (r <= 0) return "";
+      char c = 0;
+      const ssize_t n = read(status_, &c, 1);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) return "";
+      if (c == '\n') return line;
+      line.push_back(c);
+    }
+  }
+
+  void closeControl() {
+    if (ctl_ >= 0) {
+      parentPipeEnds().erase(ctl_);
+      close(ctl_);
+    }
+    ctl_ = -1;
+  }
+
+  /// Waits up to `timeout_ms` for the child to exit on its own; kills it after that.
+  /// Returns its exit status (-1 if it had to be killed or died from a signal).
+  int finish(int timeout_ms) {
+    closeControl();
+    const std::int64_t end = monotonicNs() + static_cast<std::int64_t>(timeout_ms) * 1000000LL;
+    while (pid_ > 0 && monotonicNs() < end) {
+      int st = 0;
+      const pid_t r = waitpid(pid_, &st, WNOHANG);
+      if (r == pid_) {
+        forgetChild(pid_);
+        pid_ = -1;
+        return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+      }
+      if (r < 0 && errno != EINTR) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    killNow();
+    return -1;
+  }
+
+  [[nodiscard]] pid_t pid() const { return pid_; }
+
+ private:
+  void killNow() {
+    if (pid_ <= 0) return;
+    kill(pid_, SIGKILL);
+    while (waitpid(pid_, nullptr, 0) < 0 && errno == EINTR) {
+    }
+    forgetChild(pid_);
+    pid_ = -1;
+  }
+
+  pid_t pid_ = -1;
+  int ctl_ = -1;
+  int status_ = -1;
+};
+
+// ------------------------------------------------------------------------------------------
+// Samples and figures.
+
+/// Per-sample stamps of one link, preallocated; written by the receiving thread.
+struct Stamps {
+  explicit Stamps(std::size_t n) : sent(n), arrived(n), echoed(n), send_call_ns(n, 0) {
+    for (std::size_t i = 0; i < n; ++i) {
+      sent[i].store(0);
+      arrived[i].store(0);
+      echoed[i].store(0);
+    }
+  }
+  [[nodiscard]] std::size_t size() const { return sent.size(); }
+  std::vector<std::atomic<std::int64_t>> sent;     // sender stamp
+  std::vector<std::atomic<std::int64_t>> arrived;  // child's arrival stamp
+  std::vector<std::atomic<std::int64_t>> echoed;   // parent's echo arrival stamp
+  std::atomic<std::size_t> received{0};
+  std::vector<std::int64_t> send_call_ns;  // main thread only
+  std::uint64_t send_failures = 0;
+};
+
+struct Quantiles {
+  double p50 = 0, p99 = 0, max = 0;
+};
+
+Quantiles quantiles(std::vector<std::int64_t> v) {
+  Quantiles q;
+  if (v.empty()) return q;
+  std::sort(v.begin(), v.end());
+  auto at = [&](double p) {
+    const auto rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
+    return static_cast<double>(v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)]) / 1000.0;
+  };
+  q.p50 = at(0.5);
+  q.p99 = at(0.99);
+  q.max = static_cast<double>(v.back()) / 1000.0;
+  return q;
+}
+
+struct Figures {
+  std::size_t measured = 0;  // samples after the warm-up
+  std::size_t lost = 0;
+  Quantiles one_way, half_rtt, send_call;
+};
+
+Figures figures(const Stamps& s) {
+  Figures f;
+  std::vector<std::int64_t> one_way;
+  std::vector<std::int64_t> half_rtt;
+  for (std::size_t i = kWarmup; i < s.size(); ++i) {
+    ++f.measured;
+    const std::int64_t sent = s.sent[i].load();
+    const std::int64_t echoed = s.echoed[i].load();
+    if (echoed == 0 || sent == 0) {
+      ++f.lost;
+      continue;
+    }
+    one_way.push_back(s.arrived[i].load() - sent);
+    half_rtt.push_back((echoed - sent) / 2);
+  }
+  f.one_way = quantiles(one_way);
+  f.half_rtt = quantiles(half_rtt);
+  std::vector<std::int64_t> calls(
+      s.send_call_ns.begin() + static_cast<std::ptrdiff_t>(std::min(kWarmup, s.send_call_ns.size())),
+      s.send_call_ns.end());
+  f.send_call = quantiles(calls);
+  return f;
+}
+
+/// Sends samples [first, first + count) of `s`, one per period from a fresh start, with
+/// `send(i, stamp)` (stamp = CLOCK_MONOTONIC just before the call).
+template <class Send>
+void paceBlock(Stamps& s, std::size_t first, std::size_t count, std::int64_t period_ns,
+               Send&& send) {
+  const std::int64_t start = monotonicNs() + period_ns;
+  for (std::size_t k = 0; k < count && g_stop == 0; ++k) {
+    const std::size_t i = first + k;
+    sleepUntil(start + static_cast<std::int64_t>(k) * period_ns);
+    const std::int64_t stamp = monotonicNs();
+    s.sent[i].store(stamp);
+    if (!send(i, stamp)) ++s.send_failures;
+    s.send_call_ns[i] = monotonicNs() - stamp;
+  }
+}
+
+/// Waits up to `timeout_ms` for every sent sample's echo.
+void drain(const Stamps& s, int timeout_ms) {
+  const std::int64_t end = monotonicNs() + static_cast<std::int64_t>(timeout_ms) * 1000000LL;
+  while (s.received.load() < s.size() && monotonicNs() < end && g_stop == 0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+// ------------------------------------------------------------------------------------------
+// UDP baseline.
+
+struct Datagram {
+  std::uint64_t seq;
+  std::int64_t sent_ns;
+  std::int64_t arrived_ns;  // the child's stamp
+  unsigned char pad[296 - 24];
+};
+static_assert(sizeof(Datagram) == 296, "a ~300-byte payload (8-byte aligned)");
+
+int udpSocket(sockaddr_in& addr) {
+  const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) throw std::runtime_error(std::string("socket failed: ") + std::strerror(errno));
+  addr = sockaddr_in{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = 0;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof addr;
+  if (bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 ||
+      getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) != 0) {
+    close(fd);
+    throw std::runtime_error(std::string("bind 127.0.0.1 failed: ") + std::strerror(errno));
+  }
+  return fd;
+}
+
+void connectTo(int fd, const sockaddr_in& peer) {
+  if (connect(fd, reinterpret_cast<const sockaddr*>(&peer), sizeof peer) != 0) {
+    throw std::runtime_error(std::string("connect failed: ") + std::strerror(errno));
+  }
+}
+
+void setRecvTimeout(int fd, long usec) {
+  timeval tv{};
+  tv.tv_sec = usec / 1000000;
+  tv.tv_usec = usec % 1000000;
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+}
+
+/// The UDP baseline: a socket pair on 127.0.0.1, the echo side in a forked child, the
+/// parent's echo receiver on its own thread (as Fast DDS's receive thread).
+class UdpLink {
+ public:
+  explicit UdpLink(std::size_t n) : stamps(n) {
+    sockaddr_in a{};
+    sockaddr_in b{};
+    fd_ = udpSocket(a);
+    peer_fd_ = udpSocket(b);
+    connectTo(fd_, b);
+    connectTo(peer_fd_, a);
+    const int mine = fd_;
+    const int echo_fd = peer_fd_;
+    child_ = std::make_unique<Child>([mine, echo_fd](int ctl, int status) {
+      close(mine);
+      prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);
+      setRecvTimeout(echo_fd, 200000);
+      writeLine(status, "R");
+      Datagram d{};
+      while (true) {
+        const ssize_t got = recv(echo_fd, &d, sizeof d, 0);
+        if (got == static_cast<ssize_t>(sizeof d)) {
+          d.arrived_ns = monotonicNs();
+          ::send(echo_fd, &d, sizeof d, 0);
+          continue;
+        }
+        if (got < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR &&
+            errno != ECONNREFUSED) {
+          writeLine(status, std::string("E recv: ") + std::strerror(errno));
+          return kExitRuntime;
+        }
+        if (eofNow(ctl)) return kExitOk;
+      }
+    });
+    close(peer_fd_);
+    peer_fd_ = -1;
+    std::memset(out_.pad, 0x5a, sizeof out_.pad);
+  }
+  ~UdpLink() {
+    stopReceiver();
+    child_.reset();  // ends the child (by PID if it does not exit)
+    if (fd_ >= 0) close(fd_);
+    if (peer_fd_ >= 0) close(peer_fd_);
+  }
+  UdpLink(const UdpLink&) = delete;
+  UdpLink& operator=(const UdpLink&) = delete;
+
+  /// Waits for the child and starts the receiver thread (after every fork).
+  void start() {
+    if (child_->readLine(kMatchTimeoutMs) != "R") {
+      throw std::runtime_error("the UDP echo child did not start within 10 s");
+    }
+    setRecvTimeout(fd_, 100000);
+    receiver_ = std::thread([this] {
+      Datagram d{};
+      const std::size_t n = stamps.size();
+      while (!stop_.load()) {
+        const ssize_t got = recv(fd_, &d, sizeof d, 0);
+        if (got != static_cast<ssize_t>(sizeof d)) continue;
+        const std::int64_t now = monotonicNs();
+        if (d.seq < n && stamps.echoed[d.seq].load() == 0) {
+          stamps.arrived[d.seq].store(d.arrived_ns);
+          stamps.echoed[d.seq].store(now);
+          stamps.received.fetch_add(1);
+        }
+      }
+    });
+  }
+
+  bool send(std::size_t i, std::int64_t stamp) {
+    out_.seq = i;
+    out_.sent_ns = stamp;
+    return ::send(fd_, &out_, sizeof out_, 0) == static_cast<ssize_t>(sizeof out_);
+  }
+
+  void finish() {
+    stopReceiver();
+    const int rc = child_->finish(5000);
+    if (rc != kExitOk) {
+      throw std::runtime_error("the UDP echo child failed (status " + std::to_string(rc) + ")");
+    }
+  }
+
+  Stamps stamps;
+
+ private:
+  void stopReceiver() {
+    stop_.store(true);
+    if (receiver_.joinable()) receiver_.join();
+  }
+
+  int fd_ = -1;
+  int peer_fd_ = -1;
+  std::unique_ptr<Child> child_;
+  std::thread receiver_;
+  std::atomic<bool> stop_{false};
+  Datagram out_{};
+};
+
+// ------------------------------------------------------------------------------------------
+// DDS.
+
+struct DdsSetup {
+  std::vector<std::string> files;  // loaded in order: QoS first, then the participant's
+  std::string participant_profile;
+  std::string writer_profile;
+  std::string reader_profile;
+  std::uint32_t domain = 13;
+};
+
+void loadAll(const DdsSetup& setup) {
+  teleop::dds::configureMiddlewareLog();
+  for (const std::string& f : setup.files) teleop::dds::loadProfiles(f);
+}
+
+using Ping = teleop::dds::Writer<msg::MasterStatePubSubType>;
+using Pong = teleop::dds::Reader<msg::MasterStatePubSubType>;
+
+/// The DDS echo child: the body runs in the forked process.
+int ddsEcho(const DdsSetup& setup, int ctl, int status) {
+  prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);
+  std::uint64_t echoed = 0;
+  std::atomic<std::uint64_t> failures{0};
+  try {
+    loadAll(setup);
+    teleop::dds::Participant participant(setup.domain, setup.participant_profile,
+                                         "bench_link_echo");
+    Ping pong(participant, "bench/pong", setup.writer_profile);
+    std::atomic<std::uint64_t> count{0};
+    Pong ping(participant, "bench/ping", setup.reader_profile,
+              [&](const msg::MasterState& in, const fdds::SampleInfo&) {
+                const std::int64_t now = monotonicNs();
+                msg::MasterState echo = in;
+                echo.echo_seq(static_cast<std::uint64_t>(now));
+                if (!pong.write(echo)) failures.fetch_add(1);
+                count.fetch_add(1);
+              });
+    writeLine(status, "R");
+    waitForEof(ctl);
+    echoed = count.load();
+  } catch (const std::exception& e) {
+    writeLine(status, std::string("E ") + e.what());
+    return kExitUsage;
+  }
+  // Entities are deleted here (RAII), before the line that says so.
+  writeLine(status, "D echoed " + std::to_string(echoed) + " write failures " +
+                        std::to_string(failures.load()));
+  return kExitOk;
+}
+
+/// The DDS link: the echo child is forked in the constructor, before this process touches
+/// Fast DDS; start() creates the parent's entities and waits for matching and a first echo.
+class DdsLink {
+ public:
+  DdsLink(const DdsSetup& setup, std::size_t n) : stamps(n), setup_(setup) {
+    child_ = std::make_unique<Child>(
+        [&setup](int ctl, int status) { return ddsEcho(setup, ctl, status); });
+  }
+  ~DdsLink() {
+    // Our entities first (their destructors delete them, and the SHM segments with them),
+    // then the child, which the closed control pipe asks to do the same.
+    ping_.reset();
+    pong_.reset();
+    participant_.reset();
+    child_.reset();
+  }
+  DdsLink(const DdsLink&) = delete;
+  DdsLink& operator=(const DdsLink&) = delete;
+
+  void start(std::int64_t period_ns) {
+    loadAll(setup_);
+    participant_ = std::make_unique<teleop::dds::Participant>(
+        setup_.domain, setup_.participant_profile, "bench_link_ping");
+    const std::size_t n = stamps.size();
+    pong_ = std::make_unique<Pong>(
+        *participant_, "bench/pong", setup_.reader_profile,
+        [this, n](const msg::MasterState& in, const fdds::SampleInfo&) {
+          const std::int64_t now = monotonicNs();
+          const std::uint64_t seq = in.seq();
+          if (seq >= kPreBase) {
+            pre_echo_.store(true);
+            return;
+          }
+          if (seq < n && stamps.echoed[seq].load() == 0) {
+            stamps.arrived[seq].store(static_cast<std::int64_t>(in.echo_seq()));
+            stamps.echoed[seq].store(now);
+            stamps.received.fetch_add(1);
+          }
+        });
+    ping_ = std::make_unique<Ping>(*participant_, "bench/ping", setup_.writer_profile);
+
+    const std::string ready = child_->readLine(kMatchTimeoutMs);
+    if (ready.rfind("E ", 0) == 0) throw teleop::dds::DdsError("echo child: " + ready.substr(2));
+    if (ready != "R") throw std::runtime_error("the DDS echo child did not start within 10 s");
+
+    const std::int64_t t0 = monotonicNs();
+    const std::int64_t match_end = t0 + kMatchTimeoutMs * 1000000LL;
+    while (ping_->matched() < 1 || pong_->matched() < 1) {
+      checkStop();
+      if (monotonicNs() > match_end) {
+        throw std::runtime_error("peer never matched within 10 s (writer matched " +
+                                 std::to_string(ping_->matched()) + ", reader matched " +
+                                 std::to_string(pong_->matched()) + ")");
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    match_ms = static_cast<double>(monotonicNs() - t0) * 1e-6;
+
+    sample_.session(0x5eed);
+    sample_.axes(1);
+    for (std::size_t a = 0; a < 6; ++a) {
+      const double v = 0.01 * static_cast<double>(a + 1);
+      sample_.position_hat_m()[a] = v;
+      sample_.velocity_hat_m_per_s()[a] = -v;
+      sample_.human_force_hat_N()[a] = 20.0 * v;
+      sample_.injection_m_per_s2()[a] = 4.0 * v;
+      sample_.env_force_hat_echo_N()[a] = 3.0 * v;
+    }
+    sample_.echo_valid(true);
+    serialized_bytes = msg::MasterState::getCdrSerializedSize(sample_) + 4;  // + encapsulation
+
+    // Until the child's reader knows our writer, samples may be dropped or wait for a
+    // retransmission: send unmeasured samples until one comes back.
+    const std::int64_t pre_end = monotonicNs() + kMatchTimeoutMs * 1000000LL;
+    for (std::uint64_t k = 0; !pre_echo_.load(); ++k) {
+      checkStop();
+      if (monotonicNs() > pre_end) throw std::runtime_error("no echo from the peer within 10 s");
+      sample_.seq(kPreBase + k);
+      sample_.stamp_ns(monotonicNs());
+      ping_->write(sample_);
+      ++pre_samples;
+      std::this_thread::sleep_for(std::chrono::nanoseconds(period_ns));
+    }
+  }
+
+  bool send(std::size_t i, std::int64_t stamp) {
+    sample_.seq(i);
+    sample_.stamp_ns(stamp);
+    return ping_->write(sample_);
+  }
+
+  /// Deletes our entities, lets the child delete its own and exit; its one-line summary.
+  std::string finish() {
+    ping_.reset();
+    pong_.reset();
+    participant_.reset();
+    child_->closeControl();
+    std::string summary = child_->readLine(10000);
+    const int rc = child_->finish(10000);
+    if (rc != kExitOk) {
+      throw std::runtime_error("the DDS echo child did not exit cleanly (status " +
+                               std::to_string(rc) + ")");
+    }
+    return summary;
+  }
+
+  Stamps stamps;
+  double match_ms = 0.0;
+  std::size_t serialized_bytes = 0;
+  std::uint64_t pre_samples = 0;
+
+ private:
+  const DdsSetup& setup_;
+  std::unique_ptr<Child> child_;
+  std::unique_ptr<teleop::dds::Participant> participant_;
+  std::unique_ptr<Pong> pong_;
+  std::unique_ptr<Ping> ping_;
+  std::atomic<bool> pre_echo_{false};
+  msg::MasterState sample_;
+};
+
+// ------------------------------------------------------------------------------------------
+
+/// A file under /tmp written now and removed when this goes out of scope.
+class TempFile {
+ public:
+  TempFile(const std::string& tag, const std::string& text)
+      : path_("/tmp/bench_link_" + std::to_string(getpid()) + "_" + tag + ".xml") {
+    std::ofstream out(path_);
+    out << text;
+    if (!out) throw std::runtime_error("cannot write " + path_);
+  }
+  ~TempFile() { std::remove(path_.c_str()); }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  [[nodiscard]] const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+std::string bestEffortXml() {
+  // qos.xml's state_writer/state_reader with BEST_EFFORT reliability, under other names.
+  const char* history =
+      "      <topic>\n"
+      "        <historyQos><kind>KEEP_LAST</kind><depth>4096</depth></historyQos>\n"
+      "        <resourceLimitsQos><max_samples>4096</max_samples>"
+      "<allocated_samples>4096</allocated_samples></resourceLimitsQos>\n"
+      "      </topic>\n";
+  std::string x =
+      "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n"
+      "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\">\n"
+      "  <profiles>\n"
+      "    <data_writer profile_name=\"bench_state_writer_best_effort\">\n";
+  x += history;
+  x +=
+      "      <qos>\n"
+      "        <reliability><kind>BEST_EFFORT</kind></reliability>\n"
+      "        <durability><kind>VOLATILE</kind></durability>\n"
+      "        <data_sharing><kind>OFF</kind></data_sharing>\n"
+      "        <publishMode><kind>SYNCHRONOUS</kind></publishMode>\n"
+      "      </qos>\n"
+      "      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>\n"
+      "    </data_writer>\n"
+      "    <data_reader profile_name=\"bench_state_reader_best_effort\">\n";
+  x += history;
+  x +=
+      "      <qos>\n"
+      "        <reliability><kind>BEST_EFFORT</kind></reliability>\n"
+      "        <durability><kind>VOLATILE</kind></durability>\n"
+      "        <data_sharing><kind>OFF</kind></data_sharing>\n"
+      "      </qos>\n"
+      "      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>\n"
+      "    </data_reader>\n"
+      "  </profiles>\n"
+      "</dds>\n";
+  return x;
+}
+
+std::string shmXml() {
+  return "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n"
+         "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\">\n"
+         "  <profiles>\n"
+         "    <transport_descriptors>\n"
+         "      <transport_descriptor>\n"
+         "        <transport_id>bench_shm</transport_id>\n"
+         "        <type>SHM</type>\n"
+         "      </transport_descriptor>\n"
+         "    </transport_descriptors>\n"
+         "    <participant profile_name=\"bench_shm_participant\">\n"
+         "      <rtps>\n"
+         "        <useBuiltinTransports>false</useBuiltinTransports>\n"
+         "        <userTransports><transport_id>bench_shm</transport_id></userTransports>\n"
+         "      </rtps>\n"
+         "    </participant>\n"
+         "  </profiles>\n"
+         "</dds>\n";
+}
+
+void usage() {
+  std::fprintf(stderr,
+               "usage: bench_link [--seconds S (10)] [--rate HZ (1000)] [--profile FILE]\n"
+               "                  [--participant-profile NAME (teleop_participant)] [--qos FILE]\n"
+               "                  [--best-effort] [--shm] [--domain N (13)]\n");
+}
+
+bool parseDouble(const char* text, double& out) {
+  char* end = nullptr;
+  errno = 0;
+  out = std::strtod(text, &end);
+  return errno == 0 && end != text && *end == '\0' && std::isfinite(out);
+}
+
+double ratio(double b, double a) { return a > 0.0 ? b / a : 0.0; }
+
+void printRow(const char* name, const Figures& f) {
+  std::printf("  %-26s %7zu %6zu | %8.1f %8.1f %9.1f | %8.1f %8.1f %9.1f\n", name, f.measured,
+              f.lost, f.one_way.p50, f.one_way.p99, f.one_way.max, f.half_rtt.p50, f.half_rtt.p99,
+              f.half_rtt.max);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double seconds = 10.0;
+  double rate = 1000.0;
+  std::string profile_file;
+  std::string participant_profile = "teleop_participant";
+  std::string qos_file = TELEOP_DDS_CONFIG_DIR "/qos.xml";
+  bool best_effort = false;
+  bool shm = false;
+  bool profile_given = false;
+  std::uint32_t domain = 13;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const bool valued = arg == "--seconds" || arg == "--rate" || arg == "--profile" ||
+                        arg == "--qos" || arg == "--domain" || arg == "--participant-profile";
+    if (valued && i + 1 >= argc) {
+      std::fprintf(stderr, "bench_link: %s needs a value\n", arg.c_str());
+      return kExitUsage;
+    }
+    double v = 0.0;
+    if (arg == "--help" || arg == "-h") {
+      usage();
+      return kExitOk;
+    } else if (arg == "--seconds") {
+      if (!parseDouble(argv[++i], v) || v < 0.5 || v > 3600.0) {
+        std::fprintf(stderr, "bench_link: --seconds must be in [0.5, 3600], got '%s'\n", argv[i]);
+        return kExitUsage;
+      }
+      seconds = v;
+    } else if (arg == "--rate") {
+      if (!parseDouble(argv[++i], v) || v < 1.0 || v > 10000.0) {
+        std::fprintf(stderr, "bench_link: --rate must be in [1, 10000] Hz, got '%s'\n", argv[i]);
+        return kExitUsage;
+      }
+      rate = v;
+    } else if (arg == "--domain") {
+      if (!parseDouble(argv[++i], v) || v < 0.0 || v > 232.0 || v != std::floor(v)) {
+        std::fprintf(stderr, "bench_link: --domain must be an integer in [0, 232], got '%s'\n",
+                     argv[i]);
+        return kExitUsage;
+      }
+      domain = static_cast<std::uint32_t>(v);
+    } else if (arg == "--profile") {
+      profile_file = argv[++i];
+      profile_given = true;
+    } else if (arg == "--participant-profile") {
+      participant_profile = argv[++i];
+    } else if (arg == "--qos") {
+      qos_file = argv[++i];
+    } else if (arg == "--best-effort") {
+      best_effort = true;
+    } else if (arg == "--shm") {
+      shm = true;
+    } else {
+      std::fprintf(stderr, "bench_link: unknown argument '%s' (see --help)\n", arg.c_str());
+      return kExitUsage;
+    }
+  }
+  if (shm && profile_given) {
+    std::fprintf(stderr, "bench_link: --shm and --profile are exclusive\n");
+    return kExitUsage;
+  }
+  const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / rate));
+  const auto n = static_cast<std::size_t>(std::llround(seconds * rate));
+  if (n <= kWarmup + 100) {
+    std::fprintf(stderr, "bench_link: --seconds x --rate must exceed %zu samples\n",
+                 kWarmup + 100);
+    return kExitUsage;
+  }
+
+  signal(SIGALRM, onWatchdog);
+  struct sigaction stop_action {};
+  stop_action.sa_handler = onStop;
+  sigemptyset(&stop_action.sa_mask);
+  sigaction(SIGINT, &stop_action, nullptr);
+  sigaction(SIGTERM, &stop_action, nullptr);
+  alarm(static_cast<unsigned>(3.0 * seconds + 120.0));
+  prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);
+  const std::set<std::string> shm_before = listDevShm();
+
+  try {
+    DdsSetup setup;
+    setup.domain = domain;
+    setup.files.push_back(qos_file);
+    setup.writer_profile = "state_writer";
+    setup.reader_profile = "state_reader";
+    std::unique_ptr<TempFile> be_xml;
+    std::unique_ptr<TempFile> shm_xml;
+    std::string transport = "UDPv4 on 127.0.0.1 (" +
+                            (profile_given ? profile_file : std::string("loopback.xml")) + ", '" +
+                            participant_profile + "')";
+    if (best_effort) {
+      be_xml = std::make_unique<TempFile>("best_effort", bestEffortXml());
+      setup.files.push_back(be_xml->path());
+      setup.writer_profile = "bench_state_writer_best_effort";
+      setup.reader_profile = "bench_state_reader_best_effort";
+    }
+    if (shm) {
+      shm_xml = std::make_unique<TempFile>("shm", shmXml());
+      setup.files.push_back(shm_xml->path());
+      setup.participant_profile = "bench_shm_participant";
+      transport = "SHM only (" + shm_xml->path() + ")";
+    } else {
+      setup.files.push_back(profile_given ? profile_file
+                                          : std::string(TELEOP_DDS_CONFIG_DIR "/loopback.xml"));
+      setup.participant_profile = participant_profile;
+    }
+    for (const std::string& f : setup.files) {
+      if (!std::ifstream(f)) {
+        std::fprintf(stderr, "bench_link: %s: cannot open DDS profile file\n", f.c_str());
+        return kExitUsage;
+      }
+    }
+
+    // Both children first (fork before this process touches Fast DDS or starts a thread),
+    // then alternate 1 s blocks of UDP and DDS so both links see the same background load.
+    UdpLink udp_link(n);
+    DdsLink dds_link(setup, n);
+    udp_link.start();
+    dds_link.start(period_ns);
+    const auto block = static_cast<std::size_t>(std::max(1LL, std::llround(rate)));
+    for (std::size_t first = 0; first < n && g_stop == 0; first += block) {
+      const std::size_t count = std::min(block, n - first);
+      paceBlock(udp_link.stamps, first, count, period_ns,
+                [&](std::size_t i, std::int64_t stamp) { return udp_link.send(i, stamp); });
+      paceBlock(dds_link.stamps, first, count, period_ns,
+                [&](std::size_t i, std::int64_t stamp) { return dds_link.send(i, stamp); });
+    }
+    drain(udp_link.stamps, 2000);
+    drain(dds_link.stamps, 2000);
+    checkStop();
+    const Figures udp = figures(udp_link.stamps);
+    struct {
+      Figures figures;
+      std::uint64_t write_failures;
+      double match_ms;
+      std::size_t serialized_bytes;
+      std::uint64_t pre_samples;
+      std::string child_summary;
+    } dds{figures(dds_link.stamps), dds_link.stamps.send_failures, dds_link.match_ms,
+          dds_link.serialized_bytes, dds_link.pre_samples, dds_link.finish()};
+    udp_link.finish();
+
+    utsname un{};
+    uname(&un);
+    std::printf("bench_link: %.0f Hz, %.1f s per link (%zu samples, the first %zu dropped), "
+                "UDP and DDS alternating in 1 s blocks, DDS domain %u\n",
+                rate, seconds, n, kWarmup, domain);
+    std::printf("  CPU %s, %ld online CPUs, kernel %s\n", cpuModel().c_str(),
+                sysconf(_SC_NPROCESSORS_ONLN), un.release);
+    std::printf("  UDP: 296-byte datagrams on 127.0.0.1, echoed by a forked child\n");
+    std::printf("  DDS: MasterState (%zu bytes serialized) bench/ping -> bench/pong, echoed by a "
+                "forked child; %s; writer/reader '%s'/'%s' (%s); matched in %.0f ms, first echo "
+                "after %llu unmeasured samples\n",
+                dds.serialized_bytes, transport.c_str(), setup.writer_profile.c_str(),
+                setup.reader_profile.c_str(), best_effort ? "BEST_EFFORT" : "qos.xml",
+                dds.match_ms, static_cast<unsigned long long>(dds.pre_samples));
+    std::printf("\n  %-26s %7s %6s | %8s %8s %9s | %8s %8s %9s   [us]\n", "", "samples", "lost",
+                "1-way p50", "p99", "max", "RTT/2 p50", "p99", "max");
+    printRow("UDP raw sockets", udp);
+    const std::string dds_name = std::string("DDS ") + (best_effort ? "best-effort" : "reliable") +
+                                 (shm ? ", SHM" : ", UDPv4");
+    printRow(dds_name.c_str(), dds.figures);
+    std::printf("  %-26s %14s | %7.2fx %7.2fx %9s | %7.2fx %7.2fx\n", "ratio DDS/UDP", "",
+                ratio(dds.figures.one_way.p50, udp.one_way.p50),
+                ratio(dds.figures.one_way.p99, udp.one_way.p99), "",
+                ratio(dds.figures.half_rtt.p50, udp.half_rtt.p50),
+                ratio(dds.figures.half_rtt.p99, udp.half_rtt.p99));
+    std::printf("\n  send call p50/p99/max [us]: sendto %.1f / %.1f / %.1f, DataWriter::write "
+                "%.1f / %.1f / %.1f; write failures %llu\n",
+                udp.send_call.p50, udp.send_call.p99, udp.send_call.max, dds.figures.send_call.p50,
+                dds.figures.send_call.p99, dds.figures.send_call.max,
+                static_cast<unsigned long long>(dds.write_failures));
+    std::printf("  echo child: %s\n", dds.child_summary.empty() ? "(no summary)"
+                                                                : dds.child_summary.c_str());
+  } catch (const teleop::dds::DdsError& e) {  // a profile problem
+    std::fprintf(stderr, "bench_link: %s\n", e.what());
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_link: %s\n", e.what());
+    return kExitRuntime;
+  }
+
+  // What this run left in /dev/shm (Fast DDS's SHM transport names start with fastrtps_ or
+  // fastdds_). Other programs may create entries meanwhile: they are listed, not removed.
+  std::vector<std::string> leftovers;
+  for (const std::string& name : listDevShm()) {
+    if (shm_before.count(name) == 0) leftovers.push_back(name);
+  }
+  if (leftovers.empty()) {
+    std::printf("  /dev/shm: nothing left behind (%zu entries before and after)\n",
+                shm_before.size());
+  } else {
+    std::printf("  /dev/shm: %zu new entries after the run:", leftovers.size());
+    for (const std::string& l : leftovers) std::printf(" %s", l.c_str());
+    std::printf("\n  (Fast DDS segments are named fastrtps_*; 'fastdds shm clean' removes stale "
+                "ones)\n");
+  }
+  std::fflush(stdout);
+  return kExitOk;
+}

@@ -1,0 +1,489 @@
+// bench_loop: how precisely a periodic loop wakes up on this machine, bare and doing the node's
+// per-tick work, measured side by side in one run.
+//
+// Run (as root for --fifo; the binary is <build>/benchmarks/bench_loop):
+//   bench_loop [--seconds 30] [--rate 1000] [--fifo PRIO]
+// --seconds is per variant: (a) and (b) run interleaved in 1 s blocks (a, b, a, b, ...), so
+// both see the same background load, and the whole run takes about 2 x seconds. Before the
+// measured blocks each variant runs 200 untimed ticks (caches, page faults, observer start-up).
+//
+// The loop is the node's (common/runtime/src/node.cpp, loopRealtime): absolute deadlines
+// start + k * period on CLOCK_MONOTONIC, clock_nanosleep(TIMER_ABSTIME), PR_SET_TIMERSLACK 1 ns
+// (always), and with --fifo PRIO SCHED_FIFO PRIO plus mlockall for the loop thread only (as
+// the node's --rt-priority; a warning, not a failure, when not permitted).
+//   (a) bare:      sleep to the deadline, read the clock, record; nothing else.
+//   (b) node-like: the same, then what a node tick does: core::MasterSide::step for one axis
+//                  with config/paper.yaml (100 observer sub-steps + eq. 18), a copy of a
+//                  ~500-byte record into a teleop::dds::SpscQueue and a sem_post to a second
+//                  thread (SCHED_OTHER, as the node's I/O thread) that pops each record and
+//                  formats it as a CSV line with snprintf (%.17g, like the node's CSV) into an
+//                  in-memory buffer.
+//
+// Figures (microseconds; quantiles by nearest rank over all measured ticks, sorted after the
+// run; samples live in vectors preallocated before the loop):
+//   lateness   actual wake time - absolute deadline (clock_gettime right after the sleep
+//              returns). Never negative; its floor is the kernel's timer + wake-up path.
+//   |jitter|   |actual period - nominal period|, the period being the time between two
+//              consecutive wake-ups inside a block (the first tick of each block has none).
+//   p50, p99, p99.9, max   of each; "ratio b/a p99" = p99 of (b) / p99 of (a).
+//   work (b)   time from the wake-up to the end of the tick's work (step + push + sem_post);
+//              "of which hand-over": the push + sem_post alone.
+//   overruns   ticks whose work ended after the next deadline (as the node counts them).
+// Exit status: 0 done, 1 runtime failure, 2 bad command line; failures print one line.
+
+#include <pthread.h>
+#include <semaphore.h>
+#include <sched.h>
+#include <signal.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
+#include <sys/utsname.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <exception>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "teleop/config/config.hpp"
+#include "teleop/core/axes.hpp"
+#include "teleop/core/messages.hpp"
+#include "teleop/core/sides.hpp"
+#include "teleop/dds/spsc_queue.hpp"
+
+namespace {
+
+namespace core = teleop::core;
+
+constexpr const char* kPaperYaml = TELEOP_SOURCE_DIR "/config/paper.yaml";
+constexpr int kExitOk = 0;
+constexpr int kExitRuntime = 1;
+constexpr int kExitUsage = 2;
+constexpr std::int64_t kWarmupTicks = 200;
+
+std::int64_t monotonicNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+timespec toTimespec(std::int64_t ns) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(ns / 1000000000LL);
+  ts.tv_nsec = static_cast<long>(ns % 1000000000LL);
+  return ts;
+}
+
+extern "C" void onWatchdog(int /*signal*/) {
+  const char msg[] = "bench_loop: watchdog: the run took far longer than planned, aborting\n";
+  ssize_t ignored = write(STDERR_FILENO, msg, sizeof msg - 1);
+  (void)ignored;
+  _exit(kExitRuntime);
+}
+
+std::string cpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      return colon == std::string::npos ? line : line.substr(colon + 2);
+    }
+  }
+  return "unknown";
+}
+
+std::string firstLine(const char* path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  return line.empty() ? "unknown" : line;
+}
+
+/// Nearest-rank quantiles of a sorted sample, in microseconds.
+struct Quantiles {
+  double p50 = 0, p99 = 0, p999 = 0, max = 0;
+  std::size_t n = 0;
+};
+
+Quantiles quantiles(std::vector<std::int64_t>& v) {
+  Quantiles q;
+  q.n = v.size();
+  if (v.empty()) return q;
+  std::sort(v.begin(), v.end());
+  auto at = [&](double p) {
+    const auto rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
+    return static_cast<double>(v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)]) / 1000.0;
+  };
+  q.p50 = at(0.50);
+  q.p99 = at(0.99);
+  q.p999 = at(0.999);
+  q.max = static_cast<double>(v.back()) / 1000.0;
+  return q;
+}
+
+/// What the loop hands the second thread every tick (about the size of the node's record).
+struct Record {
+  std::uint64_t tick = 0;
+  std::int64_t stamp_ns = 0;
+  std::int64_t lateness_ns = 0;
+  double measured_position_m = 0.0;
+  core::MasterSide::Telemetry telemetry;
+  core::MasterToSlave to_slave;
+};
+
+/// The node's I/O thread, reduced to its CPU work: pop, format a CSV line, append to memory.
+class Consumer {
+ public:
+  explicit Consumer(std::size_t capacity) : queue_(capacity), text_(1 << 20) {
+    if (sem_init(&sem_, 0, 0) != 0) throw std::runtime_error("sem_init failed");
+    thread_ = std::thread([this] { run(); });
+  }
+  ~Consumer() {
+    stop_.store(true);
+    sem_post(&sem_);
+    thread_.join();
+    sem_destroy(&sem_);
+  }
+  Consumer(const Consumer&) = delete;
+  Consumer& operator=(const Consumer&) = delete;
+
+  /// Loop side: copy into the queue and wake the thread (counted when the queue is full).
+  void hand(const Record& r) {
+    if (!queue_.push(r)) ++overflow_;
+    sem_post(&sem_);
+  }
+  [[nodiscard]] std::uint64_t overflow() const { return overflow_; }
+  [[nodiscard]] std::uint64_t lines() const { return lines_.load(); }
+  [[nodiscard]] std::uint64_t checksum() const { return checksum_.load(); }
+
+ private:
+  void run() {
+    Record r;
+    char line[512];
+    std::size_t used = 0;
+    std::uint64_t sum = 0;
+    while (true) {
+      timespec deadline = toTimespec(monotonicNs() + 100000000);  // 100 ms, as the node
+      while (sem_clockwait(&sem_, CLOCK_MONOTONIC, &deadline) != 0 && errno == EINTR) {
+      }
+      bool any = false;
+      while (queue_.pop(r)) {
+        any = true;
+        const core::MasterSide::Telemetry& t = r.telemetry;
+        const int n = std::snprintf(
+            line, sizeof line,
+            "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%llu,%lld,%llu,%lld\n",
+            static_cast<double>(r.tick) * 1e-3, r.measured_position_m, t.position_hat_m[0],
+            t.velocity_hat_m_per_s[0], t.human_force_hat_N[0], t.env_force_hat_delayed_N[0],
+            t.command_N[0], static_cast<unsigned long long>(r.tick),
+            static_cast<long long>(r.stamp_ns), static_cast<unsigned long long>(r.to_slave.seq),
+            static_cast<long long>(r.lateness_ns));
+        if (n <= 0) continue;
+        const auto len = std::min(static_cast<std::size_t>(n), sizeof line - 1);
+        if (used + len > text_.size()) used = 0;  // a ring: only the formatting cost matters
+        std::memcpy(text_.data() + used, line, len);
+        used += len;
+        sum += static_cast<unsigned char>(line[len / 2]);
+        lines_.fetch_add(1, std::memory_order_relaxed);
+      }
+      checksum_.store(sum, std::memory_order_relaxed);
+      if (!any && stop_.load()) break;
+    }
+  }
+
+  teleop::dds::SpscQueue<Record> queue_;
+  std::vector<char> text_;
+  sem_t sem_{};
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> lines_{0};
+  std::atomic<std::uint64_t> checksum_{0};
+  std::uint64_t overflow_ = 0;  // loop thread only
+};
+
+/// The per-tick work of variant (b): one axis of the master side plus the hand-over.
+class NodeWork {
+ public:
+  explicit NodeWork(const teleop::config::SystemConfig& cfg)
+      : side_(cfg.master),
+        period_s_(cfg.control_period_s),
+        measured_(core::zeroAxes(1)),
+        from_slave_(core::SlaveToMaster::zeros(1)),
+        consumer_(4096) {
+    from_slave_.valid = true;
+  }
+
+  /// Returns the duration of the hand-over (queue push + sem_post) in ns.
+  std::int64_t tick(std::uint64_t k, std::int64_t stamp_ns, std::int64_t lateness_ns) {
+    // A position like the paper's run: the ~0.1 Hz operator motion touching the 0.1 m wall.
+    const double t = static_cast<double>(k) * period_s_;
+    measured_[0] = 0.06 + 0.06 * std::sin(0.6666666666666666 * t - 0.7853981633974483);
+    from_slave_.seq = k;
+    from_slave_.env_force_hat_N[0] = measured_[0] > 0.1 ? 150.0 * (measured_[0] - 0.1) : 0.0;
+    side_.step(k, measured_, from_slave_, result_);
+    record_.tick = k;
+    record_.stamp_ns = stamp_ns;
+    record_.lateness_ns = lateness_ns;
+    record_.measured_position_m = measured_[0];
+    record_.telemetry = result_.telemetry;
+    record_.to_slave = result_.to_slave;
+    const std::int64_t before = monotonicNs();
+    consumer_.hand(record_);
+    return monotonicNs() - before;
+  }
+
+  [[nodiscard]] const Consumer& consumer() const { return consumer_; }
+
+ private:
+  core::MasterSide side_;
+  double period_s_;
+  core::AxisVector measured_;
+  core::SlaveToMaster from_slave_;
+  core::MasterSide::Result result_;
+  Record record_;
+  Consumer consumer_;
+};
+
+/// The samples of one variant, preallocated for the whole run.
+/// Filled with zeros up front (so no page is first touched inside the loop), trimmed after.
+struct Samples {
+  explicit Samples(std::size_t n) : lateness(n, 0), jitter(n, 0), work(n, 0), handoff(n, 0) {}
+  void trim() {
+    lateness.resize(n_lateness);
+    jitter.resize(n_jitter);
+    work.resize(n_lateness);
+    handoff.resize(n_lateness);
+  }
+  std::vector<std::int64_t> lateness;
+  std::vector<std::int64_t> jitter;  // |period - nominal|
+  std::vector<std::int64_t> work;    // wake-up to end of the tick's work
+  std::vector<std::int64_t> handoff; // (b): SpscQueue push + sem_post
+  std::size_t n_lateness = 0;
+  std::size_t n_jitter = 0;
+  std::uint64_t overruns = 0;
+};
+
+/// Runs `ticks` periodic ticks from a fresh start; records into `s` if non-null.
+/// Returns false (with errno-style message in `error`) if the sleep fails.
+template <class Work>
+bool runBlock(std::int64_t ticks, std::int64_t period_ns, std::uint64_t& tick_counter,
+              Samples* s, Work&& work, std::string& error) {
+  const std::int64_t start = monotonicNs() + period_ns;
+  std::int64_t prev_wake = 0;
+  for (std::int64_t k = 0; k < ticks; ++k) {
+    const std::int64_t deadline = start + k * period_ns;
+    const timespec ts = toTimespec(deadline);
+    int rc = 0;
+    while ((rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr)) == EINTR) {
+    }
+    if (rc != 0) {
+      error = std::string("clock_nanosleep failed: ") + std::strerror(rc);
+      return false;
+    }
+    const std::int64_t now = monotonicNs();
+    const std::int64_t late = now - deadline;
+    const std::int64_t handoff = work(tick_counter++, now, late);
+    const std::int64_t done = monotonicNs();
+    if (s != nullptr) {
+      s->work[s->n_lateness] = done - now;
+      s->handoff[s->n_lateness] = handoff;
+      s->lateness[s->n_lateness++] = late;
+      if (k > 0) s->jitter[s->n_jitter++] = std::llabs((now - prev_wake) - period_ns);
+      if (done > deadline + period_ns) ++s->overruns;
+    }
+    prev_wake = now;
+  }
+  return true;
+}
+
+void usage(const char* argv0) {
+  std::fprintf(stderr, "usage: %s [--seconds S (30)] [--rate HZ (1000)] [--fifo PRIO (1-99)]\n",
+               argv0);
+}
+
+bool parseDouble(const char* s, double& out) {
+  char* end = nullptr;
+  errno = 0;
+  out = std::strtod(s, &end);
+  return errno == 0 && end != s && *end == '\0' && std::isfinite(out);
+}
+
+void printRow(const char* name, const Quantiles& q) {
+  std::printf("  %-22s %9.1f %9.1f %9.1f %9.1f   (n = %zu)\n", name, q.p50, q.p99, q.p999, q.max,
+              q.n);
+}
+
+double ratio(double b, double a) { return a > 0.0 ? b / a : 0.0; }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double seconds = 30.0;
+  double rate = 1000.0;
+  int fifo = 0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const bool has_value = i + 1 < argc;
+    double v = 0.0;
+    if (arg == "--help" || arg == "-h") {
+      usage(argv[0]);
+      return kExitOk;
+    }
+    if ((arg == "--seconds" || arg == "--rate" || arg == "--fifo") && !has_value) {
+      std::fprintf(stderr, "bench_loop: %s needs a value\n", arg.c_str());
+      return kExitUsage;
+    }
+    if (arg == "--seconds") {
+      if (!parseDouble(argv[++i], v) || v <= 0.0 || v > 3600.0) {
+        std::fprintf(stderr, "bench_loop: --seconds must be in (0, 3600], got '%s'\n", argv[i]);
+        return kExitUsage;
+      }
+      seconds = v;
+    } else if (arg == "--rate") {
+      if (!parseDouble(argv[++i], v) || v < 1.0 || v > 20000.0) {
+        std::fprintf(stderr, "bench_loop: --rate must be in [1, 20000] Hz, got '%s'\n", argv[i]);
+        return kExitUsage;
+      }
+      rate = v;
+    } else if (arg == "--fifo") {
+      if (!parseDouble(argv[++i], v) || v < 1.0 || v > 99.0 || v != std::floor(v)) {
+        std::fprintf(stderr, "bench_loop: --fifo must be an integer in [1, 99], got '%s'\n",
+                     argv[i]);
+        return kExitUsage;
+      }
+      fifo = static_cast<int>(v);
+    } else {
+      std::fprintf(stderr, "bench_loop: unknown argument '%s' (see --help)\n", arg.c_str());
+      return kExitUsage;
+    }
+  }
+
+  const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / rate));
+  const auto ticks_per_variant = static_cast<std::int64_t>(std::llround(seconds * rate));
+  const auto block_ticks = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(rate)));
+  if (ticks_per_variant < 2) {
+    std::fprintf(stderr, "bench_loop: --seconds x --rate gives fewer than 2 ticks\n");
+    return kExitUsage;
+  }
+
+  // Never hang: the run is bounded by design, this catches the impossible.
+  signal(SIGALRM, onWatchdog);
+  alarm(static_cast<unsigned>(2.0 * seconds * 2.0 + 60.0));
+
+  try {
+    const teleop::config::SystemConfig cfg = teleop::config::loadConfig(kPaperYaml);
+    NodeWork node_work(cfg);  // starts the consumer thread before any RT setting, as the node
+
+    // Timer slack and scheduling of this (the loop) thread, as prepareRealtime() in the node.
+    const int old_slack = prctl(PR_GET_TIMERSLACK, 0, 0, 0, 0);
+    if (prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0) != 0) {
+      std::fprintf(stderr, "bench_loop: warning: PR_SET_TIMERSLACK failed (%s)\n",
+                   std::strerror(errno));
+    }
+    std::string policy = "SCHED_OTHER";
+    if (fifo > 0) {
+      sched_param sp{};
+      sp.sched_priority = fifo;
+      if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+        std::fprintf(stderr,
+                     "bench_loop: warning: SCHED_FIFO %d not permitted (%s); continuing with "
+                     "the default scheduler\n",
+                     fifo, std::strerror(errno));
+      } else {
+        policy = "SCHED_FIFO " + std::to_string(fifo);
+      }
+      if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+        std::fprintf(stderr, "bench_loop: warning: mlockall not permitted (%s)\n",
+                     std::strerror(errno));
+      } else {
+        policy += " + mlockall";
+      }
+    }
+
+    const auto n = static_cast<std::size_t>(ticks_per_variant);
+    Samples bare(n);
+    Samples busy(n);
+    std::uint64_t tick_a = 0;
+    std::uint64_t tick_b = 0;
+    auto nothing = [](std::uint64_t, std::int64_t, std::int64_t) -> std::int64_t { return 0; };
+    auto node = [&](std::uint64_t k, std::int64_t now, std::int64_t late) {
+      return node_work.tick(k, now, late);
+    };
+    std::string error;
+    // Warm-up (not recorded), then alternate 1 s blocks of (a) and (b).
+    if (!runBlock(kWarmupTicks, period_ns, tick_a, nullptr, nothing, error) ||
+        !runBlock(kWarmupTicks, period_ns, tick_b, nullptr, node, error)) {
+      std::fprintf(stderr, "bench_loop: %s\n", error.c_str());
+      return kExitRuntime;
+    }
+    const std::int64_t wall_start = monotonicNs();
+    for (std::int64_t done = 0; done < ticks_per_variant; done += block_ticks) {
+      const std::int64_t len = std::min(block_ticks, ticks_per_variant - done);
+      if (!runBlock(len, period_ns, tick_a, &bare, nothing, error) ||
+          !runBlock(len, period_ns, tick_b, &busy, node, error)) {
+        std::fprintf(stderr, "bench_loop: %s\n", error.c_str());
+        return kExitRuntime;
+      }
+    }
+    const double wall_s = static_cast<double>(monotonicNs() - wall_start) * 1e-9;
+    bare.trim();
+    busy.trim();
+
+    utsname un{};
+    uname(&un);
+    std::printf("bench_loop: %.0f Hz (period %lld ns), %.1f s per variant, interleaved in %lld-tick "
+                "blocks, %.1f s wall\n",
+                rate, static_cast<long long>(period_ns), seconds,
+                static_cast<long long>(block_ticks), wall_s);
+    std::printf("  CPU %s, %ld online CPUs, kernel %s, clocksource %s\n", cpuModel().c_str(),
+                sysconf(_SC_NPROCESSORS_ONLN), un.release,
+                firstLine("/sys/devices/system/clocksource/clocksource0/current_clocksource")
+                    .c_str());
+    std::printf("  loop thread: %s, timer slack 1 ns (was %d ns); (b) = 1-axis MasterSide::step "
+                "(paper.yaml) + SpscQueue push + sem_post to a CSV-formatting thread\n",
+                policy.c_str(), old_slack);
+
+    const Quantiles la = quantiles(bare.lateness);
+    const Quantiles lb = quantiles(busy.lateness);
+    const Quantiles ja = quantiles(bare.jitter);
+    const Quantiles jb = quantiles(busy.jitter);
+    const Quantiles wb = quantiles(busy.work);
+    const Quantiles hb = quantiles(busy.handoff);
+    std::printf("\n  %-22s %9s %9s %9s %9s   [us]\n", "", "p50", "p99", "p99.9", "max");
+    std::printf(" wake-up lateness\n");
+    printRow("(a) bare", la);
+    printRow("(b) node-like", lb);
+    std::printf(" |period jitter|\n");
+    printRow("(a) bare", ja);
+    printRow("(b) node-like", jb);
+    std::printf(" work per tick\n");
+    printRow("(b) node-like", wb);
+    printRow("  of which hand-over", hb);
+    std::printf("\n  ratio (b)/(a) of p99: lateness %.2f, |jitter| %.2f\n", ratio(lb.p99, la.p99),
+                ratio(jb.p99, ja.p99));
+    std::printf("  overruns (work ended after the next deadline): (a) %llu, (b) %llu; "
+                "queue overflows %llu; lines formatted %llu (checksum %llu)\n",
+                static_cast<unsigned long long>(bare.overruns),
+                static_cast<unsigned long long>(busy.overruns),
+                static_cast<unsigned long long>(node_work.consumer().overflow()),
+                static_cast<unsigned long long>(node_work.consumer().lines()),
+                static_cast<unsigned long long>(node_work.consumer().checksum()));
+    std::fflush(stdout);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_loop: %s\n", e.what());
+    return kExitRuntime;
+  }
+  return kExitOk;
+}
