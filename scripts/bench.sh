@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Every benchmark figure in BENCHMARKS.md, each beside its baseline measured in the same run.
+# Installs dependencies and builds (Release) first. Takes about 3 minutes.
+#   scripts/bench.sh [--quick]      (--quick: 5 s per loop/link measurement instead of 30/10)
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${BUILD_DIR:-$root/build}
+loop_s=30
+link_s=10
+[[ ${1:-} == --quick ]] && { loop_s=5; link_s=5; }
+
+"$root/scripts/install_deps.sh" >/dev/null
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DTELEOP_BUILD_BENCHMARKS=ON -DTELEOP_BUILD_DDS=ON >/dev/null
+cmake --build "$build" --parallel "$(nproc)" >/dev/null
+echo "== machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | xargs), $(nproc) CPUs, load $(cut -d' ' -f1-3 /proc/loadavg)"
+
+echo "== 1. math: one control period per axis (medians of 5), and the 20 s in-process run"
+"$build/benchmarks/bench_core" --benchmark_repetitions=5 --benchmark_report_aggregates_only=true 2>/dev/null | grep median
+for mode in paper improved; do
+  n=20000
+  ir=$(valgrind --tool=callgrind --callgrind-out-file=/dev/null --toggle-collect='*countedPeriods*' \
+       "$build/benchmarks/bench_core" --count-period "$mode" "$n" 2>&1 | sed -n 's/.*Collected : //p')
+  echo "instructions per control period (master + slave, 1 axis), $mode: $(( ir / n ))"
+done
+
+echo "== 2. the 20 s paper run: in process (teleop_sim) vs two lock-step DDS processes"
+t0=$(date +%s.%N)
+"$build/tools/teleop_sim/teleop_sim" --config "$root/config/paper.yaml" --csv /dev/null --quiet
+t1=$(date +%s.%N)
+echo "teleop_sim: $(awk "BEGIN { printf \"%.3f\", $t1 - $t0 }") s wall"
+domain=$(( (RANDOM % 200) + 20 ))
+"$build/slave_node/slave_node" --config "$root/config/paper.yaml" --clock lockstep --domain "$domain" --quiet 2>/tmp/bench_slave.$$ &
+slave=$!
+"$build/master_node/master_node" --config "$root/config/paper.yaml" --clock lockstep --domain "$domain" --quiet 2>&1 | grep finished
+wait "$slave"; grep finished /tmp/bench_slave.$$; rm -f /tmp/bench_slave.$$
+
+echo "== 3. real-time loop at 1 kHz: bare clock_nanosleep vs the node's per-tick work"
+"$build/benchmarks/bench_loop" --seconds "$loop_s"
+"$build/benchmarks/bench_loop" --seconds "$loop_s" --fifo 20
+
+echo "== 4. one-way latency of the state topic at 1 kHz vs raw UDP ping-pong"
+"$build/benchmarks/bench_link" --seconds "$link_s"
+"$build/benchmarks/bench_link" --seconds "$link_s" --best-effort
+"$build/benchmarks/bench_link" --seconds "$link_s" --shm
