@@ -37,6 +37,8 @@
 // (SIGKILL + waitpid) if still there 3 s later; they also die with the parent
 // (PR_SET_PDEATHSIG), and a watchdog (SIGALRM) kills them and exits if a run hangs.
 
+#include <arpa/inet.h>
+#include <dirent.h>
 #include <fcntl.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -46,8 +48,6 @@
 #include <sys/types.h>
 #include <sys/utsname.h>
 #include <sys/wait.h>
-#include <arpa/inet.h>
-#include <dirent.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -387,9 +387,9 @@ Figures figures(const Stamps& s) {
   }
   f.one_way = quantiles(one_way);
   f.half_rtt = quantiles(half_rtt);
-  std::vector<std::int64_t> calls(
-      s.send_call_ns.begin() + static_cast<std::ptrdiff_t>(std::min(kWarmup, s.send_call_ns.size())),
-      s.send_call_ns.end());
+  std::vector<std::int64_t> calls(s.send_call_ns.begin() + static_cast<std::ptrdiff_t>(std::min(
+                                                               kWarmup, s.send_call_ns.size())),
+                                  s.send_call_ns.end());
   f.send_call = quantiles(calls);
   return f;
 }
@@ -763,27 +763,25 @@ std::string bestEffortXml() {
       "  <profiles>\n"
       "    <data_writer profile_name=\"bench_state_writer_best_effort\">\n";
   x += history;
-  x +=
-      "      <qos>\n"
-      "        <reliability><kind>BEST_EFFORT</kind></reliability>\n"
-      "        <durability><kind>VOLATILE</kind></durability>\n"
-      "        <data_sharing><kind>OFF</kind></data_sharing>\n"
-      "        <publishMode><kind>SYNCHRONOUS</kind></publishMode>\n"
-      "      </qos>\n"
-      "      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>\n"
-      "    </data_writer>\n"
-      "    <data_reader profile_name=\"bench_state_reader_best_effort\">\n";
+  x += "      <qos>\n"
+       "        <reliability><kind>BEST_EFFORT</kind></reliability>\n"
+       "        <durability><kind>VOLATILE</kind></durability>\n"
+       "        <data_sharing><kind>OFF</kind></data_sharing>\n"
+       "        <publishMode><kind>SYNCHRONOUS</kind></publishMode>\n"
+       "      </qos>\n"
+       "      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>\n"
+       "    </data_writer>\n"
+       "    <data_reader profile_name=\"bench_state_reader_best_effort\">\n";
   x += history;
-  x +=
-      "      <qos>\n"
-      "        <reliability><kind>BEST_EFFORT</kind></reliability>\n"
-      "        <durability><kind>VOLATILE</kind></durability>\n"
-      "        <data_sharing><kind>OFF</kind></data_sharing>\n"
-      "      </qos>\n"
-      "      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>\n"
-      "    </data_reader>\n"
-      "  </profiles>\n"
-      "</dds>\n";
+  x += "      <qos>\n"
+       "        <reliability><kind>BEST_EFFORT</kind></reliability>\n"
+       "        <durability><kind>VOLATILE</kind></durability>\n"
+       "        <data_sharing><kind>OFF</kind></data_sharing>\n"
+       "      </qos>\n"
+       "      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>\n"
+       "    </data_reader>\n"
+       "  </profiles>\n"
+       "</dds>\n";
   return x;
 }
 
@@ -895,8 +893,7 @@ int main(int argc, char** argv) {
   const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / rate));
   const auto n = static_cast<std::size_t>(std::llround(seconds * rate));
   if (n <= kWarmup + 100) {
-    std::fprintf(stderr, "bench_link: --seconds x --rate must exceed %zu samples\n",
-                 kWarmup + 100);
+    std::fprintf(stderr, "bench_link: --seconds x --rate must exceed %zu samples\n", kWarmup + 100);
     return kExitUsage;
   }
 
@@ -969,24 +966,26 @@ int main(int argc, char** argv) {
       std::size_t serialized_bytes;
       std::uint64_t pre_samples;
       std::string child_summary;
-    } dds{figures(dds_link.stamps), dds_link.stamps.send_failures, dds_link.match_ms,
-          dds_link.serialized_bytes, dds_link.pre_samples, dds_link.finish()};
+    } dds{figures(dds_link.stamps),  dds_link.stamps.send_failures, dds_link.match_ms,
+          dds_link.serialized_bytes, dds_link.pre_samples,          dds_link.finish()};
     udp_link.finish();
 
     utsname un{};
     uname(&un);
-    std::printf("bench_link: %.0f Hz, %.1f s per link (%zu samples, the first %zu dropped), "
-                "UDP and DDS alternating in 1 s blocks, DDS domain %u\n",
-                rate, seconds, n, kWarmup, domain);
+    std::printf(
+        "bench_link: %.0f Hz, %.1f s per link (%zu samples, the first %zu dropped), "
+        "UDP and DDS alternating in 1 s blocks, DDS domain %u\n",
+        rate, seconds, n, kWarmup, domain);
     std::printf("  CPU %s, %ld online CPUs, kernel %s\n", cpuModel().c_str(),
                 sysconf(_SC_NPROCESSORS_ONLN), un.release);
     std::printf("  UDP: 296-byte datagrams on 127.0.0.1, echoed by a forked child\n");
-    std::printf("  DDS: MasterState (%zu bytes serialized) bench/ping -> bench/pong, echoed by a "
-                "forked child; %s; writer/reader '%s'/'%s' (%s); matched in %.0f ms, first echo "
-                "after %llu unmeasured samples\n",
-                dds.serialized_bytes, transport.c_str(), setup.writer_profile.c_str(),
-                setup.reader_profile.c_str(), best_effort ? "BEST_EFFORT" : "qos.xml",
-                dds.match_ms, static_cast<unsigned long long>(dds.pre_samples));
+    std::printf(
+        "  DDS: MasterState (%zu bytes serialized) bench/ping -> bench/pong, echoed by a "
+        "forked child; %s; writer/reader '%s'/'%s' (%s); matched in %.0f ms, first echo "
+        "after %llu unmeasured samples\n",
+        dds.serialized_bytes, transport.c_str(), setup.writer_profile.c_str(),
+        setup.reader_profile.c_str(), best_effort ? "BEST_EFFORT" : "qos.xml", dds.match_ms,
+        static_cast<unsigned long long>(dds.pre_samples));
     std::printf("\n  %-26s %7s %6s | %8s %8s %9s | %8s %8s %9s   [us]\n", "", "samples", "lost",
                 "1-way p50", "p99", "max", "RTT/2 p50", "p99", "max");
     printRow("UDP raw sockets", udp);
@@ -998,13 +997,14 @@ int main(int argc, char** argv) {
                 ratio(dds.figures.one_way.p99, udp.one_way.p99), "",
                 ratio(dds.figures.half_rtt.p50, udp.half_rtt.p50),
                 ratio(dds.figures.half_rtt.p99, udp.half_rtt.p99));
-    std::printf("\n  send call p50/p99/max [us]: sendto %.1f / %.1f / %.1f, DataWriter::write "
-                "%.1f / %.1f / %.1f; write failures %llu\n",
-                udp.send_call.p50, udp.send_call.p99, udp.send_call.max, dds.figures.send_call.p50,
-                dds.figures.send_call.p99, dds.figures.send_call.max,
-                static_cast<unsigned long long>(dds.write_failures));
-    std::printf("  echo child: %s\n", dds.child_summary.empty() ? "(no summary)"
-                                                                : dds.child_summary.c_str());
+    std::printf(
+        "\n  send call p50/p99/max [us]: sendto %.1f / %.1f / %.1f, DataWriter::write "
+        "%.1f / %.1f / %.1f; write failures %llu\n",
+        udp.send_call.p50, udp.send_call.p99, udp.send_call.max, dds.figures.send_call.p50,
+        dds.figures.send_call.p99, dds.figures.send_call.max,
+        static_cast<unsigned long long>(dds.write_failures));
+    std::printf("  echo child: %s\n",
+                dds.child_summary.empty() ? "(no summary)" : dds.child_summary.c_str());
   } catch (const teleop::dds::DdsError& e) {  // a profile problem
     std::fprintf(stderr, "bench_link: %s\n", e.what());
     return kExitUsage;
@@ -1025,8 +1025,9 @@ int main(int argc, char** argv) {
   } else {
     std::printf("  /dev/shm: %zu new entries after the run:", leftovers.size());
     for (const std::string& l : leftovers) std::printf(" %s", l.c_str());
-    std::printf("\n  (Fast DDS segments are named fastrtps_*; 'fastdds shm clean' removes stale "
-                "ones)\n");
+    std::printf(
+        "\n  (Fast DDS segments are named fastrtps_*; 'fastdds shm clean' removes stale "
+        "ones)\n");
   }
   std::fflush(stdout);
   return kExitOk;

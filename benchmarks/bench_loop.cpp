@@ -32,8 +32,8 @@
 // Exit status: 0 done, 1 runtime failure, 2 bad command line; failures print one line.
 
 #include <pthread.h>
-#include <semaphore.h>
 #include <sched.h>
+#include <semaphore.h>
 #include <signal.h>
 #include <sys/mman.h>
 #include <sys/prctl.h>
@@ -183,8 +183,7 @@ class Consumer {
         any = true;
         const core::MasterSide::Telemetry& t = r.telemetry;
         const int n = std::snprintf(
-            line, sizeof line,
-            "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%llu,%lld,%llu,%lld\n",
+            line, sizeof line, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%llu,%lld,%llu,%lld\n",
             static_cast<double>(r.tick) * 1e-3, r.measured_position_m, t.position_hat_m[0],
             t.velocity_hat_m_per_s[0], t.human_force_hat_N[0], t.env_force_hat_delayed_N[0],
             t.command_N[0], static_cast<unsigned long long>(r.tick),
@@ -267,9 +266,9 @@ struct Samples {
     handoff.resize(n_lateness);
   }
   std::vector<std::int64_t> lateness;
-  std::vector<std::int64_t> jitter;  // |period - nominal|
-  std::vector<std::int64_t> work;    // wake-up to end of the tick's work
-  std::vector<std::int64_t> handoff; // (b): SpscQueue push + sem_post
+  std::vector<std::int64_t> jitter;   // |period - nominal|
+  std::vector<std::int64_t> work;     // wake-up to end of the tick's work
+  std::vector<std::int64_t> handoff;  // (b): SpscQueue push + sem_post
   std::size_t n_lateness = 0;
   std::size_t n_jitter = 0;
   std::uint64_t overruns = 0;
@@ -278,8 +277,8 @@ struct Samples {
 /// Runs `ticks` periodic ticks from a fresh start; records into `s` if non-null.
 /// Returns false (with errno-style message in `error`) if the sleep fails.
 template <class Work>
-bool runBlock(std::int64_t ticks, std::int64_t period_ns, std::uint64_t& tick_counter,
-              Samples* s, Work&& work, std::string& error) {
+bool runBlock(std::int64_t ticks, std::int64_t period_ns, std::uint64_t& tick_counter, Samples* s,
+              Work&& work, std::string& error) {
   const std::int64_t start = monotonicNs() + period_ns;
   std::int64_t prev_wake = 0;
   for (std::int64_t k = 0; k < ticks; ++k) {
@@ -443,17 +442,19 @@ int main(int argc, char** argv) {
 
     utsname un{};
     uname(&un);
-    std::printf("bench_loop: %.0f Hz (period %lld ns), %.1f s per variant, interleaved in %lld-tick "
-                "blocks, %.1f s wall\n",
-                rate, static_cast<long long>(period_ns), seconds,
-                static_cast<long long>(block_ticks), wall_s);
-    std::printf("  CPU %s, %ld online CPUs, kernel %s, clocksource %s\n", cpuModel().c_str(),
-                sysconf(_SC_NPROCESSORS_ONLN), un.release,
-                firstLine("/sys/devices/system/clocksource/clocksource0/current_clocksource")
-                    .c_str());
-    std::printf("  loop thread: %s, timer slack 1 ns (was %d ns); (b) = 1-axis MasterSide::step "
-                "(paper.yaml) + SpscQueue push + sem_post to a CSV-formatting thread\n",
-                policy.c_str(), old_slack);
+    std::printf(
+        "bench_loop: %.0f Hz (period %lld ns), %.1f s per variant, interleaved in %lld-tick "
+        "blocks, %.1f s wall\n",
+        rate, static_cast<long long>(period_ns), seconds, static_cast<long long>(block_ticks),
+        wall_s);
+    std::printf(
+        "  CPU %s, %ld online CPUs, kernel %s, clocksource %s\n", cpuModel().c_str(),
+        sysconf(_SC_NPROCESSORS_ONLN), un.release,
+        firstLine("/sys/devices/system/clocksource/clocksource0/current_clocksource").c_str());
+    std::printf(
+        "  loop thread: %s, timer slack 1 ns (was %d ns); (b) = 1-axis MasterSide::step "
+        "(paper.yaml) + SpscQueue push + sem_post to a CSV-formatting thread\n",
+        policy.c_str(), old_slack);
 
     const Quantiles la = quantiles(bare.lateness);
     const Quantiles lb = quantiles(busy.lateness);
@@ -473,13 +474,14 @@ int main(int argc, char** argv) {
     printRow("  of which hand-over", hb);
     std::printf("\n  ratio (b)/(a) of p99: lateness %.2f, |jitter| %.2f\n", ratio(lb.p99, la.p99),
                 ratio(jb.p99, ja.p99));
-    std::printf("  overruns (work ended after the next deadline): (a) %llu, (b) %llu; "
-                "queue overflows %llu; lines formatted %llu (checksum %llu)\n",
-                static_cast<unsigned long long>(bare.overruns),
-                static_cast<unsigned long long>(busy.overruns),
-                static_cast<unsigned long long>(node_work.consumer().overflow()),
-                static_cast<unsigned long long>(node_work.consumer().lines()),
-                static_cast<unsigned long long>(node_work.consumer().checksum()));
+    std::printf(
+        "  overruns (work ended after the next deadline): (a) %llu, (b) %llu; "
+        "queue overflows %llu; lines formatted %llu (checksum %llu)\n",
+        static_cast<unsigned long long>(bare.overruns),
+        static_cast<unsigned long long>(busy.overruns),
+        static_cast<unsigned long long>(node_work.consumer().overflow()),
+        static_cast<unsigned long long>(node_work.consumer().lines()),
+        static_cast<unsigned long long>(node_work.consumer().checksum()));
     std::fflush(stdout);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_loop: %s\n", e.what());
