@@ -14,7 +14,8 @@ target_compile_definitions(bench_core PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURC
 # the header-only SpscQueue from common/dds, not Fast DDS.
 find_package(Threads REQUIRED)
 add_executable(bench_loop bench_loop.cpp)
-target_include_directories(bench_loop PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include)
+target_include_directories(bench_loop PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include
+  ${PROJECT_SOURCE_DIR}/common/runtime/include)
 target_link_libraries(bench_loop PRIVATE teleop::core teleop::config Threads::Threads
   teleop_warnings)
 target_compile_definitions(bench_loop PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -25,6 +26,7 @@ if(TELEOP_BUILD_DDS)
   add_executable(bench_link bench_link.cpp)
   target_link_libraries(bench_link PRIVATE teleop::dds teleop::idl Threads::Threads
     teleop_warnings)
+  target_include_directories(bench_link PRIVATE ${PROJECT_SOURCE_DIR}/common/runtime/include)
   target_compile_definitions(bench_link PRIVATE
     TELEOP_DDS_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config/fastdds")
 endif()

@@ -72,9 +72,13 @@
 
 #include "teleop.h"
 #include "teleop/dds/entities.hpp"
+#include "teleop/runtime/clock.hpp"
 #include "teleopPubSubTypes.h"
 
 namespace {
+
+using teleop::runtime::monotonicNs;
+using teleop::runtime::toTimespec;
 
 namespace msg = teleop::msg;
 namespace fdds = teleop::dds::fdds;
@@ -87,19 +91,6 @@ constexpr int kMatchTimeoutMs = 10000;
 constexpr std::uint64_t kPreBase = 1ULL << 62;  // seq of the samples sent before measuring
 
 // ------------------------------------------------------------------------------------------
-
-std::int64_t monotonicNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
-}
-
-timespec toTimespec(std::int64_t ns) {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(ns / 1000000000LL);
-  ts.tv_nsec = static_cast<long>(ns % 1000000000LL);
-  return ts;
-}
 
 void sleepUntil(std::int64_t deadline_ns) {
   const timespec ts = toTimespec(deadline_ns);

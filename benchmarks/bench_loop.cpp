@@ -61,8 +61,12 @@
 #include "teleop/core/messages.hpp"
 #include "teleop/core/sides.hpp"
 #include "teleop/dds/spsc_queue.hpp"
+#include "teleop/runtime/clock.hpp"
 
 namespace {
+
+using teleop::runtime::monotonicNs;
+using teleop::runtime::toTimespec;
 
 namespace core = teleop::core;
 
@@ -71,19 +75,6 @@ constexpr int kExitOk = 0;
 constexpr int kExitRuntime = 1;
 constexpr int kExitUsage = 2;
 constexpr std::int64_t kWarmupTicks = 200;
-
-std::int64_t monotonicNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
-}
-
-timespec toTimespec(std::int64_t ns) {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(ns / 1000000000LL);
-  ts.tv_nsec = static_cast<long>(ns % 1000000000LL);
-  return ts;
-}
 
 extern "C" void onWatchdog(int /*signal*/) {
   const char msg[] = "bench_loop: watchdog: the run took far longer than planned, aborting\n";

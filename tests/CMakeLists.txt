@@ -101,3 +101,10 @@ if(TELEOP_BUILD_DDS)
   set_tests_properties(integration.two_hosts PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
     RUN_SERIAL TRUE)
 endif()
+
+# Formatting of every tracked C++ file (the root .clang-format; generated code is untracked).
+find_program(TELEOP_CLANG_FORMAT clang-format)
+if(TELEOP_CLANG_FORMAT)
+  add_test(NAME format.check COMMAND ${PROJECT_SOURCE_DIR}/scripts/format.sh --check)
+  set_tests_properties(format.check PROPERTIES TIMEOUT 120)
+endif()

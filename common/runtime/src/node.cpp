@@ -28,6 +28,7 @@
 #include "teleop/dds/spsc_queue.hpp"
 #include "teleop/hw/factory.hpp"
 #include "teleop/hw/plugin_loader.hpp"
+#include "teleop/runtime/clock.hpp"
 #include "teleop/telemetry/csv.hpp"
 #include "teleopPubSubTypes.h"
 
@@ -48,19 +49,6 @@ void installSignalHandlers() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
-}
-
-std::int64_t monotonicNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
-}
-
-timespec toTimespec(std::int64_t ns) {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(ns / 1000000000LL);
-  ts.tv_nsec = static_cast<long>(ns % 1000000000LL);
-  return ts;
 }
 
 /// Waits on `sem` until CLOCK_REALTIME-free deadline `ns_from_now` (sem_clockwait is glibc 2.30+).
