@@ -74,7 +74,7 @@ TEST_P(NoAllocation, NodeTickWork) {
   tc::SlaveToMaster s_in = tc::SlaveToMaster::zeros(1);
   teleop::dds::SpscQueue<teleop::msg::MasterState> queue(64);
   teleop::dds::DelayInjector<teleop::msg::SlaveState> injector({250000000, 1000000, true, 0.1, 3},
-                                                                4096);
+                                                               4096);
   // Warm up once (first-tick sizing of outputs happens here, outside the measured loop).
   md.read(0, 1e-3, mr);
   sd.read(0, 1e-3, sr);
@@ -95,10 +95,9 @@ TEST_P(NoAllocation, NodeTickWork) {
     queue.pop(popped);
     teleop::dds::fromWire(popped, 1, m_in);
     injector.arrive(sw, static_cast<std::int64_t>(k) * 1000000);
-    injector.release(static_cast<std::int64_t>(k) * 1000000,
-                     [&](const teleop::msg::SlaveState& s, std::int64_t) {
-                       teleop::dds::fromWire(s, 1, s_in);
-                     });
+    injector.release(
+        static_cast<std::int64_t>(k) * 1000000,
+        [&](const teleop::msg::SlaveState& s, std::int64_t) { teleop::dds::fromWire(s, 1, s_in); });
     md.write(t, 1e-3, mo.command_N);
     sd.write(t, 1e-3, so.command_N);
   }
