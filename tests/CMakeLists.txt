@@ -91,6 +91,11 @@ if(TELEOP_BUILD_DDS)
     set_tests_properties(integration.nodes.${suite} PROPERTIES TIMEOUT 300)
   endforeach()
   set_tests_properties(integration.nodes.RealTime PROPERTIES RUN_SERIAL TRUE)
+  add_test(NAME integration.bad_input
+    COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_bad_input.py
+            --bin-dir ${PROJECT_BINARY_DIR})
+  set_tests_properties(integration.bad_input PROPERTIES TIMEOUT 300)
+  add_dependencies(test_devices teleop_test_plugin)
   add_test(NAME integration.devices_udp
     COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_devices_udp.py
             --bin-dir ${PROJECT_BINARY_DIR})

@@ -2,10 +2,27 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <string>
 
 #include "teleop/runtime/node.hpp"
 
 namespace teleop::runtime {
+namespace {
+
+/// CLI11's PositiveNumber prints its whole double range in the message; this says what it means.
+const CLI::Validator kPositiveSeconds(
+    [](const std::string& text) -> std::string {
+      try {
+        std::size_t used = 0;
+        const double v = std::stod(text, &used);
+        if (used == text.size() && v > 0.0 && v < 1e9) return {};
+      } catch (const std::exception&) {
+      }
+      return "expected a positive number of seconds, got '" + text + "'";
+    },
+    "SECONDS");
+
+}  // namespace
 
 int nodeMain(hw::Side side, int argc, char** argv) {
   const char* name = side == hw::Side::kMaster ? "master_node" : "slave_node";
@@ -22,7 +39,7 @@ int nodeMain(hw::Side side, int argc, char** argv) {
                  "time, deterministic)")
       ->check(CLI::IsMember({"realtime", "lockstep"}));
   app.add_option("--duration", o.duration_s, "run length in seconds (default: timing.duration_s)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositiveSeconds);
   app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--dds-profile", o.dds_profile,
                  "Fast DDS transport/participant XML (default: config/fastdds/loopback.xml; "
@@ -34,7 +51,7 @@ int nodeMain(hw::Side side, int argc, char** argv) {
   app.add_option("--csv", o.csv_path, "write this node's telemetry (teleop_sim's columns)");
   app.add_option("--set", o.overrides, "override a config key: key.path=value (repeatable)");
   app.add_option("--peer-timeout", o.peer_timeout_s, "seconds to wait for the peer")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositiveSeconds);
   app.add_option("--rt-priority", o.rt_priority,
                  "SCHED_FIFO priority (1-99) and mlockall; a warning if not permitted")
       ->check(CLI::Range(0, 99));

@@ -1,0 +1,86 @@
+#!/usr/bin/python3
+"""The bad-input table (README "Bad input"): every case gives exactly one line on stderr naming
+the problem, and exit code 2, from the real executables.
+
+Usage: test_bad_input.py --bin-dir BUILD_DIR
+"""
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+PAPER = os.path.join(ROOT, "config", "paper.yaml")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bin-dir", required=True)
+    a = ap.parse_args()
+    b = os.path.abspath(a.bin_dir)
+    master = os.path.join(b, "master_node", "master_node")
+    slave = os.path.join(b, "slave_node", "slave_node")
+    sim = os.path.join(b, "tools", "teleop_sim", "teleop_sim")
+    plugins = os.path.join(b, "tests", "plugins")
+    text = open(PAPER).read()
+    failures = []
+    with tempfile.TemporaryDirectory() as tmp:
+        def cfg(name, old, new):
+            assert old in text, old
+            path = os.path.join(tmp, name)
+            with open(path, "w") as f:
+                f.write(text.replace(old, new, 1))
+            return path
+
+        def dev(lib, params=""):
+            return ["--set", "slave.device={driver: plugin, library: "
+                    f"{os.path.join(plugins, lib)}{', params: {' + params + '}' if params else ''}}}"]
+
+        bad_xml = os.path.join(tmp, "bad.xml")
+        with open(bad_xml, "w") as f:
+            f.write("<dds><profiles><participant")
+        common = ["--domain", "77", "--peer-timeout", "1"]
+        cases = [
+            # (what, executable, args, a word the message must contain)
+            ("config file missing", master, ["--config", os.path.join(tmp, "none.yaml")], "cannot open"),
+            ("YAML syntax error", master, ["--config", cfg("syntax.yaml", "axes: 1", "axes: [1")], "YAML syntax error"),
+            ("unknown key", master, ["--config", cfg("unknown.yaml", "  duration_s: 20.0", "  duration_s: 20.0\n  colour: red")], "timing.colour: unknown key"),
+            ("wrong type", master, ["--config", cfg("type.yaml", "gain_Kg: 50.0", "gain_Kg: fifty")], "slave.controller.gain_Kg: expected a number"),
+            ("negative mass", master, ["--config", cfg("mass.yaml", "{ mass_kg: 5.0, damping_Ns_per_m: 1.5", "{ mass_kg: -5.0, damping_Ns_per_m: 1.5")], "master.plant.mass_kg: must be > 0"),
+            ("NaN", master, ["--config", cfg("nan.yaml", "lambda2_m_per_s2: 20.0", "lambda2_m_per_s2: .nan")], "must be finite"),
+            ("delay not a multiple of the period", master, ["--config", cfg("delay.yaml", "delay_master_to_slave_s: 0.25", "delay_master_to_slave_s: 0.2505")], "whole multiple"),
+            ("zero axes", master, ["--config", cfg("zero.yaml", "axes: 1", "axes: 0")], "axes: must be between 1 and 6"),
+            ("too many axes", master, ["--config", cfg("seven.yaml", "axes: 1", "axes: 7")], "axes: must be between 1 and 6"),
+            ("sub-step not dividing the period", master, ["--config", cfg("substep.yaml", "observer_substep_s: 1.0e-5", "observer_substep_s: 3.0e-5")], "must divide"),
+            ("sigma not +1/-1", master, ["--config", PAPER, "--set", "slave.controller.sigma=0.5"], "sigma"),
+            ("per-axis list of the wrong length", master, ["--config", PAPER, "--set", "master.plant.mass_kg=[1, 2]"], "one per axis"),
+            ("unknown command-line flag", master, ["--config", PAPER, "--frobnicate"], "frobnicate"),
+            ("bad --clock", master, ["--config", PAPER, "--clock", "sundial"], "--clock"),
+            ("negative --duration", master, ["--config", PAPER, "--duration", "-3"], "--duration"),
+            ("malformed --set", master, ["--config", PAPER, "--set", "axes"], "key.path=value"),
+            ("teleop_sim without --csv", sim, ["--config", PAPER], "--csv"),
+            ("DDS profile missing", master, ["--config", PAPER, "--dds-profile", os.path.join(tmp, "no.xml")], "no.xml"),
+            ("DDS profile invalid", master, ["--config", PAPER, "--dds-profile", bad_xml], "bad.xml"),
+            ("driver library missing", slave, ["--config", PAPER] + dev("libnope.so"), "cannot load device driver"),
+            ("driver built for another ABI", slave, ["--config", PAPER] + dev("libteleop_test_plugin_wrong_abi.so"), "ABI version 999"),
+            ("driver without the entry point", slave, ["--config", PAPER] + dev("libteleop_test_plugin_no_entry.so"), "entry point"),
+            ("driver create fails", slave, ["--config", PAPER] + dev("libteleop_test_plugin.so", "fail_create: true"), "failed to create"),
+            ("driver configure fails", slave, ["--config", PAPER] + dev("libteleop_test_plugin.so", "fail_configure: true"), "device configure failed"),
+        ]
+        for what, exe, args, word in cases:
+            extra = common if exe != sim else []
+            r = subprocess.run([exe, *args, *extra], capture_output=True, text=True, timeout=60)
+            lines = [l for l in r.stderr.splitlines() if l.strip()]
+            ok = r.returncode == 2 and len(lines) == 1 and word in lines[0]
+            print(f"{'ok  ' if ok else 'FAIL'} {what}: exit {r.returncode}: {lines[0] if lines else ''}")
+            if not ok:
+                failures.append(f"{what}: exit {r.returncode}, stderr {r.stderr!r}")
+    print(f"{len(cases) - len(failures)} passed, {len(failures)} failed")
+    for f in failures:
+        print("FAIL:", f)
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
