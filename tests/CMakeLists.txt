@@ -56,6 +56,7 @@ add_dependencies(test_devices teleop_test_plugin teleop_test_plugin_wrong_abi
 if(TELEOP_BUILD_DDS)
   # Header-only DDS-free parts of teleop::dds: no Fast DDS headers are compiled here.
   teleop_add_gtest(test_delay_injector SOURCES unit/test_delay_injector.cpp)
+  teleop_add_gtest(test_supervisor SOURCES unit/test_supervisor.cpp LIBS teleop::runtime)
   teleop_add_gtest(test_no_alloc SOURCES unit/test_no_alloc.cpp LIBS teleop::hw teleop::dds)
   target_include_directories(test_delay_injector PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include)
 endif()
