@@ -43,7 +43,8 @@ def main():
     a = ap.parse_args()
     mh, mrows = load(a.master)
     sh, srows = load(a.slave)
-    names = [h for h in mh + sh if h not in ("t", "tick", "stamp_ns", "peer_seq", "peer_stamp_ns")]
+    link = ("t", "tick", "stamp_ns", "peer_seq", "peer_stamp_ns", "mode", "engagement")
+    names = [h for h in mh + sh if h not in link]
     axes = sorted({n.rsplit("_", 1)[1] for n in names if n.rsplit("_", 1)[-1].isdigit()})
     suffixes = [""] if not axes else [f"_{i}" for i in axes]
     columns = ["t"] + [q + s for s in suffixes for q in QUANTITIES]

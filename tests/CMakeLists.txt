@@ -96,6 +96,10 @@ if(TELEOP_BUILD_DDS)
     COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_bad_input.py
             --bin-dir ${PROJECT_BINARY_DIR})
   set_tests_properties(integration.bad_input PROPERTIES TIMEOUT 300)
+  add_test(NAME integration.safety
+    COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_safety.py
+            --bin-dir ${PROJECT_BINARY_DIR})
+  set_tests_properties(integration.safety PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
   add_test(NAME integration.devices_udp
     COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_devices_udp.py
             --bin-dir ${PROJECT_BINARY_DIR})

@@ -11,7 +11,7 @@ using Reason = Supervisor::Reason;
 
 namespace {
 
-Supervisor::Config config() { return {0.001, 0.05, 0.2, 0.5}; }
+Supervisor::Config config() { return {0.001, 0.05, 0.2, 0.5, true, false}; }
 Supervisor::Input sample(std::uint32_t session = 7) { return {true, session, true}; }
 Supervisor::Input silence() { return {false, 0, true}; }
 
@@ -73,7 +73,7 @@ TEST(Supervisor, ARestartedPeerIsANewSession) {
   EXPECT_EQ(o.reason, Reason::kPeerRestarted);
   int fading = 0;
   while ((o = s.step(sample(99))).mode == Mode::kSafe && fading < 1000) ++fading;
-  EXPECT_EQ(fading, 199);  // the old session fades out completely (0.2 s) ...
+  EXPECT_EQ(fading, 199);             // the old session fades out completely (0.2 s) ...
   EXPECT_EQ(o.mode, Mode::kRunning);  // ... then the new one ramps in from zero
   EXPECT_LE(o.engagement, 0.001 / 0.5 + 1e-12);
 }
@@ -88,6 +88,26 @@ TEST(Supervisor, DeviceErrorIsSafeUntilTheDeviceRecovers) {
   EXPECT_EQ(o.mode, Mode::kSafe);
   o = s.step(sample());
   EXPECT_EQ(o.mode, Mode::kRunning);
+}
+
+TEST(Supervisor, WithoutSoftStartTheFirstEngagementIsImmediate) {
+  Supervisor s({0.001, 0.05, 0.2, 0.5, false, false});
+  EXPECT_EQ(s.step(silence()).engagement, 0.0);
+  EXPECT_EQ(s.step(sample()).engagement, 1.0);
+  for (int k = 0; k < 100; ++k) s.step(silence());
+  ASSERT_EQ(s.output().mode, Mode::kSafe);
+  EXPECT_LT(s.step(sample()).engagement, 1.0);  // re-engagement still ramps
+}
+
+TEST(Supervisor, ReengageFromZeroRestartsTheRamp) {
+  Supervisor s({0.001, 0.05, 0.2, 0.5, false, true});
+  s.step(sample());
+  for (int k = 0; k < 60; ++k) s.step(silence());  // safe, fading from 1 for 10 ms
+  ASSERT_EQ(s.output().mode, Mode::kSafe);
+  ASSERT_GT(s.output().engagement, 0.5);
+  const auto o = s.step(sample());
+  EXPECT_EQ(o.mode, Mode::kRunning);
+  EXPECT_LE(o.engagement, 0.001 / 0.5 + 1e-12);
 }
 
 TEST(Supervisor, StopIsFinal) {

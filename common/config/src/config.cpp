@@ -507,6 +507,21 @@ SystemConfig build(YAML::Node root, Context& ctx) {
     l.finish();
   }
 
+  if (top.has("safety")) {
+    MapReader sf = top.child("safety");
+    cfg.safety_watchdog_s = sf.number("watchdog_s", 0.05, Constraint::kPositive);
+    cfg.safety_fade_s = sf.number("fade_s", 0.2, Constraint::kPositive);
+    cfg.safety_reengage_s = sf.number("reengage_s", 0.5, Constraint::kPositive);
+    if (cfg.safety_watchdog_s < 2.0 * cfg.control_period_s) {
+      sf.fail("watchdog_s", "must be at least two control periods (" +
+                                fmt(2.0 * cfg.control_period_s) + " s), got " +
+                                fmt(cfg.safety_watchdog_s));
+    }
+    sf.finish();
+  } else {
+    top.allow("safety");
+  }
+
   MapReader master = top.child("master");
   MapReader slave = top.child("slave");
   cfg.master.axes = cfg.slave.axes = cfg.axes;

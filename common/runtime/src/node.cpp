@@ -29,6 +29,7 @@
 #include "teleop/hw/factory.hpp"
 #include "teleop/hw/plugin_loader.hpp"
 #include "teleop/runtime/clock.hpp"
+#include "teleop/runtime/supervisor.hpp"
 #include "teleop/telemetry/csv.hpp"
 #include "teleopPubSubTypes.h"
 
@@ -133,6 +134,14 @@ struct MasterTraits {
     put(t.command_N, m.command_N());
     m.sliding_variable().fill(0.0);
   }
+  /// Safe mode at the master: the reflected force is faded with the engagement (never cut);
+  /// the impedance controller keeps the device stable on its own.
+  static void applySafety(const Supervisor::Output& o, const InCore& live, InCore& /*held*/,
+                          InCore& used) {
+    used = live;
+    if (o.engagement < 1.0) used.env_force_hat_N *= o.engagement;
+  }
+
   /// Live status: tick, the operator force estimate, the reflected force.
   static void status(const Side::Telemetry& t, char* buf, std::size_t n) {
     std::snprintf(buf, n, "Fh^ %+7.2f N  Fe^d %+7.2f N  um %+8.2f N", t.human_force_hat_N[0],
@@ -188,6 +197,34 @@ struct SlaveTraits {
     MasterTraits::put(t.command_N, m.command_N());
     MasterTraits::put(t.sliding_variable, m.sliding_variable());
   }
+  /// Safe mode at the slave: the reference is frozen where it was at the fault, with zero
+  /// velocity, so the slave stops there; on re-engagement it is blended back to the live one.
+  static void applySafety(const Supervisor::Output& o, const InCore& live, InCore& held,
+                          InCore& used) {
+    if (o.fault_edge || !held.valid) {
+      held = live;
+      held.velocity_hat_m_per_s.setZero();
+      held.human_force_hat_N.setZero();
+      held.injection_m_per_s2.setZero();
+      held.env_force_hat_echo_N.setZero();
+    }
+    used = live;
+    if (o.engagement >= 1.0) return;
+    // A smoothstep of the engagement, b = 3e^2 - 2e^3, so the reference's velocity is
+    // continuous at both ends of the blend: position = held + b (live - held), velocity =
+    // b v_live + b' (live - held), consistent, so the sliding surface sees no phantom error.
+    const double e = o.engagement;
+    const double b = e * e * (3.0 - 2.0 * e);
+    const double b_rate = 6.0 * e * (1.0 - e) * o.engagement_rate_per_s;
+    used.valid = live.valid || held.valid;
+    used.position_hat_m = held.position_hat_m + b * (live.position_hat_m - held.position_hat_m);
+    used.velocity_hat_m_per_s =
+        b * live.velocity_hat_m_per_s + b_rate * (live.position_hat_m - held.position_hat_m);
+    used.human_force_hat_N = b * live.human_force_hat_N;
+    used.injection_m_per_s2 = b * live.injection_m_per_s2;
+    used.env_force_hat_echo_N = b * live.env_force_hat_echo_N;
+  }
+
   /// Live status: tracking error against the delayed master, the environment force estimate.
   static void status(const Side::Telemetry& t, char* buf, std::size_t n) {
     std::snprintf(buf, n, "e %+8.4f m  Fe^ %+7.2f N  s^ %+7.4f  us %+8.2f N", t.position_error_m[0],
@@ -212,6 +249,8 @@ struct TickRecord {
   std::uint64_t rejected = 0;
   std::uint64_t overruns = 0;
   std::uint64_t saturations = 0;
+  msg::Mode mode = msg::Mode::RUNNING;
+  double engagement = 1.0;
 };
 
 template <class Tr>
@@ -244,12 +283,17 @@ class Node {
                                    cfg.link_seed ^ (Tr::kSide == hw::Side::kMaster ? 0x5u : 0xAu)},
                   capacity_),
         slots_(capacity_),
-        slot_seq_(capacity_, UINT64_MAX) {
+        slot_seq_(capacity_, UINT64_MAX),
+        supervisor_(Supervisor::Config{cfg.control_period_s, cfg.safety_watchdog_s,
+                                       cfg.safety_fade_s, cfg.safety_reengage_s, false,
+                                       Tr::kSide == hw::Side::kSlave}) {
     std::random_device rd;
     session_ = static_cast<std::uint32_t>(rd()) | 1U;
     sem_init(&inbox_sem_, 0, 0);
     sem_init(&io_sem_, 0, 0);
     peer_ = Tr::InCore::zeros(axes_);
+    held_ = Tr::InCore::zeros(axes_);
+    used_ = Tr::InCore::zeros(axes_);
   }
 
   ~Node() {
@@ -448,7 +492,15 @@ class Node {
       device_error_ = rd.message;
       return false;
     }
-    side_.step(tick, record_.reading.position_m, peer_, result_);
+    // Real time: the supervisor's watchdog and safe mode shape what the side is given.
+    // Lock-step is data-driven and exact (it must equal teleop_sim), so it has no watchdog.
+    const bool realtime = opt_.clock == ClockMode::kRealtime;
+    if (realtime) {
+      safety_ = supervisor_.step({fresh_, peer_session_now_, true});
+      Tr::applySafety(safety_, peer_, held_, used_);
+      fresh_ = false;
+    }
+    side_.step(tick, record_.reading.position_m, realtime ? used_ : peer_, result_);
     dds::toWire(Tr::outgoing(result_), stamp_ns, session_, out_wire_);
     if (!state_out_.push(out_wire_)) state_out_overflow_.fetch_add(1, std::memory_order_relaxed);
     const hw::Result wr = device_->write(t, cfg_.control_period_s, result_.command_N);
@@ -467,6 +519,10 @@ class Node {
     record_.rejected = rejected_.load(std::memory_order_relaxed);
     record_.overruns = overruns_;
     record_.saturations = device_->saturationCount();
+    record_.mode = !realtime || safety_.mode == Supervisor::Mode::kRunning ? msg::Mode::RUNNING
+                   : safety_.mode == Supervisor::Mode::kSafe               ? msg::Mode::SAFE
+                                                             : msg::Mode::WAITING_FOR_PEER;
+    record_.engagement = realtime ? safety_.engagement : 1.0;
     if (!records_.push(record_)) records_overflow_.fetch_add(1, std::memory_order_relaxed);
     // Real time wakes the I/O thread every tick (the peer needs the sample now). Lock-step
     // hands over in batches, and before it blocks for the peer (holdPeerSample), so a small
@@ -492,6 +548,8 @@ class Node {
       injector_.release(now, [this](const Inbound<Tr>& s, std::int64_t release_ns) {
         if (health_.accept(s.sample.seq(), release_ns, s.sample.stamp_ns(), s.arrival_ns)) {
           dds::fromWire(s.sample, axes_, peer_);
+          fresh_ = true;
+          peer_session_now_ = s.sample.session();
           transit_.add(health_.lastTransitNs());
           extra_delay_.add(health_.lastDelayNs() - injector_.config().delay_ns);
         }
@@ -577,7 +635,8 @@ class Node {
         if (csv) {
           row.t_s = static_cast<double>(rec.tick) * cfg_.control_period_s;
           Tr::fillRow(rec.reading, rec.side, row);
-          csv->writeWithLink(row, rec.tick, rec.stamp_ns, rec.peer_seq, rec.peer_stamp_ns);
+          csv->writeWithLink(row, rec.tick, rec.stamp_ns, rec.peer_seq, rec.peer_stamp_ns,
+                             static_cast<int>(rec.mode), rec.engagement);
         }
         const std::int64_t now = monotonicNs();
         if (live && now >= next_status) {
@@ -609,7 +668,7 @@ class Node {
     m.stamp_ns(rec.stamp_ns);
     m.session(session_);
     m.role(Tr::kRole);
-    m.mode(msg::Mode::RUNNING);
+    m.mode(rec.mode);
     m.axes(static_cast<std::uint8_t>(axes_));
     m.truth_known(rec.reading.truth_known);
     MasterTraits::put(rec.reading.position_m, m.measured_position_m());
@@ -670,6 +729,12 @@ class Node {
                      extra_delay_.quantileUs(0.99));
       }
     }
+    if (opt_.clock == ClockMode::kRealtime) {
+      std::fprintf(stderr, "%s_node: safety: %" PRIu64 " fault(s)%s%s; mode at exit: %s\n",
+                   Tr::kName, supervisor_.faults(), supervisor_.faults() > 0 ? ", last: " : "",
+                   supervisor_.faults() > 0 ? toString(safety_.reason) : "",
+                   toString(safety_.mode));
+    }
     const std::uint64_t overflow =
         inbox_overflow_.load() + state_out_overflow_.load() + records_overflow_.load();
     if (overflow > 0) {
@@ -700,6 +765,12 @@ class Node {
   sem_t io_sem_{};
 
   typename Tr::InCore peer_;
+  typename Tr::InCore held_;  // real time: the reference frozen at a fault (slave)
+  typename Tr::InCore used_;  // what the side is given this tick
+  Supervisor supervisor_;
+  Supervisor::Output safety_;
+  bool fresh_ = false;
+  std::uint32_t peer_session_now_ = 0;
   typename Tr::Side::Result result_;
   typename Tr::OutWire out_wire_;
   TickRecord<Tr> record_;

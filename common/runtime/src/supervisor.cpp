@@ -9,11 +9,12 @@ namespace teleop::runtime {
 Supervisor::Supervisor(const Config& config) : config_(config) {
   for (double v : {config.period_s, config.watchdog_s, config.fade_s, config.reengage_s}) {
     if (!std::isfinite(v) || v <= 0.0) {
-      throw std::invalid_argument("Supervisor: period, watchdog, fade and re-engage times must be > 0");
+      throw std::invalid_argument(
+          "Supervisor: period, watchdog, fade and re-engage times must be > 0");
     }
   }
-  watchdog_ticks_ =
-      std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(config.watchdog_s / config.period_s)));
+  watchdog_ticks_ = std::max<std::uint64_t>(
+      1, static_cast<std::uint64_t>(std::llround(config.watchdog_s / config.period_s)));
   fade_step_ = config.period_s / config.fade_s;
   ramp_step_ = config.period_s / config.reengage_s;
 }
@@ -39,6 +40,10 @@ Supervisor::Output Supervisor::step(const Input& in) {
       if (in.fresh_peer_sample && in.device_ok) {
         out_.mode = Mode::kRunning;
         out_.reason = Reason::kNone;
+        if (!config_.soft_start) {
+          out_.engagement = 1.0;
+          first_ = true;  // an immediate engagement is not a ramp
+        }
       }
       break;
     case Mode::kRunning:
@@ -58,17 +63,22 @@ Supervisor::Output Supervisor::step(const Input& in) {
           (out_.reason != Reason::kPeerRestarted || out_.engagement <= 0.0)) {
         out_.mode = Mode::kRunning;
         out_.reason = Reason::kNone;
+        if (config_.reengage_from_zero) out_.engagement = 0.0;
       }
       break;
     case Mode::kStopped:
       break;
   }
   // Engagement: ramps up while running, fades while safe or waiting; never jumps.
+  const double before = out_.engagement;
   if (out_.mode == Mode::kRunning) {
     out_.engagement = std::min(1.0, out_.engagement + ramp_step_);
   } else {
     out_.engagement = std::max(0.0, out_.engagement - fade_step_);
   }
+  out_.engagement_rate_per_s =
+      out_.mode == Mode::kRunning && !first_ ? (out_.engagement - before) / config_.period_s : 0.0;
+  first_ = false;
   return out_;
 }
 
@@ -80,21 +90,30 @@ void Supervisor::stop() {
 
 const char* toString(Supervisor::Mode mode) {
   switch (mode) {
-    case Supervisor::Mode::kWaitingForPeer: return "waiting for peer";
-    case Supervisor::Mode::kRunning: return "running";
-    case Supervisor::Mode::kSafe: return "safe";
-    case Supervisor::Mode::kStopped: return "stopped";
+    case Supervisor::Mode::kWaitingForPeer:
+      return "waiting for peer";
+    case Supervisor::Mode::kRunning:
+      return "running";
+    case Supervisor::Mode::kSafe:
+      return "safe";
+    case Supervisor::Mode::kStopped:
+      return "stopped";
   }
   return "?";
 }
 
 const char* toString(Supervisor::Reason reason) {
   switch (reason) {
-    case Supervisor::Reason::kNone: return "none";
-    case Supervisor::Reason::kLinkLost: return "link lost";
-    case Supervisor::Reason::kPeerRestarted: return "peer restarted";
-    case Supervisor::Reason::kDeviceError: return "device error";
-    case Supervisor::Reason::kStopped: return "stopped";
+    case Supervisor::Reason::kNone:
+      return "none";
+    case Supervisor::Reason::kLinkLost:
+      return "link lost";
+    case Supervisor::Reason::kPeerRestarted:
+      return "peer restarted";
+    case Supervisor::Reason::kDeviceError:
+      return "device error";
+    case Supervisor::Reason::kStopped:
+      return "stopped";
   }
   return "?";
 }

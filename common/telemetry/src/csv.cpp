@@ -57,7 +57,9 @@ CsvWriter::CsvWriter(const std::string& path, int axes, CsvColumns columns)
 void CsvWriter::linkColumns() {
   if (header_done_) return;
   link_columns_ = true;
-  for (const char* c : {"tick", "stamp_ns", "peer_seq", "peer_stamp_ns"}) header_.emplace_back(c);
+  for (const char* c : {"tick", "stamp_ns", "peer_seq", "peer_stamp_ns", "mode", "engagement"}) {
+    header_.emplace_back(c);
+  }
 }
 
 void CsvWriter::finishHeader() {
@@ -75,11 +77,11 @@ CsvWriter::~CsvWriter() {
 
 void CsvWriter::writeWithLink(const core::TelemetryRow& row, std::uint64_t tick,
                               std::int64_t stamp_ns, std::uint64_t peer_seq,
-                              std::int64_t peer_stamp_ns) {
+                              std::int64_t peer_stamp_ns, int mode, double engagement) {
   writeFields(row);
-  std::fprintf(file_, ",%llu,%lld,%llu,%lld\n", static_cast<unsigned long long>(tick),
+  std::fprintf(file_, ",%llu,%lld,%llu,%lld,%d,%.6g\n", static_cast<unsigned long long>(tick),
                static_cast<long long>(stamp_ns), static_cast<unsigned long long>(peer_seq),
-               static_cast<long long>(peer_stamp_ns));
+               static_cast<long long>(peer_stamp_ns), mode, engagement);
 }
 
 void CsvWriter::write(const core::TelemetryRow& row) {

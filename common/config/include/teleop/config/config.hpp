@@ -49,6 +49,11 @@ struct SystemConfig {
   bool link_keep_order = true;
   double link_loss_probability = 0.0;
   std::uint64_t link_seed = 1;
+  /// Real time: the watchdog and the safe mode's fade and re-engagement ramp (section
+  /// `safety`; README "Safe modes").
+  double safety_watchdog_s = 0.05;
+  double safety_fade_s = 0.2;
+  double safety_reengage_s = 0.5;
 
   core::MasterSide::Config master;
   core::SlaveSide::Config slave;

@@ -1,7 +1,8 @@
 // The node's mode state machine and link watchdog (our own, on the node's clock: DDS liveliness
 // is too coarse at 1 kHz). Pure logic, one step per control tick, no allocation.
 //
-//   WAITING_FOR_PEER --first fresh peer sample--> RUNNING (engagement ramps 0 -> 1)
+//   WAITING_FOR_PEER --first fresh peer sample--> RUNNING (engaged at once, or ramped with
+//                                                  soft_start)
 //   RUNNING --no fresh sample for watchdog_s, peer restarted, device error--> SAFE
 //            (engagement fades 1 -> 0 over fade_s: forces are faded, never cut)
 //   SAFE --fresh samples again and device ok--> RUNNING (ramp again from where the fade got;
@@ -23,21 +24,28 @@ class Supervisor {
 
   struct Config {
     double period_s = 0.001;
-    double watchdog_s = 0.05;   ///< no fresh peer sample for this long = link lost
-    double fade_s = 0.2;        ///< engagement 1 -> 0 on a fault
-    double reengage_s = 0.5;    ///< engagement 0 -> 1 when the link is back
+    double watchdog_s = 0.05;  ///< no fresh peer sample for this long = link lost
+    double fade_s = 0.2;       ///< engagement 1 -> 0 on a fault
+    double reengage_s = 0.5;   ///< engagement 0 -> 1 when the link is back
+    /// Ramp in at the very start too. Off by default: the first engagement is immediate, as
+    /// in the paper's run (and teleop_sim), so a real-time run stays comparable with them.
+    bool soft_start = false;
+    /// Re-engage from zero rather than from where the fade got. The slave needs it: its held
+    /// reference and the returning live one differ, so any head start would be a jump.
+    bool reengage_from_zero = false;
   };
 
   struct Input {
-    bool fresh_peer_sample = false;     ///< a new peer sample was released this tick
-    std::uint32_t peer_session = 0;     ///< its sender's session id (0: none yet)
+    bool fresh_peer_sample = false;  ///< a new peer sample was released this tick
+    std::uint32_t peer_session = 0;  ///< its sender's session id (0: none yet)
     bool device_ok = true;
   };
 
   struct Output {
     Mode mode = Mode::kWaitingForPeer;
     Reason reason = Reason::kNone;
-    double engagement = 0.0;  ///< 0 (disengaged) .. 1 (fully engaged)
+    double engagement = 0.0;             ///< 0 (disengaged) .. 1 (fully engaged)
+    double engagement_rate_per_s = 0.0;  ///< its rate of change this tick
     bool fault_edge = false;  ///< this tick entered SAFE (the side freezes its reference now)
   };
 
@@ -60,6 +68,7 @@ class Supervisor {
   std::uint64_t ticks_since_sample_ = 0;
   std::uint32_t session_ = 0;
   std::uint64_t faults_ = 0;
+  bool first_ = false;
   Output out_;
 };
 

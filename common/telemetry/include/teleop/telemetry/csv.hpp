@@ -33,11 +33,13 @@ class CsvWriter {
   void write(const core::TelemetryRow& row);
 
   /// For a node's own file: the contract columns, then the link columns `tick, stamp_ns,
-  /// peer_seq, peer_stamp_ns` (this tick's clock, and the sender's tick and clock of the peer
-  /// sample used), from which the one-way delay at use is measured. Enable with
+  /// peer_seq, peer_stamp_ns, mode, engagement` (this tick's clock, the sender's tick and clock
+  /// of the peer sample used, from which the one-way delay at use is measured, and the safety
+  /// mode: 0 waiting for peer, 2 running, 3 safe; engagement 0..1). Enable with
   /// linkColumns(true) before the first row.
   void writeWithLink(const core::TelemetryRow& row, std::uint64_t tick, std::int64_t stamp_ns,
-                     std::uint64_t peer_seq, std::int64_t peer_stamp_ns);
+                     std::uint64_t peer_seq, std::int64_t peer_stamp_ns, int mode,
+                     double engagement);
   /// Appends the link column names to the header (call before any row).
   void linkColumns();
   /// Flushes and closes; throws std::runtime_error if a write failed (e.g. disk full).
