@@ -36,8 +36,9 @@ class Proc:
         try:
             return self.p.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
+            text = self.stderr()
             self.close()
-            raise AssertionError(f"{self.name} did not finish within {timeout} s:\n{self.stderr()}")
+            raise AssertionError(f"{self.name} did not finish within {timeout} s:\n{text}")
 
     def signal(self, sig):
         if self.p.poll() is None:

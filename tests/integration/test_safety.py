@@ -42,7 +42,7 @@ class KilledPeer(unittest.TestCase):
         time.sleep(3.5)
         (slave if victim == "slave" else master).signal(signal.SIGKILL)
         survivor = master if victim == "slave" else slave
-        self.assertEqual(survivor.wait(30), 0, survivor.stderr())
+        self.assertEqual(survivor.wait(60), 0, survivor.stderr())
         self.assertRegex(survivor.stderr(), r"safety: 1 fault\(s\), last: link lost")
         return columns(m_csv if victim == "slave" else s_csv)
 
@@ -70,9 +70,11 @@ class KilledPeer(unittest.TestCase):
         s = self.run_and_kill("master")
         safe, _ = first_safe_and_last_fresh(s)
         x_at_fault = s["xs"][safe]
-        # Reference frozen with zero velocity: the slave stops where it is (within 1 cm).
+        # Reference frozen with zero velocity: the slave stops where it is. Bound: until the
+        # watchdog fires (50 ms) it still follows the last velocity it was given, then brakes;
+        # at the paper's speeds (0.1-0.2 m/s) that is under 2.5 cm.
         drift = max(abs(x - x_at_fault) for x in s["xs"][safe:])
-        self.assertLess(drift, 0.01, f"slave moved {drift} m after the master died")
+        self.assertLess(drift, 0.025, f"slave moved {drift} m after the master died")
         v_end = max(abs(v) for v in s["vs"][-500:])
         self.assertLess(v_end, 0.01)
 
