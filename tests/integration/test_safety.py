@@ -75,8 +75,10 @@ class KilledPeer(unittest.TestCase):
         # at the paper's speeds (0.1-0.2 m/s) that is under 2.5 cm.
         drift = max(abs(x - x_at_fault) for x in s["xs"][safe:])
         self.assertLess(drift, 0.025, f"slave moved {drift} m after the master died")
-        v_end = max(abs(v) for v in s["vs"][-500:])
-        self.assertLess(v_end, 0.01)
+        # And it is at rest by the end: the last second spans under 2 mm (the boundary layer
+        # and the paper-mode velocity ripple keep a small chatter).
+        last = s["xs"][-1000:]
+        self.assertLess(max(last) - min(last), 2e-3)
 
 
 if __name__ == "__main__":
