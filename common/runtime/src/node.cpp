@@ -18,6 +18,8 @@
 #include <random>
 #include <thread>
 
+#include <unistd.h>
+
 #include "teleop.h"
 #include "teleop/config/config.hpp"
 #include "teleop/core/sides.hpp"
@@ -366,8 +368,22 @@ class Node {
     status_writer.waitForAcks(std::chrono::milliseconds(500));
 
     summary(wall_ns, completed);
-    if (!error_.empty()) return fail(error_);
-    return kExitOk;
+    const int code = error_.empty() ? kExitOk : fail(error_);
+    armShutdownWatchdog(code);
+    return code;  // the DDS entities are deleted on the way out
+  }
+
+  /// Deleting the entities has been seen to hang, rarely, inside Fast DDS (after the summary,
+  /// with a peer or recorder going away at the same time). A node must never hang: if the
+  /// process is still here 10 s later, it leaves with its exit code.
+  static void armShutdownWatchdog(int code) {
+    std::thread([code] {
+      std::this_thread::sleep_for(std::chrono::seconds(10));
+      const char msg[] = "node: deleting the DDS entities hung for 10 s; exiting anyway\n";
+      const ssize_t ignored = ::write(2, msg, sizeof msg - 1);
+      static_cast<void>(ignored);
+      _exit(code);
+    }).detach();
   }
 
  private:
