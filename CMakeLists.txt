@@ -40,6 +40,7 @@ if(TELEOP_BUILD_DDS)
   add_subdirectory(common/runtime)
   add_subdirectory(master_node)
   add_subdirectory(slave_node)
+  add_subdirectory(tools/teleop_record)
 endif()
 
 if(TELEOP_BUILD_TESTS)

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The main job: master_node and slave_node talking over Fast DDS (loopback profile) with the
-# paper's parameters, in real time for the paper's 20 s, recorded (each node's telemetry CSV,
-# merged into the analysis table) and plotted (the paper's Figs. 1-3). Installs dependencies and
-# builds first. Prints the output folder.
+# paper's parameters, in real time for the paper's 20 s, recorded by teleop_record (every topic
+# into run.mcap, exported to the analysis table run.csv) and plotted from the recording (the
+# paper's Figs. 1-3). Installs dependencies and builds first. Prints the output folder.
 #
 #   scripts/demo.sh [--lockstep] [--duration S] [--config FILE] [--out DIR] [--set k=v ...]
 set -euo pipefail
@@ -30,7 +30,7 @@ out=${out:-$root/out/demo-$(date +%Y%m%d-%H%M%S)}
 "$root/scripts/install_deps.sh"
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DTELEOP_BUILD_TESTS=OFF \
   -DTELEOP_BUILD_BENCHMARKS=OFF >/dev/null
-cmake --build "$build" --parallel "$(nproc)" --target master_node slave_node teleop_sim
+cmake --build "$build" --parallel "$(nproc)" --target master_node slave_node teleop_sim teleop_record
 mkdir -p "$out"
 py=/usr/bin/python3
 domain=$(( (RANDOM % 200) + 20 ))
@@ -38,29 +38,60 @@ domain=$(( (RANDOM % 200) + 20 ))
 rt=()
 [[ $clock == realtime ]] && rt=(--rt-priority 20)
 
-echo "demo: slave_node and master_node, $clock clock, ${duration} s, DDS domain $domain"
+record=$build/tools/teleop_record/teleop_record
+pids=()
+cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; }
+trap cleanup EXIT
+
+# The recorder first; the nodes start only once it reads their topics (--wait-for-recorder), so
+# the recording holds every tick from 0. It stops by itself when both nodes have finished and
+# everything they published is in the file (its loss check).
+"$record" --out "$out/run.mcap" --domain "$domain" --quiet 2>"$out/record.log" &
+recorder=$!
+pids+=("$recorder")
+for _ in $(seq 300); do
+  grep -q "ready" "$out/record.log" 2>/dev/null && break
+  kill -0 "$recorder" 2>/dev/null || break
+  sleep 0.1
+done
+if ! grep -q "ready" "$out/record.log" 2>/dev/null; then
+  echo "demo: teleop_record did not start (log: $out/record.log)" >&2
+  cat "$out/record.log" >&2
+  exit 1
+fi
+
+echo "demo: slave_node and master_node, $clock clock, ${duration} s, DDS domain $domain, recorded"
 "$build/slave_node/slave_node" --config "$config" --clock "$clock" --duration "$duration" \
-  --domain "$domain" --csv "$out/slave.csv" "${rt[@]}" "${sets[@]}" 2>"$out/slave.log" &
+  --domain "$domain" --csv "$out/slave.csv" --wait-for-recorder "${rt[@]}" "${sets[@]}" \
+  2>"$out/slave.log" &
 slave=$!
-trap 'kill "$slave" 2>/dev/null || true' EXIT
+pids+=("$slave")
 set +e
 "$build/master_node/master_node" --config "$config" --clock "$clock" --duration "$duration" \
-  --domain "$domain" --csv "$out/master.csv" "${rt[@]}" "${sets[@]}" 2> >(tee "$out/master.log" >&2)
+  --domain "$domain" --csv "$out/master.csv" --wait-for-recorder "${rt[@]}" "${sets[@]}" \
+  2> >(tee "$out/master.log" >&2)
 master_rc=$?
 wait "$slave"
 slave_rc=$?
+wait "$recorder"
+record_rc=$?
 set -e
 trap - EXIT
 tail -n 4 "$out/slave.log" >&2
-if (( master_rc != 0 || slave_rc != 0 )); then
-  echo "demo: a node failed (master $master_rc, slave $slave_rc); logs in $out" >&2
+grep -E "loss check|expected" "$out/record.log" >&2 || true
+if (( master_rc != 0 || slave_rc != 0 || record_rc != 0 )); then
+  echo "demo: a process failed (master $master_rc, slave $slave_rc, recorder $record_rc);" \
+    "logs in $out" >&2
   exit 1
 fi
+# The analysis table comes from the recording (teleop_sim's columns, master and slave joined
+# on the tick); info lists the topics, counts and time range.
+"$record" export "$out/run.mcap" --csv "$out/run.csv"
+"$record" info "$out/run.mcap" > "$out/run_info.txt"
 
 # The same configuration in one process: the reference to compare the distributed run with.
 "$build/tools/teleop_sim/teleop_sim" --config "$config" --duration "$duration" \
   --csv "$out/teleop_sim.csv" --quiet "${sets[@]}"
-"$py" "$root/scripts/merge_node_csv.py" "$out/master.csv" "$out/slave.csv" --out "$out/run.csv" >/dev/null
 "$py" "$root/scripts/plot.py" "$out/run.csv" --out-dir "$out/figures" \
   --title "master_node + slave_node over DDS ($clock)" >/dev/null
 "$py" "$root/scripts/plot.py" "$out/teleop_sim.csv" --out-dir "$out/figures/teleop_sim" \
@@ -68,6 +99,7 @@ fi
 "$py" "$root/scripts/metrics.py" "$out/run.csv" > "$out/metrics.json"
 "$py" "$root/scripts/metrics.py" "$out/teleop_sim.csv" > "$out/teleop_sim_metrics.json"
 echo "demo: done. Output in $out"
-echo "  run.csv (merged analysis table), master.csv/slave.csv (per node), *.log"
+echo "  run.mcap (every topic; open it in Foxglove), run_info.txt, run.csv (exported from it)"
+echo "  master.csv/slave.csv (each node's own telemetry with link columns), *.log"
 echo "  figures/fig1_positions.png fig2_environment_force.png fig3_human_force.png"
 echo "  metrics.json; teleop_sim.csv and figures/teleop_sim/ for the in-process reference"

@@ -109,6 +109,12 @@ if(TELEOP_BUILD_DDS)
             --bin-dir ${PROJECT_BINARY_DIR})
   set_tests_properties(integration.two_hosts PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
     RUN_SERIAL TRUE)
+  # teleop_record against real nodes: a lock-step recording exported equal to teleop_sim, 60 s
+  # at 1 kHz without loss, a SIGKILLed recording recovered, bad input (validate.mjs where node is).
+  add_test(NAME integration.recorder
+    COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_recorder.py
+            --bin-dir ${PROJECT_BINARY_DIR} --compressions ${_teleop_mcap_compressions})
+  set_tests_properties(integration.recorder PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 
 # Formatting of every tracked C++ file (the root .clang-format; generated code is untracked).

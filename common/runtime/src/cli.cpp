@@ -56,6 +56,9 @@ int nodeMain(hw::Side side, int argc, char** argv) {
                  "SCHED_FIFO priority (1-99) and mlockall; a warning if not permitted")
       ->check(CLI::Range(0, 99));
   app.add_flag("--quiet", o.quiet, "no live status line");
+  app.add_flag("--wait-for-recorder", o.wait_for_recorder,
+               "start only once a recorder (teleop_record) also reads this node's state and "
+               "telemetry, so the recording holds tick 0 on (bounded by --peer-timeout)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

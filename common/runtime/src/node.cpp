@@ -15,6 +15,8 @@
 #include <cstring>
 #include <ctime>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <random>
 #include <thread>
 
@@ -31,28 +33,13 @@
 #include "teleop/hw/factory.hpp"
 #include "teleop/hw/plugin_loader.hpp"
 #include "teleop/runtime/clock.hpp"
+#include "teleop/runtime/stop_signal.hpp"
 #include "teleop/runtime/supervisor.hpp"
 #include "teleop/telemetry/csv.hpp"
 #include "teleopPubSubTypes.h"
 
 namespace teleop::runtime {
 namespace {
-
-// ------------------------------------------------------------------------------------------
-// Process-wide: the stop request from SIGINT/SIGTERM.
-
-std::atomic<bool> g_stop{false};
-static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs a lock-free flag");
-
-extern "C" void onStopSignal(int /*signal*/) { g_stop.store(true); }
-
-void installSignalHandlers() {
-  struct sigaction sa {};
-  sa.sa_handler = onStopSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
 
 /// Waits on `sem` until CLOCK_REALTIME-free deadline `ns_from_now` (sem_clockwait is glibc 2.30+).
 void semWaitFor(sem_t* sem, std::int64_t ns_from_now) {
@@ -331,7 +318,12 @@ class Node {
         std::string("teleop/") + (Tr::kSide == hw::Side::kMaster ? "slave" : "master") + "_status";
     dds::Reader<msg::StatusPubSubType> status_reader(
         participant, peer_status_topic, "status_reader",
-        [this](const msg::Status& s, const dds::fdds::SampleInfo&) {
+        [this](const msg::Status& s, const dds::fdds::SampleInfo& info) {
+          {
+            // Which participant is the peer: its state reader is the one to wait for.
+            const std::lock_guard<std::mutex> lock(peer_key_mutex_);
+            peer_key_ = dds::participantOf(info.publication_handle);
+          }
           // The master repeats RUNNING during its start lead; a copy delivered late (after a
           // retransmission) implies a later start, so the earliest implied start is the one.
           if (s.mode() == msg::Mode::RUNNING && s.start_in_ns() > 0) {
@@ -348,7 +340,8 @@ class Node {
       std::fprintf(stderr, "%s_node: waiting for %s on DDS domain %u (session %08x)\n", Tr::kName,
                    Tr::kPeer, opt_.domain, session_);
     }
-    const int wait = waitForPeer(state_writer, state_reader, status_writer, status_reader);
+    const int wait =
+        waitForPeer(state_writer, state_reader, telemetry_writer, status_writer, status_reader);
     if (wait != kExitOk) return wait;
 
     std::thread io([&] { ioThread(state_writer, telemetry_writer); });
@@ -433,6 +426,7 @@ class Node {
   /// deadline, so the set-up each side still does after the handshake costs nothing.
   int waitForPeer(dds::Writer<typename Tr::OutWirePubSub>& writer,
                   dds::Reader<typename Tr::InWirePubSub>& reader,
+                  dds::Writer<msg::TelemetryPubSubType>& telemetry_writer,
                   dds::Writer<msg::StatusPubSubType>& status_writer,
                   dds::Reader<msg::StatusPubSubType>& status_reader) {
     const std::int64_t deadline = monotonicNs() + std::llround(opt_.peer_timeout_s * 1e9);
@@ -454,17 +448,45 @@ class Node {
     auto peerMode = [&] { return peer_mode_.load(); };
     const int ready = static_cast<int>(msg::Mode::READY);
     const int running = static_cast<int>(msg::Mode::RUNNING);
-    // Both directions of the state topic and the status topic matched locally.
+    // The peer's status, then both directions of the state topic matched with the peer's
+    // participant specifically: a recorder's reader on our state topic must not count, or the
+    // first samples go out before the peer's reader is known and are lost (VOLATILE).
+    auto peerMatched = [&] {
+      std::optional<dds::ParticipantKey> key;
+      {
+        const std::lock_guard<std::mutex> lock(peer_key_mutex_);
+        key = peer_key_;
+      }
+      return key && status_reader.matched() >= 1 && writer.matchedParticipant(*key) &&
+             reader.matchedParticipant(*key);
+    };
+    // A recorder reads both of our per-tick topics: the state writer then has the peer's
+    // reader and one more, the telemetry writer at least one.
+    auto recorderMatched = [&] {
+      return !opt_.wait_for_recorder || (writer.matched() >= 2 && telemetry_writer.matched() >= 1);
+    };
+    bool peer_seen = false;  // the peer may give up first and leave: remember it was there
     if (!waitUntil([&] {
-          return writer.matched() >= 1 && reader.matched() >= 1 && status_reader.matched() >= 1;
+          const bool peer = peerMatched();
+          peer_seen = peer_seen || peer;
+          return peer && recorderMatched();
         })) {
-      return g_stop.load() ? kExitOk : timedOut();
+      if (g_stop.load()) return kExitOk;
+      if (peer_seen) {
+        std::fprintf(stderr,
+                     "%s_node: --wait-for-recorder: no teleop_record found on DDS domain %u "
+                     "within %g s (start it first, with the same --domain)\n",
+                     Tr::kName, opt_.domain, opt_.peer_timeout_s);
+        return kExitRuntimeError;
+      }
+      return timedOut();
     }
-    if (opt_.clock == ClockMode::kLockstep) return kExitOk;  // the data itself paces lock-step
     if (Tr::kSide == hw::Side::kMaster) {
+      // The slave says READY once it knows our writer too; only then is tick 0 safe to send.
       if (!waitUntil([&] { return peerMode() == ready || peerMode() == running; })) {
         return g_stop.load() ? kExitOk : timedOut();
       }
+      if (opt_.clock == ClockMode::kLockstep) return kExitOk;  // the data itself paces lock-step
       start_ns_ = monotonicNs() + kStartLeadNs;
       while (monotonicNs() < start_ns_ - kStartLeadNs / 10) {
         publishStatus(status_writer, msg::Mode::RUNNING, false, start_ns_);
@@ -473,6 +495,7 @@ class Node {
       return kExitOk;
     }
     publishStatus(status_writer, msg::Mode::READY, false);
+    if (opt_.clock == ClockMode::kLockstep) return kExitOk;  // paced by the master's tick 0
     if (!waitUntil([&] { return peerMode() == running; })) {
       return g_stop.load() ? kExitOk : timedOut();
     }
@@ -808,6 +831,8 @@ class Node {
   std::atomic<std::uint64_t> state_published_{0};
   std::atomic<std::uint64_t> telemetry_published_{0};
   std::atomic<int> peer_mode_{-1};
+  std::mutex peer_key_mutex_;  // start-up only, never the loop
+  std::optional<dds::ParticipantKey> peer_key_;
   std::atomic<std::int64_t> peer_start_ns_{0};
   std::int64_t start_ns_ = 0;  // real time: the shared tick-0 deadline on this host's clock
   static constexpr std::int64_t kStartLeadNs = 100000000;  // 100 ms: covers set-up and latency
@@ -822,7 +847,7 @@ std::string defaultDdsQos() { return TELEOP_DDS_CONFIG_DIR "/qos.xml"; }
 
 int runNode(const NodeOptions& options) {
   const char* name = options.side == hw::Side::kMaster ? "master_node" : "slave_node";
-  installSignalHandlers();
+  installStopHandlers();
   config::SystemConfig cfg;
   try {
     std::vector<std::string> overrides = options.overrides;

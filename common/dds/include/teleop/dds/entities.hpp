@@ -16,13 +16,18 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace teleop::dds {
 
@@ -73,13 +78,48 @@ class Participant {
   std::map<std::string, fdds::Topic*> topics_;
 };
 
-/// Counts matched peers (for "wait for the peer" and link status).
+/// The participant an entity belongs to: the GUID prefix (first 12 bytes of its handle).
+/// Lets a node tell its peer's reader from a recorder's on the same topic.
+using ParticipantKey = std::array<std::uint8_t, 12>;
+
+[[nodiscard]] inline ParticipantKey participantOf(const fdds::InstanceHandle_t& handle) {
+  ParticipantKey key{};
+  for (std::size_t i = 0; i < key.size(); ++i) key[i] = handle.value[i];
+  return key;
+}
+
+/// Counts matched remote endpoints, and remembers whose they are (for "wait for the peer":
+/// a recorder's reader on our topic must not count as the peer's). The match callbacks keep
+/// the list, one entry per matched remote endpoint.
 class MatchCounter {
  public:
   [[nodiscard]] int matched() const { return matched_.load(); }
 
+  /// True once an endpoint of the participant `peer` is matched. Locks: not for the loop.
+  [[nodiscard]] bool matchedParticipant(const ParticipantKey& peer) const {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return std::find(participants_.begin(), participants_.end(), peer) != participants_.end();
+  }
+
  protected:
+  void onMatch(int current_count, int change, const fdds::InstanceHandle_t& remote) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      const ParticipantKey key = participantOf(remote);
+      if (change > 0) {
+        participants_.push_back(key);
+      } else if (change < 0) {
+        const auto it = std::find(participants_.begin(), participants_.end(), key);
+        if (it != participants_.end()) participants_.erase(it);
+      }
+    }
+    matched_.store(current_count);
+  }
+
+ private:
   std::atomic<int> matched_{0};
+  mutable std::mutex mutex_;
+  std::vector<ParticipantKey> participants_;  // one entry per matched remote endpoint
 };
 
 /// A typed DataWriter from a <data_writer> profile.
@@ -119,7 +159,7 @@ class Writer : private fdds::DataWriterListener, public MatchCounter {
  private:
   void on_publication_matched(fdds::DataWriter*,
                               const fdds::PublicationMatchedStatus& info) override {
-    matched_.store(info.current_count);
+    onMatch(info.current_count, info.current_count_change, info.last_subscription_handle);
   }
 
   Participant& participant_;
@@ -161,7 +201,7 @@ class Reader : private fdds::DataReaderListener, public MatchCounter {
   }
   void on_subscription_matched(fdds::DataReader*,
                                const fdds::SubscriptionMatchedStatus& info) override {
-    matched_.store(info.current_count);
+    onMatch(info.current_count, info.current_count_change, info.last_publication_handle);
   }
 
   Participant& participant_;

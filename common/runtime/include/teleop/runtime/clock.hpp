@@ -1,5 +1,6 @@
-// CLOCK_MONOTONIC in integer nanoseconds, the one clock the node loop, the recorder and the
-// benchmarks use (absolute deadlines, stamps, latencies). Header-only, no allocation.
+// CLOCK_MONOTONIC in integer nanoseconds (any clock with clockNs), the one clock the node loop, the
+// recorder and the benchmarks use (absolute deadlines, stamps, latencies). Header-only, no
+// allocation.
 #pragma once
 
 #include <cstdint>
@@ -7,11 +8,13 @@
 
 namespace teleop::runtime {
 
-inline std::int64_t monotonicNs() {
+inline std::int64_t clockNs(clockid_t clock) {
   timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
+  clock_gettime(clock, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
 }
+
+inline std::int64_t monotonicNs() { return clockNs(CLOCK_MONOTONIC); }
 
 inline timespec toTimespec(std::int64_t ns) {
   timespec ts{};

@@ -40,6 +40,7 @@ struct NodeOptions {
   double peer_timeout_s = 30.0;  ///< how long to wait for the peer (start, and lock-step data)
   int rt_priority = 0;           ///< > 0: SCHED_FIFO at this priority and mlockall (warn if denied)
   bool quiet = false;            ///< no live status line
+  bool wait_for_recorder = false;  ///< also wait for a recorder's readers before tick 0
   double status_interval_s = 0.5;
 };
 

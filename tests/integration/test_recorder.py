@@ -1,0 +1,437 @@
+#!/usr/bin/python3
+"""teleop_record with real master_node/slave_node processes over Fast DDS (loopback profile).
+
+Usage: test_recorder.py --bin-dir BUILD_DIR [--compressions none,zstd,lz4] [unittest args]
+
+Every test runs on its own random DDS domain; every process is started here and ended by PID.
+The MCAP reference-reader checks (tests/mcap/validate.mjs) are skipped, with the reason printed,
+where node or tests/mcap/node_modules is missing; everything else still runs.
+
+How a recorded pair is started (start_recorded_pair): the nodes wait for their peer, not for a
+recorder, so the recorder must be matched with both before either can publish. The recorder is
+started and awaited ("ready"), then the slave; once the recorder has the slave's Status
+("slave_node seen": its writers and the recorder's readers are matched both ways) the slave is
+frozen with SIGSTOP, the master is started and awaited the same way, and the slave is thawed.
+A frozen node takes no part in discovery, so the master cannot find its peer (and publish)
+before the recorder has it. See tools/teleop_record/README.md, "Starting a recorded run".
+"""
+import argparse
+import json
+import os
+import re
+import shutil
+import signal
+import struct
+import subprocess
+import sys
+import time
+import unittest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import nodes  # noqa: E402
+from nodes import PAPER, Workdir, free_domain, node_args, read_csv  # noqa: E402
+
+VALIDATE = os.path.join(nodes.ROOT, "tests", "mcap", "validate.mjs")
+PER_TICK = ["teleop/master_state", "teleop/slave_state", "teleop/master_telemetry",
+            "teleop/slave_telemetry"]
+STATUS = ["teleop/master_status", "teleop/slave_status"]
+COMPRESSIONS = ["none"]  # what teleop_mcap was built with, from --compressions
+
+
+def reference_reader_missing():
+    """Why validate.mjs cannot run here, or None."""
+    if shutil.which("node") is None:
+        return "node is not installed"
+    modules = os.path.join(nodes.ROOT, "tests", "mcap", "node_modules")
+    if not os.path.isdir(os.path.join(modules, "@mcap", "core")):
+        return "tests/mcap/node_modules is missing (run tests/mcap/install.sh)"
+    return None
+
+
+def wait_for_line(proc, pattern, timeout, watch=()):
+    """Waits until `pattern` appears in the process's stderr; fails if it, or one of the
+    processes in `watch`, exits first."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if re.search(pattern, proc.stderr(), re.M):
+            return
+        for p in (proc, *watch):
+            if p.p.poll() is not None:
+                raise AssertionError(f"{p.name} exited ({p.p.returncode}) before {proc.name} "
+                                     f"printed {pattern!r}:\n{p.stderr()}")
+        time.sleep(0.02)
+    raise AssertionError(f"{proc.name} did not print {pattern!r} within {timeout} s:\n"
+                         f"{proc.stderr()}" + "".join(f"\n{p.name}:\n{p.stderr()}" for p in watch))
+
+
+def start_recorder(w, domain, out, extra=()):
+    rec = w.start("teleop_record", ["--out", out, "--domain", str(domain), "--quiet", *extra])
+    wait_for_line(rec, r"^teleop_record: ready:", 30)
+    return rec
+
+
+def start_recorded_pair(w, rec, domain, clock, duration, extra=(), peer_timeout=20,
+                        csv=(None, None)):
+    """Slave, then master, each matched with the recorder before the pair can find each other.
+    `csv`: the nodes' own --csv files (master, slave), if wanted."""
+    slave = w.start("slave_node", node_args(domain, clock, duration, csv[1], extra=extra,
+                                            peer_timeout=peer_timeout))
+    wait_for_line(rec, r"slave_node seen", 30, watch=[slave])
+    slave.signal(signal.SIGSTOP)
+    try:
+        master = w.start("master_node", node_args(domain, clock, duration, csv[0], extra=extra,
+                                                  peer_timeout=peer_timeout))
+        wait_for_line(rec, r"master_node seen", 30, watch=[master])
+    finally:
+        slave.signal(signal.SIGCONT)
+    return master, slave
+
+
+def node_counts(proc):
+    """(state, telemetry) from a node's summary line."""
+    found = re.search(r"published (\d+) state, (\d+) telemetry", proc.stderr())
+    assert found, proc.stderr()
+    return int(found.group(1)), int(found.group(2))
+
+
+def recorder_counts(rec):
+    """{topic: messages} from the recorder's summary table."""
+    return {t: int(n) for t, n in
+            re.findall(r"^teleop_record:\s+(teleop/\w+)\s+(\d+) messages\s+\d+ bytes$",
+                       rec.stderr(), re.M)}
+
+
+def loss_check(rec):
+    """{topic: (expected, recorded, verdict)} from the recorder's loss check."""
+    return {t: (int(e), int(r), v) for t, e, r, v in
+            re.findall(r"^teleop_record:\s+(teleop/\w+)\s+expected\s+(\d+) recorded\s+(\d+) "
+                       r"\(session [0-9a-f]+\)\s+(ok|LOSS)$", rec.stderr(), re.M)}
+
+
+def run_tool(args, timeout=120):
+    return subprocess.run([nodes.BIN["teleop_record"], *args], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def info_counts(text):
+    """{topic: messages} from `teleop_record info`."""
+    return {t: int(n) for t, n in re.findall(r"^  (teleop/\w+)\s+\S+ \(omgidl\)\s+cdr\s+(\d+)",
+                                             text, re.M)}
+
+
+def mcap_head(path):
+    """Independent of teleop::mcap: the Schema and Channel records at the start of an
+    uncompressed recording and the first message of its first chunk (mcap.dev/spec)."""
+    with open(path, "rb") as f:
+        data = f.read()
+    assert data[:8] == b"\x89MCAP0\r\n", "no MCAP magic"
+
+    def string(b, at):
+        n = struct.unpack_from("<I", b, at)[0]
+        return b[at + 4:at + 4 + n], at + 4 + n
+
+    schemas, channels, pos = {}, {}, 8
+    while pos + 9 <= len(data):
+        op, n = data[pos], struct.unpack_from("<Q", data, pos + 1)[0]
+        c = data[pos + 9:pos + 9 + n]
+        if op == 0x03:  # Schema: id, name, encoding, data
+            name, at = string(c, 2)
+            encoding, at = string(c, at)
+            text, _ = string(c, at)
+            schemas[struct.unpack_from("<H", c, 0)[0]] = (name.decode(), encoding.decode(), text)
+        elif op == 0x04:  # Channel: id, schema_id, topic, message_encoding, metadata
+            topic, at = string(c, 4)
+            encoding, at = string(c, at)
+            meta, end = {}, at + 4 + struct.unpack_from("<I", c, at)[0]
+            at += 4
+            while at < end:
+                k, at = string(c, at)
+                v, at = string(c, at)
+                meta[k.decode()] = v.decode()
+            channels[topic.decode()] = (struct.unpack_from("<H", c, 2)[0], encoding.decode(), meta)
+        elif op == 0x06:  # Chunk: start, end, size, crc, compression, records
+            at = 28 + 4 + struct.unpack_from("<I", c, 28)[0] + 8
+            assert c[32:32 + struct.unpack_from("<I", c, 28)[0]] == b"", "compressed chunk"
+            m = c[at + 9:at + 9 + struct.unpack_from("<Q", c, at + 1)[0]]
+            assert c[at] == 0x05, "a chunk that does not start with a Message"
+            return schemas, channels, m[22:]
+        pos += 9 + n
+    raise AssertionError(f"{path}: no chunk")
+
+
+class RecorderTest(unittest.TestCase):
+    def setUp(self):
+        self.w = Workdir()
+
+    def tearDown(self):
+        self.w.cleanup()
+
+    def validate(self, path, counts, recovered=False):
+        """validate.mjs (the MCAP reference reader) with exactly these per-topic counts."""
+        why = reference_reader_missing()
+        if why:
+            print(f"\nSKIP reference-reader check of {os.path.basename(path)}: {why}")
+            return None
+        args = ["node", VALIDATE, path, "--expect-counts",
+                ",".join(f"{t}={n}" for t, n in sorted(counts.items()))]
+        if recovered:
+            args.append("--recovered")
+        r = subprocess.run(args, capture_output=True, text=True, timeout=300)
+        self.assertEqual(r.returncode, 0, r.stderr + r.stdout)
+        return json.loads(r.stdout)
+
+    def assert_no_loss(self, rec, master, slave):
+        """The recorder's loss check, and its counts against the nodes' own summaries."""
+        checks = loss_check(rec)
+        self.assertEqual(sorted(checks), sorted(PER_TICK), rec.stderr())
+        recorded = recorder_counts(rec)
+        for node, prefix in ((master, "teleop/master_"), (slave, "teleop/slave_")):
+            state, telemetry = node_counts(node)
+            for topic, n in ((prefix + "state", state), (prefix + "telemetry", telemetry)):
+                self.assertEqual(checks[topic], (n, n, "ok"), rec.stderr())
+                self.assertEqual(recorded[topic], n, rec.stderr())
+        self.assertIn("loss check passed", rec.stderr())
+        return recorded
+
+    # -- 1: lock-step, exported CSV equals teleop_sim exactly ---------------------------------
+
+    def test_lockstep_recording_exports_teleop_sims_csv(self):
+        dur = 5
+        sim = self.w.file("sim.csv")
+        r = subprocess.run([nodes.BIN["teleop_sim"], "--config", PAPER, "--duration", str(dur),
+                            "--csv", sim, "--quiet"], capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 0, r.stderr)
+
+        # A node starts only once its state writer and reader have matched the peer's own
+        # participant (a recorder's reader does not count), so every tick reaches the peer.
+        domain = free_domain()
+        out = self.w.file("lockstep.mcap")
+        t0 = time.monotonic()
+        rec = start_recorder(self.w, domain, out)
+        master, slave = start_recorded_pair(self.w, rec, domain, "lockstep", dur, peer_timeout=5)
+        for p in (master, slave):
+            p.wait(120)
+        for p in (master, slave):
+            self.assertEqual(p.p.returncode, 0, p.stderr())
+            self.assertIn(f"finished after {dur * 1000} ticks", p.stderr())
+        # The recorder stops by itself: both nodes finished and everything they counted is in.
+        self.assertEqual(rec.wait(60), 0, rec.stderr())
+        self.assertIn("everything they published recorded", rec.stderr())
+        recorded = self.assert_no_loss(rec, master, slave)
+        print(f"\nlock-step {dur} s recorded in {time.monotonic() - t0:.1f} s: "
+              + ", ".join(f"{t} {recorded[t]}" for t in PER_TICK))
+
+        csv_out = self.w.file("export.csv")
+        r = run_tool(["export", out, "--csv", csv_out])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("from lock-step stamps", r.stderr)
+        sh, srows = read_csv(sim)
+        eh, erows = read_csv(csv_out)
+        self.assertEqual(eh, sh)
+        self.assertEqual(len(erows), len(srows))
+        for k, (a, b) in enumerate(zip(erows, srows)):
+            if a != b:
+                diff = [f"{h}: {x} != {y}" for h, x, y in zip(sh, a, b) if x != y]
+                self.fail(f"export differs from teleop_sim at row {k}: {diff[:4]}")
+
+        # The schema is the IDL text, the channels carry cdr and the reader QoS, a payload
+        # starts with the CDR encapsulation header (little-endian CDR: 00 01 00 00).
+        schemas, channels, payload = mcap_head(out)
+        with open(os.path.join(nodes.ROOT, "idl", "teleop.idl"), "rb") as f:
+            idl = f.read()
+        self.assertEqual(sorted(n for n, _, _ in schemas.values()),
+                         ["teleop::msg::MasterState", "teleop::msg::SlaveState",
+                          "teleop::msg::Status", "teleop::msg::Telemetry"])
+        for name, encoding, text in schemas.values():
+            self.assertEqual((encoding, text), ("omgidl", idl), name)
+        self.assertEqual(sorted(channels), sorted(PER_TICK + STATUS))
+        for topic, (schema_id, encoding, meta) in channels.items():
+            self.assertEqual(encoding, "cdr")
+            self.assertEqual(schemas[schema_id][0], meta["dds_type"])
+            self.assertEqual(meta["reliability"], "RELIABLE", topic)
+            self.assertEqual((meta["durability"], meta["history"], meta["history_depth"]),
+                             ("TRANSIENT_LOCAL", "KEEP_LAST", "16") if "status" in topic else
+                             ("VOLATILE", "KEEP_LAST", "8192" if "telemetry" in topic else "4096"))
+        self.assertEqual(payload[:4], b"\x00\x01\x00\x00")
+
+        r = run_tool(["info", out])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("complete (closed by its writer", r.stdout)
+        self.assertEqual(info_counts(r.stdout), recorded, r.stdout)
+        for topic in PER_TICK + STATUS:
+            self.assertIn(f"  {topic} ", r.stdout)
+        self.assertIn("RELIABLE", r.stdout)
+
+        result = self.validate(out, recorded)
+        if result is not None:
+            self.assertEqual(result["mode"], "indexed")
+            self.assertEqual(result["topics"], {t: n for t, n in recorded.items() if n > 0})
+
+    # -- 1b: --wait-for-recorder: the nodes hold tick 0 until a recorder reads them ------------
+
+    def test_wait_for_recorder_holds_the_start_until_a_recorder_is_there(self):
+        # Without a recorder the pair finds itself but never starts, and says why.
+        domain = free_domain()
+        wait = ["--wait-for-recorder"]
+        pair = [self.w.start(n, node_args(domain, "lockstep", 2, extra=wait, peer_timeout=3))
+                for n in ("slave_node", "master_node")]
+        for p in pair:
+            self.assertEqual(p.wait(60), 1, p.stderr())
+            self.assertRegex(p.stderr(), r"--wait-for-recorder: no teleop_record found on DDS "
+                                         r"domain \d+ within 3 s")
+            self.assertNotIn("finished after", p.stderr())
+        # Nodes first, the recorder a second later, no freezing: everything from tick 0 is in.
+        domain = free_domain()
+        out = self.w.file("waited.mcap")
+        slave = self.w.start("slave_node", node_args(domain, "lockstep", 2, extra=wait))
+        master = self.w.start("master_node", node_args(domain, "lockstep", 2, extra=wait))
+        time.sleep(1.0)
+        self.assertIsNone(master.p.poll(), master.stderr())
+        rec = start_recorder(self.w, domain, out)
+        for p in (master, slave):
+            self.assertEqual(p.wait(60), 0, p.stderr())
+            self.assertIn("finished after 2000 ticks", p.stderr())
+        self.assertEqual(rec.wait(60), 0, rec.stderr())
+        recorded = self.assert_no_loss(rec, master, slave)
+        for topic in PER_TICK:
+            self.assertEqual(recorded[topic], 2000, topic)
+
+    # -- 2: real time at 1 kHz, nothing lost --------------------------------------------------
+
+    def test_realtime_1khz_recording_loses_nothing(self):
+        dur = 60
+        compression = "zstd" if "zstd" in COMPRESSIONS else COMPRESSIONS[-1]
+        domain = free_domain()
+        out = self.w.file("realtime.mcap")
+        rec = start_recorder(self.w, domain, out, ["--compression", compression])
+        node_csv = (self.w.file("master.csv"), self.w.file("slave.csv"))
+        master, slave = start_recorded_pair(self.w, rec, domain, "realtime", dur, csv=node_csv)
+        for p in (master, slave):
+            self.assertEqual(p.wait(dur + 60), 0, p.stderr())
+            self.assertIn(f"finished after {dur * 1000} ticks", p.stderr())
+        self.assertEqual(rec.wait(60), 0, rec.stderr())
+        recorded = self.assert_no_loss(rec, master, slave)
+        for topic in PER_TICK:
+            self.assertEqual(recorded[topic], dur * 1000, rec.stderr())
+        print(f"\nreal time {dur} s at 1 kHz ({compression}): loss check "
+              + ", ".join(f"{t} expected {e} recorded {r}"
+                          for t, (e, r, _) in sorted(loss_check(rec).items())))
+        # The export equals the nodes' own CSVs merged on the tick by scripts/merge_node_csv.py
+        # (the same values, the period inferred from the real-time stamps).
+        merged, exported = self.w.file("merged.csv"), self.w.file("export.csv")
+        merge = os.path.join(nodes.ROOT, "scripts", "merge_node_csv.py")
+        r = subprocess.run([sys.executable, merge, *node_csv, "--out", merged],
+                           capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        r = run_tool(["export", out, "--csv", exported])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("period 0.001 s from real-time stamps", r.stderr)
+        with open(merged) as f, open(exported) as g:
+            a, b = f.read().splitlines(), g.read().splitlines()
+        self.assertEqual(len(b), dur * 1000 + 1)
+        self.assertEqual(len(a), len(b))
+        bad = next((k for k, (x, y) in enumerate(zip(a, b)) if x != y), None)
+        self.assertIsNone(bad, bad is not None and f"line {bad}: {a[bad]} != {b[bad]} (export)")
+        result = self.validate(out, recorded)
+        if result is not None:
+            self.assertEqual(result["compression"], ["" if compression == "none" else compression])
+
+    # -- 3: a killed recorder leaves a readable file ------------------------------------------
+
+    def test_killed_recording_is_recovered(self):
+        domain = free_domain()
+        out = self.w.file("killed.mcap")
+        rec = start_recorder(self.w, domain, out, ["--flush-interval", "0.5"])
+        master, slave = start_recorded_pair(self.w, rec, domain, "realtime", 30)
+        # Until the recorder has received 3 s of telemetry, then SIGKILL mid-chunk.
+        deadline = time.monotonic() + 30
+        while os.path.getsize(out) < 6_000_000 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(0.3)
+        rec.signal(signal.SIGKILL)
+        self.assertEqual(rec.wait(10), -signal.SIGKILL)
+        for p in (master, slave):
+            p.signal(signal.SIGINT)
+        for p in (master, slave):
+            self.assertEqual(p.wait(30), 0, p.stderr())
+        with open(out, "rb") as f:
+            data = f.read()
+        self.assertNotEqual(data[-8:], b"\x89MCAP0\r\n", "the killed recording has a footer")
+
+        r = run_tool(["info", out])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("recovered (not closed by its writer", r.stdout)
+        counts = info_counts(r.stdout)
+        self.assertEqual(sorted(counts), sorted(PER_TICK + STATUS), r.stdout)
+        for topic in PER_TICK:  # about 3 s of 1 kHz samples, up to the last complete chunk
+            self.assertGreater(counts[topic], 2000, r.stdout)
+        total = int(re.search(r"^messages\s+(\d+)", r.stdout, re.M).group(1))
+        self.assertEqual(total, sum(counts.values()))
+        # Every message of the complete chunks: what teleop_record's Reader found is exactly
+        # what the reference TypeScript reader finds scanning the truncated file.
+        result = self.validate(out, counts, recovered=True)
+        if result is not None:
+            self.assertEqual(result["mode"], "recovered")
+            self.assertFalse(result["data_end"])
+            self.assertEqual(result["messages"], total)
+        csv_out = self.w.file("killed.csv")
+        r = run_tool(["export", out, "--csv", csv_out])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("(recovered)", r.stderr)
+        self.assertGreater(len(read_csv(csv_out)[1]), 2000)
+        print(f"\nkilled after {len(data)} bytes: recovered {total} messages "
+              + ", ".join(f"{t} {counts[t]}" for t in PER_TICK))
+
+    # -- 4: bad input for export and info -----------------------------------------------------
+
+    def test_bad_input_gives_one_line_and_exit_2(self):
+        good = self.w.file("empty_recording.mcap")
+        rec = self.w.start("teleop_record", ["--out", good, "--domain", str(free_domain()),
+                                             "--duration", "0.3", "--quiet"])
+        self.assertEqual(rec.wait(30), 0, rec.stderr())
+        r = run_tool(["info", good])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("messages  0", r.stdout)
+        text = self.w.file("notes.txt")
+        with open(text, "w") as f:
+            f.write("t,xm\n0,1\n")
+        header = self.w.file("truncated_header.mcap")
+        with open(good, "rb") as f, open(header, "wb") as g:
+            g.write(f.read(12))  # the magic and 4 bytes of the Header record
+        empty = self.w.file("empty.mcap")
+        open(empty, "w").close()
+        cases = {"missing file": (self.w.file("none.mcap"), "cannot open"),
+                 "text file": (text, "not an MCAP file"),
+                 "truncated header": (header, "truncated inside the Header"),
+                 "empty file": (empty, "empty file"),
+                 "no telemetry": (good, "no teleop/master_telemetry messages")}
+        for name, (path, word) in cases.items():
+            for cmd in (["info", path], ["export", path, "--csv", self.w.file("x.csv")]):
+                if name == "no telemetry" and cmd[0] == "info":
+                    continue
+                with self.subTest(name, command=cmd[0]):
+                    r = run_tool(cmd, timeout=30)
+                    self.assertEqual(r.returncode, 2, r.stderr)
+                    lines = r.stderr.strip().splitlines()
+                    self.assertEqual(len(lines), 1, r.stderr)
+                    self.assertIn(word, lines[0])
+                    self.assertIn(os.path.basename(path), lines[0])
+        for args, word in ((["--domain", "3"], "--out"), (["info"], "file"),
+                           (["--out", good, "--compression", "gzip"], "--compression")):
+            with self.subTest(args=args):
+                r = run_tool(args, timeout=30)
+                self.assertEqual(r.returncode, 2, r.stderr)
+                self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+                self.assertIn(word, r.stderr)
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--bin-dir", required=True)
+    parser.add_argument("--compressions", default="none")
+    args, rest = parser.parse_known_args()
+    for name, sub in (("master_node", "master_node"), ("slave_node", "slave_node"),
+                      ("teleop_sim", "tools/teleop_sim"), ("teleop_record", "tools/teleop_record")):
+        nodes.BIN[name] = os.path.join(os.path.abspath(args.bin_dir), sub, name)
+    COMPRESSIONS[:] = [c for c in args.compressions.split(",") if c] or ["none"]
+    unittest.main(argv=[sys.argv[0], *rest], verbosity=2)

@@ -1,0 +1,22 @@
+# teleop_record: records every teleop topic to MCAP (CDR payloads as on the wire, the IDL text
+# as the schema), checks that nothing the nodes published was lost, and exports the merged
+# per-tick CSV (teleop_sim's columns) or a summary of a recording. See README.md here.
+set(_idl ${PROJECT_SOURCE_DIR}/idl/teleop.idl)
+set(_idl_header ${CMAKE_CURRENT_BINARY_DIR}/generated/teleop_idl_text.hpp)
+add_custom_command(
+  OUTPUT ${_idl_header}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated
+  COMMAND ${CMAKE_COMMAND} -DIN=${_idl} -DOUT=${_idl_header}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_idl.cmake
+  DEPENDS ${_idl} ${CMAKE_CURRENT_SOURCE_DIR}/embed_idl.cmake
+  COMMENT "embedding teleop.idl into teleop_record"
+  VERBATIM)
+
+add_executable(teleop_record main.cpp recorder.cpp inspect.cpp ${_idl_header})
+target_include_directories(teleop_record PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(teleop_record PRIVATE teleop::dds teleop::idl teleop::mcap teleop::telemetry
+  teleop::runtime teleop::core CLI11::CLI11 Threads::Threads teleop_warnings)
+target_compile_definitions(teleop_record PRIVATE
+  TELEOP_DDS_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config/fastdds"
+  TELEOP_RECORD_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+install(TARGETS teleop_record RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,95 @@
+// teleop_record: records every teleop topic to MCAP; `export` writes the merged per-tick CSV,
+// `info` summarises a recording (complete or recovered). See README.md beside this file.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "record.hpp"
+#include "teleop/mcap/format.hpp"
+
+namespace {
+
+using teleop::record::kExitBadInput;
+
+int run(int argc, char** argv) {
+  CLI::App app{
+      "teleop_record: records every teleop topic (states, telemetry, status) to an MCAP file\n"
+      "(CDR payloads as on the wire, the IDL text as the omgidl schema) until SIGINT/SIGTERM,\n"
+      "--duration, or both nodes finished and everything they published was recorded; then\n"
+      "checks that nothing was lost (exit 1 if a node-reported count does not match).\n"
+      "  teleop_record --out run.mcap [options]\n"
+      "  teleop_record export run.mcap --csv run.csv\n"
+      "  teleop_record info run.mcap"};
+  app.require_subcommand(0, 1);
+
+  teleop::record::RecordOptions o;
+  std::string compression = "none";
+  app.add_option("--out", o.out_path, "MCAP file to write (truncated if it exists)");
+  app.add_option("--duration", o.duration_s, "stop after this many seconds (default: no limit)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--dds-profile", o.dds_profile,
+                 "Fast DDS transport/participant XML (default: tools/teleop_record/"
+                 "recorder_loopback.xml, loopback.xml's transport with 100 ms announcements)");
+  app.add_option("--dds-qos", o.dds_qos,
+                 "Fast DDS QoS XML with the *_reader profiles (default: config/fastdds/qos.xml)");
+  app.add_option("--participant-profile", o.participant_profile,
+                 "participant profile name in that file (default: teleop_record_participant "
+                 "in the default file, teleop_participant in another)");
+  app.add_option("--compression", compression, "chunk compression")
+      ->check(CLI::IsMember({"none", "zstd", "lz4"}));
+  app.add_option("--flush-interval", o.flush_interval_s,
+                 "write the open chunk out at least this often, in seconds (default 1)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--quiet", o.quiet, "no live status line");
+
+  std::string in_path;
+  std::string csv_path;
+  double period_s = -1.0;
+  CLI::App* exp = app.add_subcommand(
+      "export", "write the merged per-tick CSV (teleop_sim's columns) from the nodes' telemetry");
+  exp->add_option("file", in_path, "recording (complete or recovered)")->required();
+  exp->add_option("--csv", csv_path, "CSV file to write")->required();
+  exp->add_option("--period", period_s,
+                  "control period in seconds (default: from the telemetry stamps)")
+      ->check(CLI::PositiveNumber);
+  CLI::App* info = app.add_subcommand("info", "topics, counts, time range, complete or recovered");
+  info->add_option("file", in_path, "recording")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "teleop_record: %s (see --help)\n", e.what());
+    return kExitBadInput;
+  }
+
+  if (exp->parsed()) return teleop::record::runExport(in_path, csv_path, period_s);
+  if (info->parsed()) return teleop::record::runInfo(in_path);
+  if (o.out_path.empty()) {
+    std::fprintf(stderr, "teleop_record: --out FILE is required to record (see --help)\n");
+    return kExitBadInput;
+  }
+  o.compression = compression == "zstd"  ? teleop::mcap::Compression::Zstd
+                  : compression == "lz4" ? teleop::mcap::Compression::Lz4
+                                         : teleop::mcap::Compression::None;
+  return teleop::record::runRecorder(o);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "teleop_record: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "teleop_record: unexpected error\n");
+  }
+  return teleop::record::kExitFailure;
+}

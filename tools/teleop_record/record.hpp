@@ -1,0 +1,65 @@
+// teleop_record: the MCAP recorder of the teleop topics, and the readers of its recordings.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "teleop/mcap/format.hpp"
+
+namespace teleop::record {
+
+/// Exit codes of teleop_record.
+enum ExitCode : int {
+  kExitOk = 0,
+  /// Recording: a node-reported count does not match what was recorded (loss), or a runtime
+  /// failure (I/O error while writing).
+  kExitFailure = 1,
+  /// Command line, DDS profile, output file; for info/export: a missing, non-MCAP or unreadable
+  /// recording, or one without what the command needs.
+  kExitBadInput = 2,
+};
+
+/// The per-tick topics and the status topics, in channel order.
+inline constexpr const char* kMasterState = "teleop/master_state";
+inline constexpr const char* kSlaveState = "teleop/slave_state";
+inline constexpr const char* kMasterTelemetry = "teleop/master_telemetry";
+inline constexpr const char* kSlaveTelemetry = "teleop/slave_telemetry";
+inline constexpr const char* kMasterStatus = "teleop/master_status";
+inline constexpr const char* kSlaveStatus = "teleop/slave_status";
+
+struct RecordOptions {
+  std::string out_path;
+  double duration_s = -1.0;  ///< <= 0: no limit
+  std::uint32_t domain = 0;
+  /// Empty: tools/teleop_record/recorder_loopback.xml (loopback.xml's transport, frequent
+  /// discovery announcements, larger socket buffers).
+  std::string dds_profile;
+  std::string dds_qos;  ///< empty: config/fastdds/qos.xml
+  /// Empty: "teleop_record_participant" with the default profile, else "teleop_participant".
+  std::string participant_profile;
+  mcap::Compression compression = mcap::Compression::None;
+  bool quiet = false;
+  double status_interval_s = 1.0;
+  /// A chunk is written out at least this often (bounds what a killed recorder loses in time).
+  double flush_interval_s = 1.0;
+  std::size_t chunk_size = std::size_t{1024} * 1024;
+  /// Samples each topic's listener can hand to the writer thread before it drops (counted).
+  std::size_t queue_capacity = 16384;
+  /// After both nodes said finished: stop once the counts match, or after this long without a
+  /// new sample (and report the loss).
+  double settle_s = 5.0;
+};
+
+/// Records until SIGINT/SIGTERM, --duration, or until both nodes published a finished Status
+/// and every sample they counted has been recorded. Prints the loss check; returns an ExitCode.
+int runRecorder(const RecordOptions& options);
+
+/// `teleop_record info FILE`: topics, types, counts, time range, complete or recovered.
+int runInfo(const std::string& path);
+
+/// `teleop_record export FILE --csv OUT`: the merged per-tick table with teleop_sim's columns.
+/// `period_s` <= 0: inferred from the telemetry stamps.
+int runExport(const std::string& path, const std::string& csv_path, double period_s);
+
+}  // namespace teleop::record
