@@ -30,3 +30,15 @@ if(TELEOP_BUILD_DDS)
   target_compile_definitions(bench_link PRIVATE
     TELEOP_DDS_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config/fastdds")
 endif()
+
+# bench_record: the messages per second a real teleop_record process sustains without loss
+# (its own loss check), beside the MCAP writer alone in the same run (bench_record.cpp's top).
+if(TELEOP_BUILD_DDS)
+  add_executable(bench_record bench_record.cpp)
+  target_link_libraries(bench_record PRIVATE teleop::dds teleop::idl teleop::mcap teleop::runtime
+    Threads::Threads teleop_warnings)
+  target_compile_definitions(bench_record PRIVATE
+    TELEOP_DDS_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config/fastdds"
+    TELEOP_RECORD_BIN="$<TARGET_FILE:teleop_record>")
+  add_dependencies(bench_record teleop_record)
+endif()

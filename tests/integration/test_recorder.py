@@ -166,8 +166,10 @@ class RecorderTest(unittest.TestCase):
     def tearDown(self):
         self.w.cleanup()
 
-    def validate(self, path, counts, recovered=False):
-        """validate.mjs (the MCAP reference reader) with exactly these per-topic counts."""
+    def validate(self, path, counts, recovered=False, decode_every=0):
+        """validate.mjs (the MCAP reference reader) with exactly these per-topic counts; with
+        decode_every, also every K-th message per topic decoded with the embedded schema by an
+        independent CDR/IDL implementation (returned as result["decoded_messages"])."""
         why = reference_reader_missing()
         if why:
             print(f"\nSKIP reference-reader check of {os.path.basename(path)}: {why}")
@@ -176,9 +178,16 @@ class RecorderTest(unittest.TestCase):
                 ",".join(f"{t}={n}" for t, n in sorted(counts.items()))]
         if recovered:
             args.append("--recovered")
+        decoded_path = self.w.file("decoded.json")
+        if decode_every:
+            args += ["--decode-every", str(decode_every), "--decode-out", decoded_path]
         r = subprocess.run(args, capture_output=True, text=True, timeout=300)
         self.assertEqual(r.returncode, 0, r.stderr + r.stdout)
-        return json.loads(r.stdout)
+        result = json.loads(r.stdout)
+        if decode_every:
+            with open(decoded_path) as f:
+                result["decoded_messages"] = json.load(f)
+        return result
 
     def assert_no_loss(self, rec, master, slave):
         """The recorder's loss check, and its counts against the nodes' own summaries."""
@@ -332,9 +341,41 @@ class RecorderTest(unittest.TestCase):
         self.assertEqual(len(a), len(b))
         bad = next((k for k, (x, y) in enumerate(zip(a, b)) if x != y), None)
         self.assertIsNone(bad, bad is not None and f"line {bad}: {a[bad]} != {b[bad]} (export)")
-        result = self.validate(out, recorded)
+        result = self.validate(out, recorded, decode_every=1000)
         if result is not None:
             self.assertEqual(result["compression"], ["" if compression == "none" else compression])
+            self.assertEqual(result["decoded"], sum(recorded.values()))
+            self.assert_decoded_equals_node_csvs(result["decoded_messages"], node_csv, dur)
+
+    def assert_decoded_equals_node_csvs(self, decoded, node_csv, dur):
+        """Messages decoded by the independent reader hold exactly what each node logged in its
+        own CSV at that tick (telemetry), and the estimates it sent (state)."""
+        fields = {"true_position_m": ("xm", "xs"), "position_hat_m": ("xm_hat", "xs_hat"),
+                  "true_velocity_m_per_s": ("vm", "vs"),
+                  "velocity_hat_m_per_s": ("vm_hat", "vs_hat"),
+                  "true_force_N": ("Fh", "Fe"), "force_hat_N": ("Fh_hat", "Fe_hat"),
+                  "command_N": ("um", "us")}
+        for side, (prefix, path) in enumerate((("master", node_csv[0]), ("slave", node_csv[1]))):
+            header, rows = read_csv(path)
+            by_tick = {int(r[header.index("tick")]): r for r in rows}
+            col = lambda r, name: float(r[header.index(name)])  # noqa: E731
+            telemetry = decoded[f"teleop/{prefix}_telemetry"]
+            self.assertEqual([int(m["seq"]) for m in telemetry], list(range(0, dur * 1000, 1000)))
+            for m in telemetry:
+                row = by_tick[int(m["seq"])]
+                self.assertEqual(m["role"], side)
+                self.assertEqual(m["axes"], 1)
+                for field, names in fields.items():
+                    self.assertEqual(m[field][0], col(row, names[side]), f"{prefix} {field}")
+                if side == 1:
+                    self.assertEqual(m["sliding_variable"][0], col(row, "s_hat"))
+                self.assertEqual(int(m["stamp_ns"]), int(row[header.index("stamp_ns")]))
+            state = decoded[f"teleop/{prefix}_state"]
+            self.assertEqual(len(state), dur)
+            for m in state:
+                row = by_tick[int(m["seq"])]
+                self.assertEqual(m["position_hat_m"][0], col(row, ("xm_hat", "xs_hat")[side]))
+                self.assertEqual(int(m["stamp_ns"]), int(row[header.index("stamp_ns")]))
 
     # -- 3: a killed recorder leaves a readable file ------------------------------------------
 

@@ -3,6 +3,7 @@
 // @mcap/nodejs; @mcap/support for the zstd/lz4 decompressors). Install with tests/mcap/install.sh.
 //
 //   node tests/mcap/validate.mjs FILE [--expect-counts topic=N,...] [--recovered]
+//                                     [--decode-every K --decode-out OUT.json]
 //
 // Default (a closed file): McapIndexedReader over a FileHandleReadable reads the footer and the
 // summary (checking the summary CRC), then every message through the chunk indexes with chunk
@@ -14,16 +15,27 @@
 // missing summary/footer is accepted, every record before the cut must parse, and every message
 // must follow its Channel record.
 //
+// --decode-every K: every message whose channel is `cdr` with an `omgidl` schema is decoded
+// with that schema's own text (@foxglove/omgidl-parser + @foxglove/omgidl-serialization, not
+// the recorder's code); a message that does not decode fails the check. Every K-th message of
+// each topic (0, K, 2K, ...) is written, decoded, to --decode-out as {topic: [message, ...]}
+// (64-bit integers as strings, arrays as lists), for the caller to compare with what the
+// nodes logged.
+//
 // Prints a JSON summary (topics, counts, time range) and exits 0; on any inconsistency prints
 // one line "validate.mjs: FILE: reason" to stderr and exits 1 (2 for bad usage).
-import { open, readFile } from "node:fs/promises";
+import { open, readFile, writeFile } from "node:fs/promises";
 import process from "node:process";
 
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { FileHandleReadable } from "@mcap/nodejs";
 import { loadDecompressHandlers } from "@mcap/support";
+import { parseIDL } from "@foxglove/omgidl-parser";
+import { MessageReader } from "@foxglove/omgidl-serialization";
 
-const USAGE = "usage: node validate.mjs FILE [--expect-counts topic=N,...] [--recovered]";
+const USAGE =
+  "usage: node validate.mjs FILE [--expect-counts topic=N,...] [--recovered] " +
+  "[--decode-every K --decode-out OUT.json]";
 
 class Invalid extends Error {}
 const check = (ok, reason) => {
@@ -31,11 +43,15 @@ const check = (ok, reason) => {
 };
 
 function parseArgs(argv) {
-  const args = { file: undefined, expect: undefined, recovered: false };
+  const args = { file: undefined, expect: undefined, recovered: false, every: 0, out: undefined };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     if (a === "--recovered") {
       args.recovered = true;
+    } else if (a === "--decode-every" && i + 1 < argv.length && /^[1-9]\d*$/.test(argv[i + 1])) {
+      args.every = Number(argv[++i]);
+    } else if (a === "--decode-out" && i + 1 < argv.length) {
+      args.out = argv[++i];
     } else if (a === "--expect-counts" && i + 1 < argv.length) {
       args.expect = new Map();
       for (const item of argv[++i].split(",").filter((s) => s.length > 0)) {
@@ -49,6 +65,7 @@ function parseArgs(argv) {
       return undefined;
     }
   }
+  if ((args.every > 0) !== (args.out !== undefined)) return undefined;
   return args.file === undefined ? undefined : args;
 }
 
@@ -95,7 +112,52 @@ class Tally {
   }
 }
 
-async function validateIndexed(file, bytes, decompressHandlers) {
+/// Decodes CDR messages with their channel's OMG IDL schema; keeps every K-th per topic.
+class Decoder {
+  constructor(every, schemas, channels) {
+    this.every = every;
+    this.schemas = schemas;
+    this.channels = channels;
+    this.readers = new Map();
+    this.seen = new Map();
+    this.kept = {};
+    this.decoded = 0;
+  }
+  add(message) {
+    if (this.every === 0) return;
+    const channel = this.channels.get(message.channelId);
+    const schema = this.schemas.get(channel.schemaId);
+    if (channel.messageEncoding !== "cdr" || schema === undefined || schema.encoding !== "omgidl") {
+      return;
+    }
+    let reader = this.readers.get(schema.id);
+    if (reader === undefined) {
+      try {
+        reader = new MessageReader(schema.name, parseIDL(new TextDecoder().decode(schema.data)));
+      } catch (e) {
+        throw new Invalid(`schema ${schema.id} (${schema.name}) does not parse as OMG IDL: ${e.message}`);
+      }
+      this.readers.set(schema.id, reader);
+    }
+    let value;
+    try {
+      value = reader.readMessage(message.data);
+    } catch (e) {
+      throw new Invalid(`a ${channel.topic} message (sequence ${message.sequence}) does not decode ` +
+        `with its schema ${schema.name}: ${e.message}`);
+    }
+    this.decoded += 1;
+    const index = this.seen.get(channel.topic) ?? 0;
+    this.seen.set(channel.topic, index + 1);
+    if (index % this.every === 0) (this.kept[channel.topic] ??= []).push(value);
+  }
+  json() {
+    return JSON.stringify(this.kept, (_, x) =>
+      typeof x === "bigint" ? x.toString() : ArrayBuffer.isView(x) ? Array.from(x) : x);
+  }
+}
+
+async function validateIndexed(file, bytes, decompressHandlers, every) {
   const MAGIC = [0x89, 0x4d, 0x43, 0x41, 0x50, 0x30, 0x0d, 0x0a];
   check(bytes.length > 0, "empty file");
   const tail = bytes.subarray(Math.max(0, bytes.length - 8));
@@ -104,14 +166,17 @@ async function validateIndexed(file, bytes, decompressHandlers) {
   const handle = await open(file, "r");
   let reader;
   const tally = new Tally();
+  let decoder;
   try {
     reader = await McapIndexedReader.Initialize({
       readable: new FileHandleReadable(handle),
       decompressHandlers,
     });
+    decoder = new Decoder(every, reader.schemasById, reader.channelsById);
     for await (const m of reader.readMessages({ validateCrcs: true })) {
       check(reader.channelsById.has(m.channelId), `message on channel ${m.channelId}, not in the summary`);
       tally.add(m);
+      decoder.add(m);
     }
   } finally {
     await handle.close();
@@ -190,16 +255,18 @@ async function validateIndexed(file, bytes, decompressHandlers) {
     chunks: reader.chunkIndexes.length,
     compression: [...new Set(reader.chunkIndexes.map((c) => c.compression))],
     tally,
+    decoder,
     channels: reader.channelsById,
   };
 }
 
-function validateRecovered(bytes, decompressHandlers) {
+function validateRecovered(bytes, decompressHandlers, every) {
   const stream = new McapStreamReader({ decompressHandlers, validateCrcs: true });
   stream.append(bytes);
   const channels = new Map();
   const schemas = new Map();
   const tally = new Tally();
+  const decoder = new Decoder(every, schemas, channels);
   let header;
   let dataEnd = false;
   for (let r; (r = stream.nextRecord()) !== undefined; ) {
@@ -217,6 +284,7 @@ function validateRecovered(bytes, decompressHandlers) {
       case "Message":
         check(channels.has(r.channelId), `message on channel ${r.channelId} before its Channel record`);
         tally.add(r);
+        decoder.add(r);
         break;
       case "DataEnd":
         dataEnd = true;
@@ -234,6 +302,7 @@ function validateRecovered(bytes, decompressHandlers) {
     data_end: dataEnd,
     unparsed_tail_bytes: stream.bytesRemaining(),
     tally,
+    decoder,
     channels,
   };
 }
@@ -248,8 +317,8 @@ async function main() {
     const bytes = new Uint8Array(await readFile(args.file));
     const decompressHandlers = await loadDecompressHandlers();
     const result = args.recovered
-      ? validateRecovered(bytes, decompressHandlers)
-      : await validateIndexed(args.file, bytes, decompressHandlers);
+      ? validateRecovered(bytes, decompressHandlers, args.every)
+      : await validateIndexed(args.file, bytes, decompressHandlers, args.every);
     const topics = result.tally.byTopic(result.channels);
     if (args.expect !== undefined) {
       for (const [topic, n] of args.expect) {
@@ -260,7 +329,8 @@ async function main() {
         check(args.expect.has(topic), `unexpected topic ${topic} (${n} messages)`);
       }
     }
-    const { tally, channels, ...rest } = result;
+    const { tally, channels, decoder, ...rest } = result;
+    if (args.out !== undefined) await writeFile(args.out, decoder.json());
     console.log(JSON.stringify({
       file: args.file,
       ...rest,
@@ -268,6 +338,7 @@ async function main() {
       topics: Object.fromEntries([...topics].map(([t, n]) => [t, Number(n)])),
       start_ns: tally.start?.toString() ?? null,
       end_ns: tally.end?.toString() ?? null,
+      decoded: decoder.decoded,
     }));
   } catch (e) {
     const reason = (e instanceof Error ? e.message : String(e)).replace(/\s+/g, " ").trim();

@@ -101,20 +101,27 @@ struct Stream {
   std::uint64_t first_seq = 0, last_seq = 0;
   std::int64_t first_stamp = 0, last_stamp = 0;
   bool ordered = true;
-  std::vector<std::int64_t> spacing_ns;  // stamp differences of consecutive ticks
+  // Least-squares fit of stamp against tick (relative to the first): its slope is the period.
+  double fit_n = 0, fit_k = 0, fit_t = 0, fit_kk = 0, fit_kt = 0;
   // Lock-step stamps are exactly seq * period_ns.
   bool lockstep = true;
   std::int64_t lockstep_period_ns = 0;
 
   void add(const msg::Telemetry& t) {
     if (count > 0 && t.seq() <= last_seq) ordered = false;
-    if (count > 0 && t.seq() == last_seq + 1) spacing_ns.push_back(t.stamp_ns() - last_stamp);
     if (count == 0) {
       first_seq = t.seq();
       first_stamp = t.stamp_ns();
     }
     last_seq = t.seq();
     last_stamp = t.stamp_ns();
+    const double k = static_cast<double>(t.seq() - first_seq);
+    const double ts = static_cast<double>(t.stamp_ns() - first_stamp);
+    fit_n += 1.0;
+    fit_k += k;
+    fit_t += ts;
+    fit_kk += k * k;
+    fit_kt += k * ts;
     ++count;
     ++sessions[t.session()];
     if (axes == 0) axes = t.axes();
@@ -285,17 +292,17 @@ int runExport(const std::string& path, const std::string& csv_path, double perio
         period_s = static_cast<double>(streams[0].lockstep_period_ns) / 1e9;
         period_from = "lock-step stamps";
       } else {
-        // Real time: stamps are each tick's CLOCK_MONOTONIC wake-up on absolute deadlines, so
-        // the median spacing of consecutive ticks, rounded to the microsecond, is the control
-        // period (the mean would take in a late first tick or a stall).
-        Stream& s =
-            streams[0].spacing_ns.size() >= streams[1].spacing_ns.size() ? streams[0] : streams[1];
-        if (s.spacing_ns.empty()) {
+        // Real time: stamps are each tick's CLOCK_MONOTONIC wake-up, on absolute deadlines
+        // k * period plus the wake-up lateness. The least-squares slope of stamp against tick,
+        // rounded to the microsecond, is the period: a late first tick or a stall moves it by
+        // nanoseconds (mean or median spacings of a noisy VM were off by a microsecond).
+        const Stream& s = streams[0].fit_n >= streams[1].fit_n ? streams[0] : streams[1];
+        const double var_k = s.fit_kk - s.fit_k * s.fit_k / s.fit_n;
+        if (s.fit_n < 2.0 || !(var_k > 0.0)) {
           throw BadRecording("cannot infer the control period from a single tick: give --period");
         }
-        auto mid = s.spacing_ns.begin() + static_cast<std::ptrdiff_t>(s.spacing_ns.size() / 2);
-        std::nth_element(s.spacing_ns.begin(), mid, s.spacing_ns.end());
-        const double us = std::round(static_cast<double>(*mid) / 1000.0);
+        const double slope_ns = (s.fit_kt - s.fit_k * s.fit_t / s.fit_n) / var_k;
+        const double us = std::round(slope_ns / 1000.0);
         if (!(us >= 1.0)) {
           throw BadRecording("cannot infer the control period from the stamps: give --period");
         }
