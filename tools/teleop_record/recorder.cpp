@@ -16,6 +16,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -103,6 +104,13 @@ class Topic {
   /// The reader's actual QoS, as channel metadata.
   [[nodiscard]] virtual std::map<std::string, std::string> qosMetadata() const = 0;
   [[nodiscard]] virtual const char* typeName() const = 0;
+  /// Whether this topic's reader has matched a writer of the participant `peer`.
+  [[nodiscard]] virtual bool matchedParticipant(const dds::ParticipantKey& peer) const = 0;
+  /// Status topics: the participant and session of the last Status received.
+  [[nodiscard]] virtual bool lastSender(dds::ParticipantKey& /*key*/,
+                                        std::uint32_t& /*session*/) const {
+    return false;
+  }
 
   [[nodiscard]] const std::string& name() const { return name_; }
   [[nodiscard]] const Counts& counts() const { return counts_; }
@@ -177,6 +185,15 @@ class TypedTopic final : public Topic {
     };
   }
   [[nodiscard]] const char* typeName() const override { return type_.getName(); }
+  [[nodiscard]] bool matchedParticipant(const dds::ParticipantKey& peer) const override {
+    return reader_ != nullptr && reader_->matchedParticipant(peer);
+  }
+  [[nodiscard]] bool lastSender(dds::ParticipantKey& key, std::uint32_t& session) const override {
+    const std::lock_guard<std::mutex> lock(sender_mutex_);
+    key = sender_key_;
+    session = sender_session_;
+    return sender_known_;
+  }
 
  private:
   struct Item {
@@ -195,6 +212,12 @@ class TypedTopic final : public Topic {
       in_.publish_time_ns = nonNegative(s.stamp_ns());
     }
     in_.sequence = info.sample_identity.sequence_number().low;  // the DDS writer's counter
+    if constexpr (std::is_same_v<Sample, msg::Status>) {
+      const std::lock_guard<std::mutex> lock(sender_mutex_);  // status rate: a few per second
+      sender_key_ = dds::participantOf(info.publication_handle);
+      sender_session_ = s.session();
+      sender_known_ = true;
+    }
     in_.sample = s;
     if (!queue_.push(in_)) overflow_.fetch_add(1, std::memory_order_relaxed);
   }
@@ -207,6 +230,10 @@ class TypedTopic final : public Topic {
   OnStatus on_written_;
   std::unique_ptr<dds::Reader<PubSub>> reader_;
   fdds::DataReader* data_reader_ = nullptr;
+  mutable std::mutex sender_mutex_;
+  dds::ParticipantKey sender_key_{};
+  std::uint32_t sender_session_ = 0;
+  bool sender_known_ = false;
 };
 
 const char* modeName(msg::Mode m) {
@@ -234,7 +261,9 @@ std::string megabytes(std::uint64_t bytes) {
 class Recorder {
  public:
   Recorder(const RecordOptions& o, dds::Participant& participant, mcap::Writer& writer)
-      : opt_(o), writer_(writer) {
+      : opt_(o),
+        writer_(writer),
+        ready_writer_(participant, "teleop/recorder_status", "status_writer") {
     const std::size_t cap = o.queue_capacity;
     auto on_status = [this](const Topic& t, const msg::Status& s) { onStatus(t, s); };
     topics_.push_back(std::make_unique<TypedTopic<msg::MasterStatePubSubType>>(
@@ -269,7 +298,12 @@ class Recorder {
     std::thread thread([this] { writerThread(); });
     const std::int64_t limit =
         opt_.duration_s > 0.0 ? start + std::llround(opt_.duration_s * 1e9) : INT64_MAX;
+    std::int64_t next_announce = start;
     while (!g_stop.load() && !done_.load() && monotonicNs() < limit) {
+      if (monotonicNs() >= next_announce) {
+        announceReady();
+        next_announce = monotonicNs() + 50'000'000;
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     if (g_stop.load()) {
@@ -352,13 +386,31 @@ class Recorder {
  private:
   static std::size_t roleOf(const Topic& t) { return t.name() == kMasterStatus ? 0 : 1; }
 
+  /// For each node whose state and telemetry writers our readers have matched (known from its
+  /// Status's sender), says READY for its session on teleop/recorder_status: a node started
+  /// with --wait-for-recorder holds tick 0 until then. Repeated, since the topic keeps one.
+  void announceReady() {
+    for (std::size_t role = 0; role < 2; ++role) {
+      dds::ParticipantKey key{};
+      std::uint32_t session = 0;
+      if (!topics_[4 + role]->lastSender(key, session)) continue;
+      if (!topics_[role]->matchedParticipant(key) || !topics_[2 + role]->matchedParticipant(key)) {
+        continue;
+      }
+      msg::Status ready;
+      ready.role(role == 0 ? msg::Role::MASTER : msg::Role::SLAVE);
+      ready.mode(msg::Mode::READY);
+      ready.session(session);
+      ready_writer_.write(ready);
+    }
+  }
+
   // Writer thread (called from TypedTopic::drain).
   void onStatus(const Topic& t, const msg::Status& s) {
     const std::size_t role = roleOf(t);
     if (seen_session_[role] != s.session()) {
-      // A node's Status reaching the recorder means its writers and the recorder's readers
-      // have matched both ways (discovery sends each participant's endpoints in order, and the
-      // status endpoints come last on both sides): from here on nothing it publishes is missed.
+      // A new node session. Its per-tick writers and our readers may still be matching:
+      // announceReady() tells a node started with --wait-for-recorder when they have.
       seen_session_[role] = s.session();
       std::fprintf(stderr, "%steleop_record: %s seen: session %08x, mode %s\n",
                    status_printed_ ? "\n" : "", role == 0 ? "master_node" : "slave_node",
@@ -455,7 +507,8 @@ class Recorder {
 
   const RecordOptions& opt_;
   mcap::Writer& writer_;
-  std::vector<std::unique_ptr<Topic>> topics_;
+  dds::Writer<msg::StatusPubSubType> ready_writer_;  // teleop/recorder_status
+  std::vector<std::unique_ptr<Topic>> topics_;       // master/slave state, telemetry, status
   std::array<NodeFinal, 2> finals_{};
   std::array<std::uint32_t, 2> seen_session_{};  // writer thread; read by report() after the join
   std::atomic<bool> done_{false};

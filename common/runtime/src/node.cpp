@@ -335,6 +335,19 @@ class Node {
           peer_mode_.store(static_cast<int>(s.mode()));
         });
 
+    // --wait-for-recorder: teleop_record says READY for this session once its readers have
+    // matched our writers. Our writers knowing its readers is not enough: a VOLATILE reader
+    // that learns of a writer late treats what was written before as lost.
+    std::optional<dds::Reader<msg::StatusPubSubType>> recorder_status_reader;
+    if (opt_.wait_for_recorder) {
+      recorder_status_reader.emplace(
+          participant, "teleop/recorder_status", "status_reader",
+          [this](const msg::Status& s, const dds::fdds::SampleInfo&) {
+            if (s.role() == Tr::kRole && s.session() == session_ && s.mode() == msg::Mode::READY) {
+              recorder_ready_.store(true);
+            }
+          });
+    }
     publishStatus(status_writer, msg::Mode::WAITING_FOR_PEER, false);
     if (!quiet()) {
       std::fprintf(stderr, "%s_node: waiting for %s on DDS domain %u (session %08x)\n", Tr::kName,
@@ -461,9 +474,11 @@ class Node {
              reader.matchedParticipant(*key);
     };
     // A recorder reads both of our per-tick topics: the state writer then has the peer's
-    // reader and one more, the telemetry writer at least one.
+    // reader and one more, the telemetry writer at least one, and the recorder says its
+    // readers know our writers.
     auto recorderMatched = [&] {
-      return !opt_.wait_for_recorder || (writer.matched() >= 2 && telemetry_writer.matched() >= 1);
+      return !opt_.wait_for_recorder ||
+             (writer.matched() >= 2 && telemetry_writer.matched() >= 1 && recorder_ready_.load());
     };
     bool peer_seen = false;  // the peer may give up first and leave: remember it was there
     if (!waitUntil([&] {
@@ -831,7 +846,8 @@ class Node {
   std::atomic<std::uint64_t> state_published_{0};
   std::atomic<std::uint64_t> telemetry_published_{0};
   std::atomic<int> peer_mode_{-1};
-  std::mutex peer_key_mutex_;  // start-up only, never the loop
+  std::atomic<bool> recorder_ready_{false};  // teleop_record's READY for our session
+  std::mutex peer_key_mutex_;                // start-up only, never the loop
   std::optional<dds::ParticipantKey> peer_key_;
   std::atomic<std::int64_t> peer_start_ns_{0};
   std::int64_t start_ns_ = 0;  // real time: the shared tick-0 deadline on this host's clock
