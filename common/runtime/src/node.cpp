@@ -367,25 +367,27 @@ class Node {
     io_stop_.store(true);
     sem_post(&io_sem_);
     io.join();
+    // The run's result is known: say it before the middleware's shutdown, which can hang.
+    summary(wall_ns, completed);
+    const int code = error_.empty() ? kExitOk : fail(error_);
+    armShutdownWatchdog(code);
     publishStatus(status_writer, msg::Mode::STOPPED, true);
     // Let the peer (and a recorder) acknowledge everything before the writers go away.
     state_writer.waitForAcks(std::chrono::milliseconds(2000));
     telemetry_writer.waitForAcks(std::chrono::milliseconds(2000));
     status_writer.waitForAcks(std::chrono::milliseconds(500));
-
-    summary(wall_ns, completed);
-    const int code = error_.empty() ? kExitOk : fail(error_);
-    armShutdownWatchdog(code);
     return code;  // the DDS entities are deleted on the way out
   }
 
-  /// Deleting the entities has been seen to hang, rarely, inside Fast DDS (after the summary,
-  /// with a peer or recorder going away at the same time). A node must never hang: if the
-  /// process is still here 10 s later, it leaves with its exit code.
+  /// Fast DDS 2.9.1 has been seen to deadlock at shutdown: wait_for_acknowledgments() against
+  /// matched_reader_remove() when the peer leaves at the same moment (gdb: the main thread and
+  /// the discovery thread each waiting for a writer mutex the other holds), and, rarely, in
+  /// deleting the entities. A node must never hang: if the process is still here 10 s after
+  /// its summary (the acknowledgement waits take at most 4.5 s), it leaves with its exit code.
   static void armShutdownWatchdog(int code) {
     std::thread([code] {
       std::this_thread::sleep_for(std::chrono::seconds(10));
-      const char msg[] = "node: deleting the DDS entities hung for 10 s; exiting anyway\n";
+      const char msg[] = "node: the DDS middleware's shutdown hung for 10 s; exiting anyway\n";
       const ssize_t ignored = ::write(2, msg, sizeof msg - 1);
       static_cast<void>(ignored);
       _exit(code);
