@@ -3,15 +3,24 @@
 //
 // Run (the binary is <build>/benchmarks/bench_link; about 2 x seconds + set-up):
 //   bench_link [--seconds 10] [--rate 1000] [--profile FILE] [--participant-profile NAME]
-//              [--qos FILE] [--best-effort] [--shm] [--domain N (13)]
+//              [--qos FILE] [--best-effort] [--shm] [--secure CERT_DIR] [--domain N (13)]
 //   bench_link                 reliable (qos.xml state_writer/state_reader) over loopback.xml
 //   bench_link --best-effort   the same QoS with BEST_EFFORT (profiles written to /tmp)
 //   bench_link --shm           shared-memory transport only (participant profile written to
 //                              /tmp: SHM, useBuiltinTransports false), reliable unless
 //                              --best-effort too; /dev/shm is checked before and after
-// Both links run in the same run, each for --seconds at --rate, alternating in 1 s blocks
-// (UDP, DDS, UDP, ...) so that both see the same background load; the echo children of both
-// are forked before the parent touches Fast DDS or starts a thread:
+//   bench_link --secure DIR    adds a third link in the same run: DDS Security with the
+//                              identities of scripts/make_certs.sh DIR (the sender is 'master',
+//                              DIR/master.xml; the echo child 'slave', DIR/slave.xml), on topics
+//                              teleop/master_bench_ping and teleop/slave_bench_pong (the
+//                              governance covers teleop/* only; master may publish teleop/master_*,
+//                              slave teleop/slave_*), on domain N + 1. Same QoS as the plain link
+//                              (--best-effort applies to both); not with --shm. DIR/master.xml
+//                              defines the same participant profile name as loopback.xml, so the
+//                              sender loads a copy under another name (written to /tmp).
+// All links run in the same run, each for --seconds at --rate, alternating in 1 s blocks
+// (UDP, DDS, [DDS secure,] UDP, ...) so that all see the same background load; the echo
+// children of all are forked before the parent touches Fast DDS or starts a thread:
 //   UDP    two UDP sockets on 127.0.0.1, the echo side in a fork()ed child. The parent sends a
 //          296-byte datagram (seq, CLOCK_MONOTONIC send stamp, padding) every period from a
 //          clock_nanosleep(TIMER_ABSTIME) loop; the child stamps the arrival, puts it in the
@@ -28,7 +37,7 @@
 //             DDS the arrival is when the Reader's listener runs (what the node calls arrival).
 //   RTT/2     (parent's echo arrival - sender stamp) / 2.
 //   lost      samples whose echo never came back (within 2 s of the end).
-//   ratio     DDS / UDP of the p50 and the p99 of each figure.
+//   ratio     DDS / UDP of the p50 and the p99 of each figure (and secure / plain DDS).
 //   send call the duration of sendto() / DataWriter::write() (SYNCHRONOUS: the send happens in
 //             the call).
 // Exit status: 0 done, 1 runtime failure (e.g. the peer never matched within 10 s), 2 bad
@@ -63,6 +72,7 @@
 #include <exception>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <memory>
 #include <set>
 #include <stdexcept>
@@ -554,14 +564,18 @@ class UdpLink {
 struct DdsSetup {
   std::vector<std::string> files;  // loaded in order: QoS first, then the participant's
   std::string participant_profile;
+  std::vector<std::string> echo_files;   // the echo child's, if not the same (--secure)
+  std::string echo_participant_profile;  // the echo child's, if not the same
   std::string writer_profile;
   std::string reader_profile;
+  std::string ping_topic = "bench/ping";
+  std::string pong_topic = "bench/pong";
   std::uint32_t domain = 13;
 };
 
-void loadAll(const DdsSetup& setup) {
+void loadAll(const std::vector<std::string>& files) {
   teleop::dds::configureMiddlewareLog();
-  for (const std::string& f : setup.files) teleop::dds::loadProfiles(f);
+  for (const std::string& f : files) teleop::dds::loadProfiles(f);
 }
 
 using Ping = teleop::dds::Writer<msg::MasterStatePubSubType>;
@@ -573,12 +587,15 @@ int ddsEcho(const DdsSetup& setup, int ctl, int status) {
   std::uint64_t echoed = 0;
   std::atomic<std::uint64_t> failures{0};
   try {
-    loadAll(setup);
-    teleop::dds::Participant participant(setup.domain, setup.participant_profile,
+    loadAll(setup.echo_files.empty() ? setup.files : setup.echo_files);
+    teleop::dds::Participant participant(setup.domain,
+                                         setup.echo_participant_profile.empty()
+                                             ? setup.participant_profile
+                                             : setup.echo_participant_profile,
                                          "bench_link_echo");
-    Ping pong(participant, "bench/pong", setup.writer_profile);
+    Ping pong(participant, setup.pong_topic, setup.writer_profile);
     std::atomic<std::uint64_t> count{0};
-    Pong ping(participant, "bench/ping", setup.reader_profile,
+    Pong ping(participant, setup.ping_topic, setup.reader_profile,
               [&](const msg::MasterState& in, const fdds::SampleInfo&) {
                 const std::int64_t now = monotonicNs();
                 msg::MasterState echo = in;
@@ -619,12 +636,12 @@ class DdsLink {
   DdsLink& operator=(const DdsLink&) = delete;
 
   void start(std::int64_t period_ns) {
-    loadAll(setup_);
+    loadAll(setup_.files);
     participant_ = std::make_unique<teleop::dds::Participant>(
         setup_.domain, setup_.participant_profile, "bench_link_ping");
     const std::size_t n = stamps.size();
     pong_ = std::make_unique<Pong>(
-        *participant_, "bench/pong", setup_.reader_profile,
+        *participant_, setup_.pong_topic, setup_.reader_profile,
         [this, n](const msg::MasterState& in, const fdds::SampleInfo&) {
           const std::int64_t now = monotonicNs();
           const std::uint64_t seq = in.seq();
@@ -638,7 +655,7 @@ class DdsLink {
             stamps.received.fetch_add(1);
           }
         });
-    ping_ = std::make_unique<Ping>(*participant_, "bench/ping", setup_.writer_profile);
+    ping_ = std::make_unique<Ping>(*participant_, setup_.ping_topic, setup_.writer_profile);
 
     const std::string ready = child_->readLine(kMatchTimeoutMs);
     if (ready.rfind("E ", 0) == 0) throw teleop::dds::DdsError("echo child: " + ready.substr(2));
@@ -796,11 +813,31 @@ std::string shmXml() {
          "</dds>\n";
 }
 
+/// The text of the profile file `path` with its participant profile `name` renamed to
+/// `renamed` (and not the default profile): a make_certs.sh identity's profile uses the name of
+/// loopback.xml's, and one process cannot load both under one name.
+std::string renamedParticipantProfile(const std::string& path, const std::string& name,
+                                      const std::string& renamed) {
+  std::ifstream in(path);
+  if (!in) throw teleop::dds::DdsError(path + ": cannot open DDS profile file");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string from = "profile_name=\"" + name + "\"";
+  const auto at = text.find(from);
+  if (at == std::string::npos) {
+    throw teleop::dds::DdsError(path + ": no participant profile '" + name + "'");
+  }
+  text.replace(at, from.size(), "profile_name=\"" + renamed + "\"");
+  const std::string default_attr = " is_default_profile=\"true\"";
+  const auto d = text.find(default_attr);
+  if (d != std::string::npos) text.erase(d, default_attr.size());
+  return text;
+}
+
 void usage() {
   std::fprintf(stderr,
                "usage: bench_link [--seconds S (10)] [--rate HZ (1000)] [--profile FILE]\n"
                "                  [--participant-profile NAME (teleop_participant)] [--qos FILE]\n"
-               "                  [--best-effort] [--shm] [--domain N (13)]\n");
+               "                  [--best-effort] [--shm] [--secure CERT_DIR] [--domain N (13)]\n");
 }
 
 bool parseDouble(const char* text, double& out) {
@@ -829,11 +866,13 @@ int main(int argc, char** argv) {
   bool best_effort = false;
   bool shm = false;
   bool profile_given = false;
+  std::string secure_dir;
   std::uint32_t domain = 13;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool valued = arg == "--seconds" || arg == "--rate" || arg == "--profile" ||
-                        arg == "--qos" || arg == "--domain" || arg == "--participant-profile";
+                        arg == "--qos" || arg == "--domain" || arg == "--participant-profile" ||
+                        arg == "--secure";
     if (valued && i + 1 >= argc) {
       std::fprintf(stderr, "bench_link: %s needs a value\n", arg.c_str());
       return kExitUsage;
@@ -872,6 +911,8 @@ int main(int argc, char** argv) {
       best_effort = true;
     } else if (arg == "--shm") {
       shm = true;
+    } else if (arg == "--secure") {
+      secure_dir = argv[++i];
     } else {
       std::fprintf(stderr, "bench_link: unknown argument '%s' (see --help)\n", arg.c_str());
       return kExitUsage;
@@ -879,6 +920,16 @@ int main(int argc, char** argv) {
   }
   if (shm && profile_given) {
     std::fprintf(stderr, "bench_link: --shm and --profile are exclusive\n");
+    return kExitUsage;
+  }
+  const bool secure = !secure_dir.empty();
+  if (shm && secure) {
+    std::fprintf(stderr,
+                 "bench_link: --shm and --secure are exclusive (the secure profile is UDP)\n");
+    return kExitUsage;
+  }
+  if (secure && domain >= 232) {
+    std::fprintf(stderr, "bench_link: --secure runs on domain N + 1: N must be below 232\n");
     return kExitUsage;
   }
   const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / rate));
@@ -894,7 +945,7 @@ int main(int argc, char** argv) {
   sigemptyset(&stop_action.sa_mask);
   sigaction(SIGINT, &stop_action, nullptr);
   sigaction(SIGTERM, &stop_action, nullptr);
-  alarm(static_cast<unsigned>(3.0 * seconds + 120.0));
+  alarm(static_cast<unsigned>((secure ? 4.0 : 3.0) * seconds + 120.0));
   prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);
   const std::set<std::string> shm_before = listDevShm();
 
@@ -925,19 +976,45 @@ int main(int argc, char** argv) {
                                           : std::string(TELEOP_DDS_CONFIG_DIR "/loopback.xml"));
       setup.participant_profile = participant_profile;
     }
-    for (const std::string& f : setup.files) {
-      if (!std::ifstream(f)) {
-        std::fprintf(stderr, "bench_link: %s: cannot open DDS profile file\n", f.c_str());
-        return kExitUsage;
+    // --secure: the same QoS files, make_certs.sh's 'master' for the sender (its profile
+    // renamed, beside loopback.xml's) and 'slave' for the echo child, on teleop/ topics that
+    // their permissions grant, on the next domain.
+    DdsSetup secure_setup;
+    std::unique_ptr<TempFile> secure_xml;
+    if (secure) {
+      const std::string master_xml = secure_dir + "/master.xml";
+      const std::string slave_xml = secure_dir + "/slave.xml";
+      secure_xml = std::make_unique<TempFile>(
+          "secure_master",
+          renamedParticipantProfile(master_xml, participant_profile, "bench_secure_participant"));
+      secure_setup = setup;
+      secure_setup.files.back() = secure_xml->path();
+      secure_setup.participant_profile = "bench_secure_participant";
+      secure_setup.echo_files = setup.files;
+      secure_setup.echo_files.back() = slave_xml;
+      secure_setup.echo_participant_profile = participant_profile;
+      secure_setup.ping_topic = "teleop/master_bench_ping";
+      secure_setup.pong_topic = "teleop/slave_bench_pong";
+      secure_setup.domain = domain + 1;
+    }
+    for (const auto* files : {&setup.files, &secure_setup.files, &secure_setup.echo_files}) {
+      for (const std::string& f : *files) {
+        if (!std::ifstream(f)) {
+          std::fprintf(stderr, "bench_link: %s: cannot open DDS profile file\n", f.c_str());
+          return kExitUsage;
+        }
       }
     }
 
-    // Both children first (fork before this process touches Fast DDS or starts a thread),
-    // then alternate 1 s blocks of UDP and DDS so both links see the same background load.
+    // Every child first (fork before this process touches Fast DDS or starts a thread), then
+    // alternate 1 s blocks of UDP, DDS (and secure DDS) so all links see the same load.
     UdpLink udp_link(n);
     DdsLink dds_link(setup, n);
+    std::unique_ptr<DdsLink> sec_link;
+    if (secure) sec_link = std::make_unique<DdsLink>(secure_setup, n);
     udp_link.start();
     dds_link.start(period_ns);
+    if (sec_link) sec_link->start(period_ns);
     const auto block = static_cast<std::size_t>(std::max(1LL, std::llround(rate)));
     for (std::size_t first = 0; first < n && g_stop == 0; first += block) {
       const std::size_t count = std::min(block, n - first);
@@ -945,28 +1022,38 @@ int main(int argc, char** argv) {
                 [&](std::size_t i, std::int64_t stamp) { return udp_link.send(i, stamp); });
       paceBlock(dds_link.stamps, first, count, period_ns,
                 [&](std::size_t i, std::int64_t stamp) { return dds_link.send(i, stamp); });
+      if (sec_link) {
+        paceBlock(sec_link->stamps, first, count, period_ns,
+                  [&](std::size_t i, std::int64_t stamp) { return sec_link->send(i, stamp); });
+      }
     }
     drain(udp_link.stamps, 2000);
     drain(dds_link.stamps, 2000);
+    if (sec_link) drain(sec_link->stamps, 2000);
     checkStop();
     const Figures udp = figures(udp_link.stamps);
-    struct {
+    struct DdsResult {
       Figures figures;
       std::uint64_t write_failures;
       double match_ms;
       std::size_t serialized_bytes;
       std::uint64_t pre_samples;
       std::string child_summary;
-    } dds{figures(dds_link.stamps),  dds_link.stamps.send_failures, dds_link.match_ms,
-          dds_link.serialized_bytes, dds_link.pre_samples,          dds_link.finish()};
+    };
+    auto result = [](DdsLink& link) {
+      return DdsResult{figures(link.stamps),  link.stamps.send_failures, link.match_ms,
+                       link.serialized_bytes, link.pre_samples,          link.finish()};
+    };
+    const DdsResult dds = result(dds_link);
+    const DdsResult sec = sec_link ? result(*sec_link) : DdsResult{};
     udp_link.finish();
 
     utsname un{};
     uname(&un);
     std::printf(
         "bench_link: %.0f Hz, %.1f s per link (%zu samples, the first %zu dropped), "
-        "UDP and DDS alternating in 1 s blocks, DDS domain %u\n",
-        rate, seconds, n, kWarmup, domain);
+        "UDP, DDS%s alternating in 1 s blocks, DDS domain %u\n",
+        rate, seconds, n, kWarmup, secure ? ", DDS secure" : "", domain);
     std::printf("  CPU %s, %ld online CPUs, kernel %s\n", cpuModel().c_str(),
                 sysconf(_SC_NPROCESSORS_ONLN), un.release);
     std::printf("  UDP: 296-byte datagrams on 127.0.0.1, echoed by a forked child\n");
@@ -977,6 +1064,15 @@ int main(int argc, char** argv) {
         dds.serialized_bytes, transport.c_str(), setup.writer_profile.c_str(),
         setup.reader_profile.c_str(), best_effort ? "BEST_EFFORT" : "qos.xml", dds.match_ms,
         static_cast<unsigned long long>(dds.pre_samples));
+    if (secure) {
+      std::printf(
+          "  DDS secure: the same, on domain %u, teleop/master_bench_ping -> "
+          "teleop/slave_bench_pong, sender %s/master.xml, echo %s/slave.xml (PKI-DH, "
+          "Access-Permissions, AES-GCM-GMAC; the governance's protection kinds); matched in "
+          "%.0f ms, first echo after %llu unmeasured samples\n",
+          domain + 1, secure_dir.c_str(), secure_dir.c_str(), sec.match_ms,
+          static_cast<unsigned long long>(sec.pre_samples));
+    }
     std::printf("\n  %-26s %7s %6s | %8s %8s %9s | %8s %8s %9s   [us]\n", "", "samples", "lost",
                 "1-way p50", "p99", "max", "RTT/2 p50", "p99", "max");
     printRow("UDP raw sockets", udp);
@@ -988,6 +1084,19 @@ int main(int argc, char** argv) {
                 ratio(dds.figures.one_way.p99, udp.one_way.p99), "",
                 ratio(dds.figures.half_rtt.p50, udp.half_rtt.p50),
                 ratio(dds.figures.half_rtt.p99, udp.half_rtt.p99));
+    if (secure) {
+      printRow((dds_name + ", secure").c_str(), sec.figures);
+      std::printf("  %-26s %14s | %7.2fx %7.2fx %9s | %7.2fx %7.2fx\n", "ratio secure DDS/UDP", "",
+                  ratio(sec.figures.one_way.p50, udp.one_way.p50),
+                  ratio(sec.figures.one_way.p99, udp.one_way.p99), "",
+                  ratio(sec.figures.half_rtt.p50, udp.half_rtt.p50),
+                  ratio(sec.figures.half_rtt.p99, udp.half_rtt.p99));
+      std::printf("  %-26s %14s | %7.2fx %7.2fx %9s | %7.2fx %7.2fx\n", "ratio secure/plain DDS",
+                  "", ratio(sec.figures.one_way.p50, dds.figures.one_way.p50),
+                  ratio(sec.figures.one_way.p99, dds.figures.one_way.p99), "",
+                  ratio(sec.figures.half_rtt.p50, dds.figures.half_rtt.p50),
+                  ratio(sec.figures.half_rtt.p99, dds.figures.half_rtt.p99));
+    }
     std::printf(
         "\n  send call p50/p99/max [us]: sendto %.1f / %.1f / %.1f, DataWriter::write "
         "%.1f / %.1f / %.1f; write failures %llu\n",
@@ -996,6 +1105,14 @@ int main(int argc, char** argv) {
         static_cast<unsigned long long>(dds.write_failures));
     std::printf("  echo child: %s\n",
                 dds.child_summary.empty() ? "(no summary)" : dds.child_summary.c_str());
+    if (secure) {
+      std::printf(
+          "  secure: DataWriter::write %.1f / %.1f / %.1f us; write failures %llu; echo child: "
+          "%s\n",
+          sec.figures.send_call.p50, sec.figures.send_call.p99, sec.figures.send_call.max,
+          static_cast<unsigned long long>(sec.write_failures),
+          sec.child_summary.empty() ? "(no summary)" : sec.child_summary.c_str());
+    }
   } catch (const teleop::dds::DdsError& e) {  // a profile problem
     std::fprintf(stderr, "bench_link: %s\n", e.what());
     return kExitUsage;

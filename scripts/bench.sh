@@ -38,7 +38,30 @@ echo "== 3. real-time loop at 1 kHz: bare clock_nanosleep vs the node's per-tick
 "$build/benchmarks/bench_loop" --seconds "$loop_s"
 "$build/benchmarks/bench_loop" --seconds "$loop_s" --fifo 20
 
-echo "== 4. one-way latency of the state topic at 1 kHz vs raw UDP ping-pong"
-"$build/benchmarks/bench_link" --seconds "$link_s"
+echo "== 4. one-way latency of the state topic at 1 kHz vs raw UDP ping-pong (plain and DDS Security)"
+# The reliable run carries a third link with the secure profile (scripts/make_certs.sh
+# identities 'master' and 'slave'), so plain and secure figures come from the same run.
+certs=$(mktemp -d /tmp/teleop-bench-certs.XXXXXX)
+trap 'rm -rf "$certs"' EXIT
+if "$root/scripts/make_certs.sh" "$certs" >/dev/null; then
+  "$build/benchmarks/bench_link" --seconds "$link_s" --secure "$certs"
+else
+  echo "(no secure link: make_certs.sh failed)"
+  "$build/benchmarks/bench_link" --seconds "$link_s"
+fi
 "$build/benchmarks/bench_link" --seconds "$link_s" --best-effort
 "$build/benchmarks/bench_link" --seconds "$link_s" --shm
+
+echo "== 5. memory: peak RSS of each node (3 s real time) beside teleop_sim, the same math in one process"
+domain=$(( (RANDOM % 200) + 20 ))
+/usr/bin/time -f "slave_node peak RSS %M KiB" "$build/slave_node/slave_node" --config "$root/config/paper.yaml" \
+  --duration 3 --domain "$domain" --quiet 2>&1 | grep "peak RSS" &
+rss_slave=$!
+/usr/bin/time -f "master_node peak RSS %M KiB" "$build/master_node/master_node" --config "$root/config/paper.yaml" \
+  --duration 3 --domain "$domain" --quiet 2>&1 | grep "peak RSS"
+wait "$rss_slave"
+/usr/bin/time -f "teleop_sim peak RSS %M KiB" "$build/tools/teleop_sim/teleop_sim" --config "$root/config/paper.yaml" \
+  --duration 3 --csv /dev/null --quiet 2>&1 | grep "peak RSS"
+
+echo "== 6. recorder: messages per second a real teleop_record keeps without loss vs the MCAP writer alone"
+"$build/benchmarks/bench_record" --seconds 5 --rates 1000,2000,4000,6000,10000

@@ -11,7 +11,7 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless
   python3 python3-numpy python3-matplotlib
   iproute2 procps clang-format
-  libzstd-dev liblz4-dev valgrind
+  libzstd-dev liblz4-dev valgrind openssl time
 )
 
 missing=()

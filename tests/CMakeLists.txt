@@ -115,6 +115,18 @@ if(TELEOP_BUILD_DDS)
     COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_recorder.py
             --bin-dir ${PROJECT_BINARY_DIR} --compressions ${_teleop_mcap_compressions})
   set_tests_properties(integration.recorder PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  # DDS Security (scripts/make_certs.sh identities): a secure pair runs the paper scenario; a
+  # participant without credentials, with another CA's certificate, or without permission
+  # (tests/tools/dds_probe) can neither read nor inject. Skipped (77) only without openssl.
+  add_executable(dds_probe tools/dds_probe.cpp)
+  target_link_libraries(dds_probe PRIVATE teleop::dds teleop::idl CLI11::CLI11 teleop_warnings)
+  target_compile_definitions(dds_probe PRIVATE
+    TELEOP_DDS_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config/fastdds")
+  add_test(NAME integration.security
+    COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_security.py
+            --bin-dir ${PROJECT_BINARY_DIR})
+  set_tests_properties(integration.security PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
+    SKIP_RETURN_CODE 77)
 endif()
 
 # Formatting of every tracked C++ file (the root .clang-format; generated code is untracked).

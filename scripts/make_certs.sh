@@ -1,0 +1,364 @@
+#!/usr/bin/env bash
+# Test PKI and DDS Security documents for teleop-dds (Fast DDS built-in plugins: PKI-DH
+# authentication, Access-Permissions access control, AES-GCM-GMAC cryptography).
+#
+#   scripts/make_certs.sh OUT_DIR [--days N (3650)] [--force]
+#
+# Writes into OUT_DIR (created if needed; see docs/security.md for what each host gets):
+#   ca.pem, ca.key              the teleop test CA (ECDSA P-256), identity CA and permissions CA
+#                               in one. ca.key signs everything below: keep it off the robots.
+#   governance.xml, .p7s        the domain rules (and the copy signed by the CA, S/MIME)
+#   <id>/cert.pem, key.pem      an identity issued by the CA, for id = master, slave, recorder,
+#                               intruder (valid identity whose permissions publish nothing)
+#   <id>/permissions.xml, .p7s  what that identity may publish and subscribe (signed by the CA)
+#   <id>.xml                    a ready Fast DDS profile for that identity: the participant
+#                               profile "teleop_participant" of config/fastdds/loopback.xml
+#                               (UDPv4 on 127.0.0.1 only, no multicast, no SHM) plus the security
+#                               properties with absolute file: URIs. Use it with --dds-profile.
+#   rogue_ca/ca.pem, ca.key     a second, unrelated CA, with its own signed governance.p7s
+#   rogue/...  , rogue.xml      an identity of that other CA (same subject name as master, full
+#                               permissions under its own CA): what an attacker with its own PKI has
+#
+# Idempotent: existing keys and certificates are kept while they verify against their CA (and
+# the key matches); documents are re-signed only when their content changed. --force issues
+# everything anew. Needs openssl (one-line error and exit 1 without it); bad arguments exit 2.
+set -euo pipefail
+
+die() { echo "make_certs.sh: $1" >&2; exit "${2:-1}"; }
+
+out=""
+days=3650
+force=0
+while (( $# )); do
+  case $1 in
+    --days) [[ $# -ge 2 && $2 =~ ^[1-9][0-9]{0,4}$ ]] || die "--days needs a number of days" 2
+            days=$2; shift ;;
+    --force) force=1 ;;
+    -h|--help) sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -*) die "unknown option '$1' (see --help)" 2 ;;
+    *) [[ -z $out ]] || die "one OUT_DIR only (got '$out' and '$1')" 2
+       out=$1 ;;
+  esac
+  shift
+done
+[[ -n $out ]] || die "usage: make_certs.sh OUT_DIR [--days N] [--force]" 2
+command -v openssl >/dev/null 2>&1 ||
+  die "openssl not found (Debian: apt-get install openssl)"
+mkdir -p "$out" || die "cannot create '$out'"
+out=$(cd "$out" && pwd)
+# The paths go into XML text and file: URIs unescaped.
+[[ $out != *[\&\<\>\"\'\ ]* ]] || die "OUT_DIR '$out' must not contain spaces, quotes, & < or >" 2
+
+umask 077
+log() { echo "make_certs.sh: $*"; }
+quiet() {  # run openssl quietly; on failure print its message in one line
+  local msg
+  if ! msg=$("$@" 2>&1 >/dev/null); then
+    die "$(basename "$1") $2 failed: $(echo "$msg" | tr '\n' ' ' | cut -c1-300)"
+  fi
+}
+
+new_key() { quiet openssl genpkey -algorithm EC -pkeyopt ec_paramgen_curve:P-256 -out "$1"; }
+
+# make_ca DIR SUBJECT
+make_ca() {
+  local dir=$1 subj=$2
+  mkdir -p "$dir"
+  if (( !force )) && [[ -s $dir/ca.key && -s $dir/ca.pem ]] &&
+     openssl x509 -in "$dir/ca.pem" -noout -checkend 86400 >/dev/null 2>&1; then
+    return
+  fi
+  new_key "$dir/ca.key"
+  quiet openssl req -x509 -new -key "$dir/ca.key" -sha256 -days "$days" -subj "$subj" \
+    -addext "basicConstraints=critical,CA:TRUE" \
+    -addext "keyUsage=critical,keyCertSign,cRLSign,digitalSignature" -out "$dir/ca.pem"
+  chmod 644 "$dir/ca.pem"
+  log "issued CA $subj ($dir/ca.pem)"
+  # A new CA invalidates what the old one signed.
+  rm -f "$dir"/*.p7s
+}
+
+pubkey() { openssl pkey -in "$1" -pubout 2>/dev/null || true; }
+certkey() { openssl x509 -in "$1" -noout -pubkey 2>/dev/null || true; }
+
+# make_identity DIR SUBJECT CA_DIR
+make_identity() {
+  local dir=$1 subj=$2 ca=$3
+  mkdir -p "$dir"
+  if (( !force )) && [[ -s $dir/key.pem && -s $dir/cert.pem ]] &&
+     openssl verify -CAfile "$ca/ca.pem" "$dir/cert.pem" >/dev/null 2>&1 &&
+     openssl x509 -in "$dir/cert.pem" -noout -checkend 86400 >/dev/null 2>&1 &&
+     [[ "$(pubkey "$dir/key.pem")" == "$(certkey "$dir/cert.pem")" ]]; then
+    return
+  fi
+  new_key "$dir/key.pem"
+  quiet openssl req -new -key "$dir/key.pem" -subj "$subj" -out "$dir/cert.csr"
+  printf '%s\n' "basicConstraints=critical,CA:FALSE" \
+    "keyUsage=critical,digitalSignature,keyAgreement" >"$dir/cert.ext"
+  quiet openssl x509 -req -in "$dir/cert.csr" -CA "$ca/ca.pem" -CAkey "$ca/ca.key" -sha256 \
+    -days "$days" -set_serial "0x$(openssl rand -hex 16)" -extfile "$dir/cert.ext" \
+    -out "$dir/cert.pem"
+  rm -f "$dir/cert.csr" "$dir/cert.ext" "$dir/permissions.p7s"
+  chmod 644 "$dir/cert.pem"
+  log "issued $subj by $(openssl x509 -in "$ca/ca.pem" -noout -subject | sed 's/^subject=//')"
+}
+
+# sign XML P7S CA_DIR: S/MIME-sign XML into P7S unless P7S already verifies and holds XML.
+sign() {
+  local xml=$1 p7s=$2 ca=$3 held
+  if [[ -s $p7s ]] && held=$(openssl smime -verify -text -in "$p7s" -CAfile "$ca/ca.pem" \
+                              2>/dev/null | tr -d '\r') && [[ "$held" == "$(cat "$xml")" ]]; then
+    return
+  fi
+  quiet openssl smime -sign -text -in "$xml" -out "$p7s" -signer "$ca/ca.pem" \
+    -inkey "$ca/ca.key"
+  chmod 644 "$p7s"
+  log "signed $(basename "$xml") -> $p7s"
+}
+
+# write_if_changed FILE (content on stdin): keeps the file (and its mtime) when equal.
+write_if_changed() {
+  local tmp
+  tmp=$(mktemp "$1.XXXXXX")
+  cat >"$tmp"
+  chmod 644 "$tmp"
+  if [[ -f $1 ]] && cmp -s "$tmp" "$1"; then rm -f "$tmp"; else mv -f "$tmp" "$1"; fi
+}
+
+iso_date() {  # openssl's notBefore/notAfter of a cert -> the permissions' xs:dateTime
+  date -u -d "$(openssl x509 -in "$1" -noout "-$2" | cut -d= -f2-)" +%Y-%m-%dT%H:%M:%S
+}
+
+governance_xml() {
+  cat <<'EOF'
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  teleop-dds domain governance (written by scripts/make_certs.sh, signed by the permissions CA).
+  Every domain (0-232): only participants authenticated by the identity CA join (no
+  unauthenticated participants, join checked against their permissions); discovery and
+  liveliness encrypted. Topics teleop/*: discovered only over the secure channel, read and
+  write checked against each participant's permissions, every submessage (data, heartbeats,
+  acknacks, gaps) and every payload encrypted and authenticated. A topic matching no rule here
+  cannot be created at all.
+  rtps_protection_kind is NONE on purpose: with ENCRYPT (or SIGN), Debian's Fast DDS 2.9.1
+  (built with statistics and assertions) aborts a sender whose grouped datagram fills up
+  ("add_statistics_submessage: Assertion `msg->max_size >= msg->length +
+  statistics_submessage_length' failed"; 2 of 8 lock-step pairs, at start-up): it does not
+  reserve room for the whole-message encryption overhead. The topic and discovery protection
+  above cover every endpoint submessage; what whole-message protection would add is the RTPS
+  header and INFO_TS/INFO_DST. See docs/security.md.
+-->
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="omg_shared_ca_governance.xsd">
+  <domain_access_rules>
+    <domain_rule>
+      <domains>
+        <id_range><min>0</min><max>232</max></id_range>
+      </domains>
+      <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
+      <enable_join_access_control>true</enable_join_access_control>
+      <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
+      <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
+      <rtps_protection_kind>NONE</rtps_protection_kind>
+      <topic_access_rules>
+        <topic_rule>
+          <topic_expression>teleop/*</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>true</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
+          <data_protection_kind>ENCRYPT</data_protection_kind>
+        </topic_rule>
+      </topic_access_rules>
+    </domain_rule>
+  </domain_access_rules>
+</dds>
+EOF
+}
+
+# topics_block publish|subscribe PATTERN...
+topics_block() {
+  local kind=$1 t
+  shift
+  echo "        <$kind>"
+  echo "          <topics>"
+  for t in "$@"; do echo "            <topic>$t</topic>"; done
+  echo "          </topics>"
+  echo "        </$kind>"
+}
+
+# permissions_xml ID SUBJECT CERT RULES_FUNCTION
+permissions_xml() {
+  local id=$1 subject=$2 cert=$3 rules=$4
+  cat <<EOF
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- teleop-dds permissions of '$id' (written by scripts/make_certs.sh, signed by the
+     permissions CA). Valid as long as its certificate; anything not allowed is denied. -->
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="omg_shared_ca_permissions.xsd">
+  <permissions>
+    <grant name="teleop_$id">
+      <subject_name>$subject</subject_name>
+      <validity>
+        <not_before>$(iso_date "$cert" startdate)</not_before>
+        <not_after>$(iso_date "$cert" enddate)</not_after>
+      </validity>
+      <allow_rule>
+        <domains>
+          <id_range><min>0</min><max>232</max></id_range>
+        </domains>
+$($rules)
+      </allow_rule>
+      <default>DENY</default>
+    </grant>
+  </permissions>
+</dds>
+EOF
+}
+
+# Each identity publishes only its own topics. The nodes also read the recorder's status (for
+# --wait-for-recorder); the recorder reads everything and publishes only that status.
+rules_master() {
+  topics_block publish 'teleop/master_*'
+  topics_block subscribe 'teleop/slave_*' 'teleop/recorder_status'
+}
+rules_slave() {
+  topics_block publish 'teleop/slave_*'
+  topics_block subscribe 'teleop/master_*' 'teleop/recorder_status'
+}
+rules_recorder() {
+  topics_block publish 'teleop/recorder_status'
+  topics_block subscribe 'teleop/*'
+}
+rules_intruder() { topics_block subscribe 'teleop/*_status'; }  # joins, reads status, publishes nothing
+rules_rogue() {
+  topics_block publish 'teleop/*'
+  topics_block subscribe 'teleop/*'
+}
+
+# profile_xml ID CA_DIR ID_DIR GOVERNANCE_P7S: the Fast DDS profile of one identity.
+profile_xml() {
+  local id=$1 ca=$2 dir=$3 gov=$4 extra_transport="" extra_builtin=""
+  if [[ $id == recorder ]]; then
+    # As tools/teleop_record/recorder_loopback.xml: announce every 100 ms so a node started
+    # after the recorder is matched at once, and larger socket buffers (all topics, one port).
+    extra_transport="
+        <sendBufferSize>4194304</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>"
+    extra_builtin="
+          <discovery_config>
+            <leaseAnnouncement><sec>0</sec><nanosec>100000000</nanosec></leaseAnnouncement>
+          </discovery_config>"
+  fi
+  cat <<EOF
+<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  teleop-dds secure profile of '$id' (written by scripts/make_certs.sh). The participant profile
+  "teleop_participant" of config/fastdds/loopback.xml (UDPv4 bound to 127.0.0.1 only, unicast
+  discovery through initial peers on 127.0.0.1, no multicast, no shared memory, built-in
+  transports off) plus DDS Security: PKI-DH authentication, Access-Permissions, AES-GCM-GMAC.
+    ${id}_node/teleop_record ... --dds-profile $out/$id.xml
+  For hosts on a LAN see config/fastdds/secure_lan.xml and docs/security.md.
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>teleop_udp_loopback_secure</transport_id>
+        <type>UDPv4</type>$extra_transport
+        <maxInitialPeersRange>16</maxInitialPeersRange>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <participant profile_name="teleop_participant" is_default_profile="true">
+      <rtps>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>teleop_udp_loopback_secure</transport_id>
+        </userTransports>
+        <defaultUnicastLocatorList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </defaultUnicastLocatorList>
+        <builtin>$extra_builtin
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+        </builtin>
+        <propertiesPolicy>
+          <properties>
+            <property>
+              <name>dds.sec.auth.plugin</name>
+              <value>builtin.PKI-DH</value>
+            </property>
+            <property>
+              <name>dds.sec.auth.builtin.PKI-DH.identity_ca</name>
+              <value>file://$ca/ca.pem</value>
+            </property>
+            <property>
+              <name>dds.sec.auth.builtin.PKI-DH.identity_certificate</name>
+              <value>file://$dir/cert.pem</value>
+            </property>
+            <property>
+              <name>dds.sec.auth.builtin.PKI-DH.private_key</name>
+              <value>file://$dir/key.pem</value>
+            </property>
+            <property>
+              <name>dds.sec.access.plugin</name>
+              <value>builtin.Access-Permissions</value>
+            </property>
+            <property>
+              <name>dds.sec.access.builtin.Access-Permissions.permissions_ca</name>
+              <value>file://$ca/ca.pem</value>
+            </property>
+            <property>
+              <name>dds.sec.access.builtin.Access-Permissions.governance</name>
+              <value>file://$gov</value>
+            </property>
+            <property>
+              <name>dds.sec.access.builtin.Access-Permissions.permissions</name>
+              <value>file://$dir/permissions.p7s</value>
+            </property>
+            <property>
+              <name>dds.sec.crypto.plugin</name>
+              <value>builtin.AES-GCM-GMAC</value>
+            </property>
+          </properties>
+        </propertiesPolicy>
+      </rtps>
+    </participant>
+  </profiles>
+</dds>
+EOF
+}
+
+# The CAs and the governance each signs.
+make_ca "$out" "/C=XX/O=teleop-dds/CN=teleop-dds test CA"
+make_ca "$out/rogue_ca" "/C=XX/O=teleop-dds/CN=teleop-dds test CA"  # same name, other key
+governance_xml | write_if_changed "$out/governance.xml"
+sign "$out/governance.xml" "$out/governance.p7s" "$out"
+sign "$out/governance.xml" "$out/rogue_ca/governance.p7s" "$out/rogue_ca"
+
+# id:ca_dir:governance. Subjects are written in RFC 4514 order (most specific first), the
+# form Fast DDS compares against the permissions' subject_name.
+for spec in master:"$out":"$out/governance.p7s" slave:"$out":"$out/governance.p7s" \
+            recorder:"$out":"$out/governance.p7s" intruder:"$out":"$out/governance.p7s" \
+            rogue:"$out/rogue_ca":"$out/rogue_ca/governance.p7s"; do
+  IFS=: read -r id ca gov <<<"$spec"
+  cn=$id
+  [[ $id == rogue ]] && cn=master  # impersonates master's name; only the CA differs
+  make_identity "$out/$id" "/C=XX/O=teleop-dds/CN=$cn" "$ca"
+  permissions_xml "$id" "CN=$cn,O=teleop-dds,C=XX" "$out/$id/cert.pem" "rules_$id" |
+    write_if_changed "$out/$id/permissions.xml"
+  sign "$out/$id/permissions.xml" "$out/$id/permissions.p7s" "$ca"
+  profile_xml "$id" "$ca" "$out/$id" "$gov" | write_if_changed "$out/$id.xml"
+  chmod 600 "$out/$id/key.pem"
+done
+chmod 600 "$out/ca.key" "$out/rogue_ca/ca.key"
+log "ready in $out (profiles: master.xml slave.xml recorder.xml intruder.xml rogue.xml)"

@@ -1,0 +1,380 @@
+// dds_probe: a third participant for the security tests. It joins a DDS domain with a given
+// profile (plain, or one of scripts/make_certs.sh's identities) and either listens to topics
+// for a while, counting what it receives, or publishes samples on them, reporting whether the
+// middleware let it create each reader/writer and how many remote endpoints it matched.
+//
+//   dds_probe --dds-profile FILE [--dds-qos FILE] [--participant-profile NAME] [--domain N]
+//             [--subscribe TOPIC]... [--publish TOPIC]... [--seconds S (5)]
+//             [--count M (200)] [--rate HZ (500)] [--garbage] [--match-wait S (3)]
+//             [--delay S (0)]
+//
+// The type follows the topic name: *master_state MasterState, *slave_state SlaveState,
+// *_telemetry Telemetry, *_status Status (publishing: the two state types only). Published
+// samples are well formed (axes 1, finite values) unless --garbage: then every sample is one a
+// node must reject and count (non-finite values, or an axis count of 7). Publishing starts
+// --delay seconds after the entities are created, then once every writer matched a reader or
+// after --match-wait more, whichever comes first; the probe runs for --seconds in all (longer if
+// publishing needs it).
+//
+// Output (stdout, one fact per line, for the tests to parse):
+//   participant created
+//   reader TOPIC created | reader TOPIC refused: WHY
+//   writer TOPIC created | writer TOPIC refused: WHY
+//   reader TOPIC received N wellformed W matched M
+//                          (W: samples a node would accept; M: most writers matched at once)
+//   writer TOPIC published N failed F matched M (F: write() refused by the middleware)
+// Exit: 0 the probe ran (refused entities are results, not failures); 2 bad command line or
+// profile; 3 the participant itself could not be created (line "participant refused: WHY").
+// SIGINT/SIGTERM end it early with the same report.
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdint>
+#include <cstdio>
+#include <ctime>
+#include <limits>
+#include <memory>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "teleop.h"
+#include "teleop/dds/convert.hpp"
+#include "teleop/dds/entities.hpp"
+#include "teleopPubSubTypes.h"
+
+namespace {
+
+namespace tdds = teleop::dds;
+namespace msg = teleop::msg;
+
+constexpr int kExitOk = 0;
+constexpr int kExitUsage = 2;
+constexpr int kExitNoParticipant = 3;
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void onSignal(int /*sig*/) { g_stop.store(true); }
+
+std::int64_t nowNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+bool endsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+enum class Kind { kMasterState, kSlaveState, kTelemetry, kStatus, kUnknown };
+
+Kind kindOf(const std::string& topic) {
+  if (endsWith(topic, "master_state")) return Kind::kMasterState;
+  if (endsWith(topic, "slave_state")) return Kind::kSlaveState;
+  if (endsWith(topic, "_telemetry")) return Kind::kTelemetry;
+  if (endsWith(topic, "_status")) return Kind::kStatus;
+  return Kind::kUnknown;
+}
+
+/// A state sample a node would accept (tdds::check: 1-6 axes, finite values); other types are
+/// always well formed here.
+template <class Sample>
+bool wellFormed(const Sample& /*s*/) {
+  return true;
+}
+template <>
+bool wellFormed(const msg::MasterState& s) {
+  return s.axes() >= 1 && s.axes() <= 6 && tdds::check(s, s.axes()) == tdds::SampleCheck::kOk;
+}
+template <>
+bool wellFormed(const msg::SlaveState& s) {
+  return s.axes() >= 1 && s.axes() <= 6 && tdds::check(s, s.axes()) == tdds::SampleCheck::kOk;
+}
+
+/// One subscribed topic: a reader of the topic's type that counts the samples it receives, and
+/// among them the well-formed ones (a node's; the probes' --garbage ones are not).
+class Listener {
+ public:
+  virtual ~Listener() = default;
+  [[nodiscard]] virtual int matched() const = 0;
+  std::atomic<std::uint64_t> received{0};
+  std::atomic<std::uint64_t> well_formed{0};
+  int matched_max = 0;
+};
+
+template <class PubSub>
+class TypedListener : public Listener {
+ public:
+  TypedListener(tdds::Participant& p, const std::string& topic, const std::string& profile)
+      : reader_(p, topic, profile,
+                [this](const typename PubSub::type& sample, const tdds::fdds::SampleInfo&) {
+                  received.fetch_add(1, std::memory_order_relaxed);
+                  if (wellFormed(sample)) well_formed.fetch_add(1, std::memory_order_relaxed);
+                }) {}
+  [[nodiscard]] int matched() const override { return reader_.matched(); }
+
+ private:
+  tdds::Reader<PubSub> reader_;
+};
+
+std::unique_ptr<Listener> makeListener(tdds::Participant& p, const std::string& topic) {
+  switch (kindOf(topic)) {
+    case Kind::kMasterState:
+      return std::make_unique<TypedListener<msg::MasterStatePubSubType>>(p, topic, "state_reader");
+    case Kind::kSlaveState:
+      return std::make_unique<TypedListener<msg::SlaveStatePubSubType>>(p, topic, "state_reader");
+    case Kind::kTelemetry:
+      return std::make_unique<TypedListener<msg::TelemetryPubSubType>>(p, topic,
+                                                                       "telemetry_reader");
+    case Kind::kStatus:
+      return std::make_unique<TypedListener<msg::StatusPubSubType>>(p, topic, "status_reader");
+    case Kind::kUnknown:
+      break;
+  }
+  throw std::invalid_argument("no type known for topic '" + topic + "'");
+}
+
+/// One published topic: a writer of the topic's state type.
+class Injector {
+ public:
+  virtual ~Injector() = default;
+  [[nodiscard]] virtual int matched() const = 0;
+  virtual bool publish(std::uint64_t k, bool garbage) = 0;
+  virtual void waitForAcks() = 0;
+  std::uint64_t published = 0;
+  std::uint64_t failed = 0;
+  int matched_max = 0;
+};
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+void fill(msg::MasterState& s, std::uint64_t k, bool garbage) {
+  s.axes(garbage && k % 2 == 1 ? 7 : 1);
+  const double v = garbage ? kNaN : 0.01;
+  for (std::size_t a = 0; a < 6; ++a) {
+    s.position_hat_m()[a] = v;
+    s.velocity_hat_m_per_s()[a] = garbage ? kInf : 0.0;
+    s.human_force_hat_N()[a] = v;
+    s.injection_m_per_s2()[a] = v;
+    s.env_force_hat_echo_N()[a] = v;
+  }
+  s.echo_seq(k);
+  s.echo_valid(true);
+}
+
+void fill(msg::SlaveState& s, std::uint64_t k, bool garbage) {
+  s.axes(garbage && k % 2 == 1 ? 7 : 1);
+  const double v = garbage ? kNaN : 0.01;
+  for (std::size_t a = 0; a < 6; ++a) {
+    s.env_force_hat_N()[a] = v;
+    s.position_hat_m()[a] = v;
+    s.velocity_hat_m_per_s()[a] = garbage ? kInf : 0.0;
+  }
+}
+
+template <class PubSub>
+class TypedInjector : public Injector {
+ public:
+  TypedInjector(tdds::Participant& p, const std::string& topic, std::uint32_t session)
+      : writer_(p, topic, "state_writer") {
+    sample_.session(session);
+  }
+  [[nodiscard]] int matched() const override { return writer_.matched(); }
+  bool publish(std::uint64_t k, bool garbage) override {
+    sample_.seq(k);
+    sample_.stamp_ns(nowNs());
+    fill(sample_, k, garbage);
+    return writer_.write(sample_);
+  }
+  void waitForAcks() override { writer_.waitForAcks(std::chrono::milliseconds(1000)); }
+
+ private:
+  tdds::Writer<PubSub> writer_;
+  typename PubSub::type sample_;
+};
+
+std::unique_ptr<Injector> makeInjector(tdds::Participant& p, const std::string& topic,
+                                       std::uint32_t session) {
+  switch (kindOf(topic)) {
+    case Kind::kMasterState:
+      return std::make_unique<TypedInjector<msg::MasterStatePubSubType>>(p, topic, session);
+    case Kind::kSlaveState:
+      return std::make_unique<TypedInjector<msg::SlaveStatePubSubType>>(p, topic, session);
+    default:
+      break;
+  }
+  throw std::invalid_argument("can only publish on *master_state or *slave_state topics, not '" +
+                              topic + "'");
+}
+
+void sleepMs(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"dds_probe: join a DDS domain with a profile, listen to or publish on topics"};
+  std::string profile_file;
+  std::string qos_file = TELEOP_DDS_CONFIG_DIR "/qos.xml";
+  std::string participant_profile = "teleop_participant";
+  std::uint32_t domain = 0;
+  std::vector<std::string> subscribe;
+  std::vector<std::string> publish;
+  double seconds = 5.0;
+  std::uint64_t count = 200;
+  double rate = 500.0;
+  bool garbage = false;
+  double match_wait = 3.0;
+  double delay = 0.0;
+  app.add_option("--dds-profile", profile_file, "Fast DDS participant XML")->required();
+  app.add_option("--dds-qos", qos_file, "Fast DDS QoS XML (default: config/fastdds/qos.xml)");
+  app.add_option("--participant-profile", participant_profile, "participant profile name");
+  app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--subscribe", subscribe, "count samples received on this topic (repeatable)");
+  app.add_option("--publish", publish, "publish samples on this topic (repeatable)");
+  app.add_option("--seconds", seconds, "how long the probe runs")->check(CLI::Range(0.1, 600.0));
+  app.add_option("--count", count, "samples to publish per topic")->check(CLI::Range(1, 1000000));
+  app.add_option("--rate", rate, "publishing rate [Hz]")->check(CLI::Range(1.0, 10000.0));
+  app.add_flag("--garbage", garbage, "publish samples a node must reject (NaN, 7 axes)");
+  app.add_option("--match-wait", match_wait, "seconds to wait for a match before publishing")
+      ->check(CLI::Range(0.0, 600.0));
+  app.add_option("--delay", delay, "seconds to wait before publishing at all")
+      ->check(CLI::Range(0.0, 600.0));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "dds_probe: %s (see --help)\n", e.what());
+    return kExitUsage;
+  }
+  if (subscribe.empty() && publish.empty()) {
+    std::fprintf(stderr, "dds_probe: nothing to do: give --subscribe and/or --publish\n");
+    return kExitUsage;
+  }
+  for (const auto& t : subscribe) {
+    if (kindOf(t) == Kind::kUnknown) {
+      std::fprintf(stderr, "dds_probe: no type known for topic '%s'\n", t.c_str());
+      return kExitUsage;
+    }
+  }
+  for (const auto& t : publish) {
+    const Kind k = kindOf(t);
+    if (k != Kind::kMasterState && k != Kind::kSlaveState) {
+      std::fprintf(stderr,
+                   "dds_probe: can only publish on *master_state or *slave_state, not '%s'\n",
+                   t.c_str());
+      return kExitUsage;
+    }
+  }
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+
+  try {
+    tdds::configureMiddlewareLog();
+    tdds::loadProfiles(qos_file);
+    tdds::loadProfiles(profile_file);
+  } catch (const tdds::DdsError& e) {
+    std::fprintf(stderr, "dds_probe: %s\n", e.what());
+    return kExitUsage;
+  }
+
+  std::unique_ptr<tdds::Participant> participant;
+  try {
+    participant = std::make_unique<tdds::Participant>(domain, participant_profile, "dds_probe");
+  } catch (const tdds::DdsError& e) {
+    std::printf("participant refused: %s\n", e.what());
+    return kExitNoParticipant;
+  }
+  std::printf("participant created\n");
+
+  std::vector<std::pair<std::string, std::unique_ptr<Listener>>> listeners;
+  for (const auto& t : subscribe) {
+    try {
+      listeners.emplace_back(t, makeListener(*participant, t));
+      std::printf("reader %s created\n", t.c_str());
+    } catch (const tdds::DdsError& e) {
+      std::printf("reader %s refused: %s\n", t.c_str(), e.what());
+    }
+  }
+  std::mt19937 rng(static_cast<std::uint32_t>(nowNs()));
+  const auto session = static_cast<std::uint32_t>(rng() | 1U);
+  std::vector<std::pair<std::string, std::unique_ptr<Injector>>> injectors;
+  for (const auto& t : publish) {
+    try {
+      injectors.emplace_back(t, makeInjector(*participant, t, session));
+      std::printf("writer %s created\n", t.c_str());
+    } catch (const tdds::DdsError& e) {
+      std::printf("writer %s refused: %s\n", t.c_str(), e.what());
+    }
+  }
+
+  const std::int64_t start = nowNs();
+  const auto end = start + static_cast<std::int64_t>(seconds * 1e9);
+  auto updateMatched = [&] {
+    for (auto& l : listeners)
+      l.second->matched_max = std::max(l.second->matched_max, l.second->matched());
+    for (auto& i : injectors)
+      i.second->matched_max = std::max(i.second->matched_max, i.second->matched());
+  };
+  if (!injectors.empty()) {
+    const auto publish_from = start + static_cast<std::int64_t>(delay * 1e9);
+    while (!g_stop.load() && nowNs() < publish_from) {
+      updateMatched();
+      sleepMs(5);
+    }
+    const auto match_end = publish_from + static_cast<std::int64_t>(match_wait * 1e9);
+    while (!g_stop.load() && nowNs() < match_end &&
+           !std::all_of(injectors.begin(), injectors.end(),
+                        [](const auto& i) { return i.second->matched() >= 1; })) {
+      updateMatched();
+      sleepMs(5);
+    }
+    const auto period = static_cast<std::int64_t>(1e9 / rate);
+    std::int64_t next = nowNs();
+    for (std::uint64_t k = 0; k < count && !g_stop.load(); ++k) {
+      for (auto& i : injectors) {
+        if (i.second->publish(k, garbage)) {
+          ++i.second->published;
+        } else {
+          ++i.second->failed;
+        }
+      }
+      if (k % 16 == 0) updateMatched();
+      next += period;
+      const std::int64_t wait = next - nowNs();
+      if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
+    }
+    for (auto& i : injectors) i.second->waitForAcks();
+  }
+  while (!g_stop.load() && nowNs() < end) {
+    updateMatched();
+    sleepMs(10);
+  }
+  updateMatched();
+
+  for (const auto& l : listeners) {
+    std::printf("reader %s received %llu wellformed %llu matched %d\n", l.first.c_str(),
+                static_cast<unsigned long long>(l.second->received.load()),
+                static_cast<unsigned long long>(l.second->well_formed.load()),
+                l.second->matched_max);
+  }
+  for (const auto& i : injectors) {
+    std::printf("writer %s published %llu failed %llu matched %d\n", i.first.c_str(),
+                static_cast<unsigned long long>(i.second->published),
+                static_cast<unsigned long long>(i.second->failed), i.second->matched_max);
+  }
+  std::fflush(stdout);
+  // Entities first (the readers' callbacks reference the listeners), then the participant.
+  listeners.clear();
+  injectors.clear();
+  participant.reset();
+  return kExitOk;
+}
