@@ -58,6 +58,7 @@ if(TELEOP_BUILD_DDS)
   teleop_add_gtest(test_delay_injector SOURCES unit/test_delay_injector.cpp)
   teleop_add_gtest(test_supervisor SOURCES unit/test_supervisor.cpp LIBS teleop::runtime)
   teleop_add_gtest(test_no_alloc SOURCES unit/test_no_alloc.cpp LIBS teleop::hw teleop::dds)
+  teleop_add_gtest(test_convert SOURCES unit/test_convert.cpp LIBS teleop::dds)
   target_include_directories(test_delay_injector PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include)
 endif()
 
@@ -127,6 +128,12 @@ if(TELEOP_BUILD_DDS)
             --bin-dir ${PROJECT_BINARY_DIR})
   set_tests_properties(integration.security PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
     SKIP_RETURN_CODE 77)
+  # A third participant injecting garbage (NaN, 7 axes, 1e300) on both state topics: rejected
+  # and counted, no effect on the controllers (lock-step still equals teleop_sim), no fault.
+  add_test(NAME integration.garbage
+    COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_garbage.py
+            --bin-dir ${PROJECT_BINARY_DIR})
+  set_tests_properties(integration.garbage PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
 endif()
 
 # Formatting of every tracked C++ file (the root .clang-format; generated code is untracked).

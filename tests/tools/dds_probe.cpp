@@ -11,7 +11,9 @@
 // The type follows the topic name: *master_state MasterState, *slave_state SlaveState,
 // *_telemetry Telemetry, *_status Status (publishing: the two state types only). Published
 // samples are well formed (axes 1, finite values) unless --garbage: then every sample is one a
-// node must reject and count (non-finite values, or an axis count of 7). Publishing starts
+// node must reject and count, in turn: non-finite values (NaN, infinity), an axis count of 7,
+// and finite values far out of range (1e300, beyond teleop::dds::kMaxWireMagnitude). Publishing
+// starts
 // --delay seconds after the entities are created, then once every writer matched a reader or
 // after --match-wait more, whichever comes first; the probe runs for --seconds in all (longer if
 // publishing needs it).
@@ -155,12 +157,17 @@ class Injector {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+/// The k-th garbage kind: 0 non-finite, 1 seven axes, 2 out of range.
+int garbageKind(std::uint64_t k) { return static_cast<int>(k % 3); }
+double garbageValue(std::uint64_t k) { return garbageKind(k) == 2 ? 1e300 : kNaN; }
+double garbageVelocity(std::uint64_t k) { return garbageKind(k) == 2 ? -1e300 : kInf; }
+
 void fill(msg::MasterState& s, std::uint64_t k, bool garbage) {
-  s.axes(garbage && k % 2 == 1 ? 7 : 1);
-  const double v = garbage ? kNaN : 0.01;
+  s.axes(garbage && garbageKind(k) == 1 ? 7 : 1);
+  const double v = garbage ? garbageValue(k) : 0.01;
   for (std::size_t a = 0; a < 6; ++a) {
     s.position_hat_m()[a] = v;
-    s.velocity_hat_m_per_s()[a] = garbage ? kInf : 0.0;
+    s.velocity_hat_m_per_s()[a] = garbage ? garbageVelocity(k) : 0.0;
     s.human_force_hat_N()[a] = v;
     s.injection_m_per_s2()[a] = v;
     s.env_force_hat_echo_N()[a] = v;
@@ -170,12 +177,12 @@ void fill(msg::MasterState& s, std::uint64_t k, bool garbage) {
 }
 
 void fill(msg::SlaveState& s, std::uint64_t k, bool garbage) {
-  s.axes(garbage && k % 2 == 1 ? 7 : 1);
-  const double v = garbage ? kNaN : 0.01;
+  s.axes(garbage && garbageKind(k) == 1 ? 7 : 1);
+  const double v = garbage ? garbageValue(k) : 0.01;
   for (std::size_t a = 0; a < 6; ++a) {
     s.env_force_hat_N()[a] = v;
     s.position_hat_m()[a] = v;
-    s.velocity_hat_m_per_s()[a] = garbage ? kInf : 0.0;
+    s.velocity_hat_m_per_s()[a] = garbage ? garbageVelocity(k) : 0.0;
   }
 }
 
@@ -241,7 +248,8 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", seconds, "how long the probe runs")->check(CLI::Range(0.1, 600.0));
   app.add_option("--count", count, "samples to publish per topic")->check(CLI::Range(1, 1000000));
   app.add_option("--rate", rate, "publishing rate [Hz]")->check(CLI::Range(1.0, 10000.0));
-  app.add_flag("--garbage", garbage, "publish samples a node must reject (NaN, 7 axes)");
+  app.add_flag("--garbage", garbage,
+               "publish samples a node must reject (NaN/infinity, 7 axes, 1e300 in turn)");
   app.add_option("--match-wait", match_wait, "seconds to wait for a match before publishing")
       ->check(CLI::Range(0.0, 600.0));
   app.add_option("--delay", delay, "seconds to wait before publishing at all")

@@ -5,12 +5,26 @@
 namespace teleop::dds {
 namespace {
 
+/// The worse of the two faults over the first `axes` values: non-finite, then out of range.
 template <class Array>
-bool finite(const Array& a, int axes) {
+SampleCheck values(const Array& a, int axes) {
+  SampleCheck r = SampleCheck::kOk;
   for (int i = 0; i < axes; ++i) {
-    if (!std::isfinite(a[static_cast<std::size_t>(i)])) return false;
+    const double v = a[static_cast<std::size_t>(i)];
+    if (!std::isfinite(v)) return SampleCheck::kNonFinite;
+    if (std::abs(v) > kMaxWireMagnitude) r = SampleCheck::kOutOfRange;
   }
-  return true;
+  return r;
+}
+
+template <class... Arrays>
+SampleCheck allValues(int axes, const Arrays&... arrays) {
+  SampleCheck r = SampleCheck::kOk;
+  for (const SampleCheck c : {values(arrays, axes)...}) {
+    if (c == SampleCheck::kNonFinite) return c;
+    if (c == SampleCheck::kOutOfRange) r = c;
+  }
+  return r;
 }
 
 template <class Array>
@@ -28,17 +42,13 @@ void get(const Array& a, int axes, core::AxisVector& v) {
 
 SampleCheck check(const msg::MasterState& s, int axes) {
   if (s.axes() != axes) return SampleCheck::kWrongAxes;
-  const bool ok = finite(s.position_hat_m(), axes) && finite(s.velocity_hat_m_per_s(), axes) &&
-                  finite(s.human_force_hat_N(), axes) && finite(s.injection_m_per_s2(), axes) &&
-                  finite(s.env_force_hat_echo_N(), axes);
-  return ok ? SampleCheck::kOk : SampleCheck::kNonFinite;
+  return allValues(axes, s.position_hat_m(), s.velocity_hat_m_per_s(), s.human_force_hat_N(),
+                   s.injection_m_per_s2(), s.env_force_hat_echo_N());
 }
 
 SampleCheck check(const msg::SlaveState& s, int axes) {
   if (s.axes() != axes) return SampleCheck::kWrongAxes;
-  const bool ok = finite(s.env_force_hat_N(), axes) && finite(s.position_hat_m(), axes) &&
-                  finite(s.velocity_hat_m_per_s(), axes);
-  return ok ? SampleCheck::kOk : SampleCheck::kNonFinite;
+  return allValues(axes, s.env_force_hat_N(), s.position_hat_m(), s.velocity_hat_m_per_s());
 }
 
 void toWire(const core::MasterToSlave& in, std::int64_t stamp_ns, std::uint32_t session,

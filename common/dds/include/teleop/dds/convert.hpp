@@ -10,7 +10,12 @@ namespace teleop::dds {
 static_assert(teleop::msg::MAX_AXES == core::kMaxAxes, "IDL MAX_AXES must equal kMaxAxes");
 
 /// Why a received sample was rejected.
-enum class SampleCheck { kOk, kWrongAxes, kNonFinite };
+enum class SampleCheck { kOk, kWrongAxes, kNonFinite, kOutOfRange };
+
+/// Largest magnitude a received value may have (SI units: m, m/s, m/s^2, N). No haptic device
+/// or arm gets near it; a larger finite value is corruption or an attack, and would wreck the
+/// observers and controllers as surely as a NaN.
+inline constexpr double kMaxWireMagnitude = 1e6;
 
 SampleCheck check(const msg::MasterState& s, int axes);
 SampleCheck check(const msg::SlaveState& s, int axes);

@@ -1,0 +1,132 @@
+#!/usr/bin/python3
+"""A third participant publishing garbage on both state topics during a run: non-finite values,
+an axis count of 7 and finite values far out of range (1e300), in turn (tests/tools/dds_probe
+--garbage). Every garbage sample that reaches a node is rejected in its listener and counted,
+and none has any effect on the controllers: in lock-step both nodes' CSVs still equal
+teleop_sim's exactly; in real time no safety fault is raised and the counts match.
+
+Usage: test_garbage.py --bin-dir BUILD_DIR [unittest args]
+"""
+import argparse
+import os
+import re
+import subprocess
+import sys
+import time
+import unittest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import nodes  # noqa: E402
+from nodes import PAPER, ROOT, Workdir, free_domain, node_args, read_csv  # noqa: E402
+
+LOOPBACK = os.path.join(ROOT, "config", "fastdds", "loopback.xml")
+STATE = ("teleop/master_state", "teleop/slave_state")
+INJECTED = 1500  # garbage samples per state topic
+
+
+def rejected(stderr):
+    m = re.search(r"link: (\d+) samples received, (\d+) lost, (\d+) rejected", stderr)
+    assert m, stderr
+    return int(m[3])
+
+
+class Garbage(unittest.TestCase):
+    def setUp(self):
+        self.w = Workdir()
+        self.probes = []
+
+    def tearDown(self):
+        for p, out in self.probes:
+            if p.poll() is None:
+                p.kill()
+            p.wait()
+            out.close()
+        self.w.cleanup()
+
+    def start_injector(self, domain, rate):
+        """The probe first: it publishes once both its writers have matched a node's reader."""
+        path = self.w.file(f"probe{len(self.probes)}.out")
+        out = open(path, "w")
+        p = subprocess.Popen([nodes.BIN["dds_probe"], "--dds-profile", LOOPBACK, "--domain",
+                              str(domain), "--publish", STATE[0], "--publish", STATE[1],
+                              "--garbage", "--count", str(INJECTED), "--rate", str(rate),
+                              "--match-wait", "30", "--seconds", "1"],
+                             stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+        self.probes.append((p, out))
+        return p, path
+
+    def finish_injector(self, probe):
+        p, path = probe
+        rc = p.wait(60)
+        with open(path) as f:
+            report = f.read()
+        self.assertEqual(rc, 0, report)
+        for topic in STATE:
+            # All published, none refused, each writer matched exactly the one node reading it.
+            self.assertRegex(report, rf"(?m)^writer {re.escape(topic)} published {INJECTED} "
+                                     rf"failed 0 matched 1$")
+        return report
+
+    def test_lockstep_run_is_unaffected_and_every_garbage_sample_is_counted(self):
+        duration = 20
+        domain = free_domain()
+        sim = self.w.file("sim.csv")
+        r = subprocess.run([nodes.BIN["teleop_sim"], "--config", PAPER, "--duration",
+                            str(duration), "--csv", sim, "--quiet"],
+                           capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        probe = self.start_injector(domain, 2000)
+        time.sleep(0.5)
+        m_csv, s_csv = self.w.file("m.csv"), self.w.file("s.csv")
+        slave = self.w.start("slave_node", node_args(domain, "lockstep", duration, s_csv))
+        master = self.w.start("master_node", node_args(domain, "lockstep", duration, m_csv))
+        for p in (master, slave):
+            self.assertEqual(p.wait(120), 0, p.stderr())
+            self.assertIn(f"finished after {duration * 1000} ticks", p.stderr())
+        self.finish_injector(probe)
+        # Every garbage sample reached the node reading that topic and was rejected there.
+        for p in (master, slave):
+            self.assertEqual(rejected(p.stderr()), INJECTED, p.stderr())
+
+        sh, srows = read_csv(sim)
+        for path in (m_csv, s_csv):
+            h, rows = read_csv(path)
+            self.assertEqual(len(rows), len(srows))
+            shared = [c for c in h if c in sh]
+            self.assertGreaterEqual(len(shared), 8)
+            idx = [sh.index(c) for c in shared]
+            for k, (a, b) in enumerate(zip(rows, srows)):
+                if [b[i] for i in idx] != a[:len(shared)]:
+                    self.fail(f"{os.path.basename(path)} differs from teleop_sim at row {k}: "
+                              f"{a[:len(shared)]} != {[b[i] for i in idx]}")
+
+    def test_realtime_run_raises_no_fault_and_counts_every_garbage_sample(self):
+        duration = 4
+        domain = free_domain()
+        probe = self.start_injector(domain, 1000)
+        time.sleep(0.5)
+        rt = ["--rt-priority", "20"]
+        slave = self.w.start("slave_node", node_args(domain, "realtime", duration, extra=rt))
+        master = self.w.start("master_node", node_args(domain, "realtime", duration, extra=rt))
+        for p in (master, slave):
+            self.assertEqual(p.wait(60), 0, p.stderr())
+            self.assertIn(f"finished after {duration * 1000} ticks", p.stderr())
+            # Garbage is not a peer sample: it neither feeds nor starves the watchdog.
+            self.assertRegex(p.stderr(), r"safety: 0 fault\(s\)")
+        self.finish_injector(probe)
+        # Every sample that arrived was rejected; in real time the state readers are best
+        # effort (docs/safety.md), so a burst may lose some on the way: none is ever used.
+        for p in (master, slave):
+            self.assertGreater(rejected(p.stderr()), INJECTED // 2, p.stderr())
+            self.assertLessEqual(rejected(p.stderr()), INJECTED, p.stderr())
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--bin-dir", required=True)
+    args, rest = parser.parse_known_args()
+    b = os.path.abspath(args.bin_dir)
+    for name, sub in (("master_node", "master_node"), ("slave_node", "slave_node"),
+                      ("teleop_sim", "tools/teleop_sim"), ("dds_probe", "tests")):
+        nodes.BIN[name] = os.path.join(b, sub, name)
+    unittest.main(argv=[sys.argv[0], *rest])
