@@ -71,37 +71,54 @@ SlidingModeObserver::Output SlidingModeObserver::step(double measured_position_m
                                           s.z2_m_per_s2
                                     : 0.0;
   const double period_s = h * static_cast<double>(n);
-  const double inv_lambda1_h = 1.0 / (c.lambda1_m_per_s * h);  // hoisted: no divide per sub-step
+  // Everything per sub-step that does not change within the period, hoisted (the sub-step loop
+  // is 95 % of a period and latency-bound on x^1 -> v1 -> z1 -> v2 -> x^2 -> x^1).
+  const double step_max_m = c.lambda1_m_per_s * h;  // h v1 at its bound lambda1
+  const double z1_keep = 1.0 - a1_;
+  const double z1_gain_per_m = a1_ / h;  // z1 += a1 (v1 - z1) with v1 = (h v1) / h
+  const double z2_keep = 1.0 - a2_;
+  const double v2_max = c.lambda2_m_per_s2;
+  const double x2_keep = 1.0 - h * c.damping_Ns_per_m * inv_m;  // explicit Euler of eq. (13)
+  const double x2_from_x1 = -h * c.stiffness_N_per_m * inv_m;
+  const double x2_from_u = h * command_N * inv_m;
+  const bool gated = c.e1_gate;
+  const double band = c.e1_gate_band_m;
 
   double x1 = s.position_m;
   double x2 = s.velocity_m_per_s;
   double z1 = s.z1_m_per_s;
   double z2 = s.z2_m_per_s2;
-  for (int i = 1; i <= n; ++i) {
-    double v1 = 0.0;
-    double e1 = 0.0;
-    if (improved) {
-      // Implicit sgn: choose v1 in lambda1*Sgn(e1[i]) with e1 evaluated after the sub-step.
-      // The residual r is e1[i] if v1 were 0; |r| <= lambda1 h means the surface is reached
-      // within this sub-step and v1 is exactly what keeps x^1 on it.
-      const double tau = h * static_cast<double>(i);
-      const double y_end =
-          y_start + dy * static_cast<double>(i) - 0.5 * accel_hat * tau * (period_s - tau);
-      const double r = y_end - x1 - h * x2;
-      v1 = c.lambda1_m_per_s * std::clamp(r * inv_lambda1_h, -1.0, 1.0);
-      e1 = y_end - x1;
-    } else {
-      e1 = measured_position_m - x1;
-      v1 = c.lambda1_m_per_s * sgn(e1);  // eqs. (14), (16)
+  // One sub-step given h v1 and e1 (both modes): the filters and the model, eqs. (13)-(17).
+  auto advance = [&](double h_v1, double e1) {
+    z1 = z1_keep * z1 + z1_gain_per_m * h_v1;  // x~2 - x^2 = (lambda1 sgn(e1))_eq
+    const bool open = !gated || std::abs(e1) <= band;
+    const double v2 = open ? v2_max * sgn(z1) : 0.0;  // eqs. (15), (17)
+    z2 = z2_keep * z2 + a2_ * v2;
+    const double x2_next = x2_keep * x2 + x2_from_x1 * x1 + x2_from_u + h * v2;
+    x1 += h * x2 + h_v1;
+    x2 = x2_next;
+  };
+  if (improved) {
+    // Implicit sgn: choose v1 in lambda1*Sgn(e1[i]) with e1 evaluated after the sub-step:
+    // where x^1 would land with v1 = 0 is x1 + h x2; the gap to the target, clamped to what
+    // lambda1 can do in one sub-step, is h v1 (within the bound: the surface is reached in
+    // this sub-step and x^1 stays on it). The held target y(tau) = y_start + dy i -
+    // a tau (T - tau) / 2 (tau = h i) is a quadratic in i, advanced by its first difference,
+    // which grows by a h^2 per sub-step.
+    double y_end = y_start;
+    double y_step_m = dy - 0.5 * accel_hat * h * (period_s - h);  // y(1) - y(0)
+    const double y_step_growth_m = accel_hat * h * h;
+    for (int i = 1; i <= n; ++i) {
+      y_end += y_step_m;
+      y_step_m += y_step_growth_m;
+      const double gap_m = y_end - (x1 + h * x2);
+      advance(std::clamp(gap_m, -step_max_m, step_max_m), y_end - x1);
     }
-    z1 += a1_ * (v1 - z1);  // x~2 - x^2 = (lambda1 sgn(e1))_eq
-    const double gate = (!c.e1_gate || std::abs(e1) <= c.e1_gate_band_m) ? 1.0 : 0.0;
-    const double v2 = gate * c.lambda2_m_per_s2 * sgn(z1);  // eqs. (15), (17)
-    z2 += a2_ * (v2 - z2);
-    const double x2_dot =
-        (-c.stiffness_N_per_m * x1 - c.damping_Ns_per_m * x2 + command_N) * inv_m + v2;
-    x1 += h * (x2 + v1);
-    x2 += h * x2_dot;
+  } else {
+    for (int i = 1; i <= n; ++i) {
+      const double e1 = measured_position_m - x1;
+      advance(step_max_m * sgn(e1), e1);  // v1 = lambda1 sgn(e1), eqs. (14), (16)
+    }
   }
   s.position_m = x1;
   s.velocity_m_per_s = x2;
