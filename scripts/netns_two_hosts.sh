@@ -22,6 +22,8 @@ while (( $# )); do
     --out) out=$2; shift ;;
     --clock) clock=$2; shift ;;
     --duration) duration=$2; shift ;;
+    --partition-at) PARTITION_AT=$2; shift ;;
+    --partition-for) PARTITION_FOR=$2; shift ;;
     --) shift; extra=("$@"); break ;;
     -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
     *) echo "netns_two_hosts: unknown argument '$1'" >&2; exit 2 ;;
@@ -76,11 +78,18 @@ ip netns exec "$ns_a" "$build/master_node/master_node" "${common[@]}" \
 pids+=($!)
 
 if [[ -n ${PARTITION_AT:-} ]]; then
-  # Fault injection (safety tests): take the link down for PARTITION_FOR seconds.
+  # Fault injection (safety tests): take the link down for PARTITION_FOR seconds, PARTITION_AT
+  # seconds after the nodes were started (also --partition-at / --partition-for). The times
+  # go to partition.log in CLOCK_MONOTONIC ns, the clock of the nodes' stamp_ns.
+  # CLOCK_MONOTONIC minus CLOCK_REALTIME, once; then bash's $EPOCHREALTIME (no fork) per event.
+  offset_ns=$(python3 -c 'import time; print(time.monotonic_ns() - time.time_ns())')
+  mono_ns() { local r=${EPOCHREALTIME/./}; echo $(( r * 1000 + offset_ns )); }
   sleep "$PARTITION_AT"
   ip -n "$ns_a" link set "$veth_a" down
+  echo "down $(mono_ns)" > "$out/partition.log"
   sleep "${PARTITION_FOR:-1}"
   ip -n "$ns_a" link set "$veth_a" up
+  echo "up $(mono_ns)" >> "$out/partition.log"
 fi
 
 rc=0

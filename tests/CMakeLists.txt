@@ -142,3 +142,12 @@ if(TELEOP_CLANG_FORMAT)
   add_test(NAME format.check COMMAND ${PROJECT_SOURCE_DIR}/scripts/format.sh --check)
   set_tests_properties(format.check PROPERTIES TIMEOUT 120)
 endif()
+
+if(TELEOP_BUILD_DDS)
+  # A lossy, jittery link (10 % loss, 3 ms jitter, both ways) against the ideal one, in real time
+  # (docs/safety.md): stable, no safety fault, errors bounded against the same-run baseline.
+  add_test(NAME integration.link_faults
+    COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_link_faults.py
+            --bin-dir ${PROJECT_BINARY_DIR})
+  set_tests_properties(integration.link_faults PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+endif()

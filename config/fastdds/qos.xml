@@ -43,6 +43,27 @@
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_reader>
 
+    <!-- The peer's state in real time (docs/safety.md): best effort. The writer stays reliable
+         and deep (a recorder and lock-step lose nothing), but with this reader it does not
+         repair: a lost sample is lost (the loop holds the last one; the watchdog covers
+         silences), and after a partition the first datagram through is fresh data. A
+         reliable reader would get the whole backlog first, in order, seconds old. -->
+    <data_reader profile_name="state_reader_realtime">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>256</max_samples>
+          <allocated_samples>256</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+    </data_reader>
+
     <!-- Per-tick telemetry: reliable and deep, so a recorder loses nothing. -->
     <data_writer profile_name="telemetry_writer">
       <topic>

@@ -74,6 +74,43 @@ class UdpDevice(unittest.TestCase):
         fe = sum(s["Fe"][i] for i in contact) / len(contact)
         self.assertLess(abs(fe_hat - fe), 1.5, f"mean estimate {fe_hat} N vs {fe} N in contact")
 
+    def test_a_killed_emulator_puts_the_slave_in_safe_mode_then_ends_the_run(self):
+        """The device dies mid-run (SIGKILL of its emulator): the driver's reads fail once it has
+        been silent for its timeout_ms (20 ms here); the slave goes SAFE at once, commands zero,
+        publishes nothing, and after safety.device_error_s (0.5 s) of failing reads ends with
+        exit 1 and one line naming the device. The master goes SAFE (link lost) and finishes."""
+        port = free_udp_port()
+        domain = free_domain()
+        emu = self.w.start("device_emulator", ["--config", PAPER, "--side", "slave", "--port",
+                                               str(port)])
+        time.sleep(0.3)
+        rt = ["--rt-priority", "20"]
+        s_csv, m_csv = self.w.file("s.csv"), self.w.file("m.csv")
+        slave = self.w.start("slave_node", node_args(domain, "realtime", 8, s_csv,
+                                                     rt + self.device_set(port,
+                                                                          ", timeout_ms: 20")))
+        master = self.w.start("master_node", node_args(domain, "realtime", 8, m_csv, rt))
+        time.sleep(3.5)
+        emu.signal(9)
+        self.assertEqual(slave.wait(60), 1, slave.stderr())
+        self.assertEqual(master.wait(60), 0, master.stderr())
+        err = slave.stderr()
+        self.assertIn(f"safe mode (device error: no state from the device at 127.0.0.1:{port}",
+                      err)
+        last = err.strip().splitlines()[-1]
+        self.assertEqual(last, f"slave_node: device error: no state from the device at "
+                               f"127.0.0.1:{port} for 20 ms (failing for 500 ticks in a row: "
+                               f"safety.device_error_s = 0.5 s)")
+        s = columns(s_csv)
+        n = len(s["t"])
+        self.assertGreater(n, 2500)
+        self.assertLess(n, 6000)  # it ended early, 0.5 s after the device went quiet
+        self.assertTrue(all(x == 3 for x in s["mode"][n - 500:]))  # SAFE for the last 500 ticks
+        self.assertTrue(all(u == 0.0 for u in s["us"][n - 500:]))
+        self.assertEqual(s["mode"][n - 501], 2)  # running until then
+        self.assertRegex(master.stderr(), r"safety: 1 fault\(s\), last: link lost; "
+                                          r".*mode at exit: safe")
+
     def test_a_silent_device_stops_the_node_with_a_clear_error(self):
         port = free_udp_port()  # nothing listens there
         p = self.w.start("slave_node", node_args(free_domain(), "realtime", 5, None,

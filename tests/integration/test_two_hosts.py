@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Two network namespaces joined by a veth pair (scripts/netns_two_hosts.sh): master in one,
-slave in the other, discovery through initial peers on the LAN profile. Exit 77 (skipped, with
-the reason printed) where namespaces cannot be made.
+slave in the other, discovery through initial peers on the LAN profile; then a link partition
+(the veth down for 1 s, then up): both sides go safe and come back. Exit 77 (skipped, with the
+reason printed) where namespaces cannot be made.
 
 Usage: test_two_hosts.py --bin-dir BUILD_DIR
 """
@@ -16,6 +17,65 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from nodes import PAPER, ROOT, read_csv  # noqa: E402
 
 SKIP = 77
+RUNNING, SAFE = 2, 3
+
+
+def columns_of(path):
+    header, rows = read_csv(path)
+    return {h: [float(r[i]) for r in rows] for i, h in enumerate(header)}
+
+
+def check_partition(out, failures):
+    """The veth was down for 1 s in the middle of an 8 s real-time run (partition.log says when).
+
+    Bounds: each side enters SAFE (link lost) once the samples already in its 0.25 s delay line
+    are used up plus the 50 ms watchdog, 0.3 s after the link went down (0.2-0.5 s allowed),
+    and is RUNNING again once the link is up and the writers' retransmissions (10 ms heartbeat)
+    and the 0.25 s delay are through (0.15-0.8 s after it came up), engaged fully by the end;
+    exactly one fault. The master's command has no spike (|du_m| <= 10 N per tick, the bound
+    of test_safety.py RestartedPeer); the held slave moves less than 2.5 cm (KilledPeer's bound).
+    """
+    times = dict(line.split() for line in open(os.path.join(out, "partition.log")))
+    down_ns, up_ns = int(times["down"]), int(times["up"])
+    for side in ("master", "slave"):
+        log = open(os.path.join(out, f"{side}.log")).read()
+        if "finished after 8000 ticks" not in log:
+            failures.append(f"partition {side}: did not finish:\n{log}")
+            continue
+        if not re.search(r"safety: 1 fault\(s\), last: link lost; 1 peer session\(s\); "
+                         r"0 device error tick\(s\); mode at exit: running", log):
+            failures.append(f"partition {side}: not exactly one link loss, or not running at the "
+                            f"end:\n{log}")
+        c = columns_of(os.path.join(out, f"{side}.csv"))
+        mode, stamp = c["mode"], c["stamp_ns"]
+        if SAFE not in mode:
+            failures.append(f"partition {side}: never safe")
+            continue
+        safe = mode.index(SAFE)
+        back = next((i for i in range(safe, len(mode)) if mode[i] == RUNNING), None)
+        if back is None:
+            failures.append(f"partition {side}: never running again")
+            continue
+        entered_s = (stamp[safe] - down_ns) * 1e-9
+        back_s = (stamp[back] - up_ns) * 1e-9
+        print(f"partition {side}: safe {entered_s:.3f} s after the link went down, running "
+              f"{back_s:.3f} s after it came up ({(back - safe) / 1000:.3f} s safe)")
+        if not 0.2 <= entered_s <= 0.5:
+            failures.append(f"partition {side}: safe {entered_s:.3f} s after the link went down")
+        if not 0.15 <= back_s <= 0.8:
+            failures.append(f"partition {side}: running {back_s:.3f} s after the link came up")
+        if any(m != RUNNING for m in mode[back:]) or c["engagement"][-1] != 1.0:
+            failures.append(f"partition {side}: not running and fully engaged to the end")
+        if side == "master":
+            du = max(abs(c["um"][i + 1] - c["um"][i]) for i in range(1000, len(c["um"]) - 1))
+            print(f"partition master: max |du_m| {du:.2f} N per tick")
+            if du > 10.0:
+                failures.append(f"partition master: command step {du:.2f} N > 10 N")
+        else:
+            drift = max(c["xs"][safe:back]) - min(c["xs"][safe:back])
+            print(f"partition slave: moved {drift * 1000:.1f} mm while safe")
+            if drift > 0.025:
+                failures.append(f"partition slave: moved {drift:.4f} m while safe")
 
 
 def main():
@@ -61,6 +121,16 @@ def main():
                               if x[:len(shared)] != [y[i] for i in idx])
                     if bad or len(rows) != len(srows):
                         failures.append(f"lockstep {side}: {bad} rows differ from teleop_sim")
+        # A link partition in the middle of a real-time run.
+        out = os.path.join(tmp, "partition")
+        r = subprocess.run([script, "--build", a.bin_dir, "--out", out, "--clock", "realtime",
+                            "--duration", "8", "--partition-at", "4", "--partition-for", "1",
+                            "--", "--rt-priority", "20"],
+                           capture_output=True, text=True, timeout=240)
+        if r.returncode != 0:
+            failures.append(f"partition: exit {r.returncode}\n{r.stdout}{r.stderr}")
+        else:
+            check_partition(out, failures)
     for f in failures:
         print("FAIL:", f)
     print(f"two hosts: {'FAILED' if failures else 'passed'}")

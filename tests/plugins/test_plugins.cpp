@@ -1,6 +1,17 @@
 // Driver plugins for the loader and contract tests. One source, built into several libraries by
-// compile definitions: a good driver (a free mass integrated in the plugin), one built for
-// another ABI version, and one without the entry point.
+// compile definitions: a good driver (a mass integrated in the plugin), one built for another
+// ABI version, and one without the entry point.
+//
+// The good driver's params (all optional):
+//   mass_kg, damping_Ns_per_m, stiffness_N_per_m   the plant, m x'' = u - b x' - k x
+//                                                   (default 1 kg, free: x'' = u)
+//   fail_read_from_call: N   read() fails from its N-th call on (0-based; a node reads once a
+//   fail_write_from_call: N  tick, so N is the tick); write() likewise
+//   fail_calls: M            for M calls, then works again (default 0: fails for good)
+//   fail_with: error|deactivate   what the failing call returns (default error)
+//   report_truth: true       report its state as ground truth (telemetry's true columns)
+//   fail_create, fail_configure: true   fail there instead
+// Fault injection for the safe-mode tests: a real driver failing under a real node.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -16,10 +27,35 @@ using teleop::hw::DeviceParams;
 using teleop::hw::Reading;
 using teleop::hw::Result;
 
-/// A 1 kg mass per axis, no spring, no damping: x'' = u. Commands are applied only while active.
-class FreeMass final : public Device {
+/// When and how a call fails (fault injection).
+struct Failure {
+  long from_call = -1;  ///< < 0: never
+  long calls = 0;       ///< 0: for good
+  teleop::hw::Status status = teleop::hw::Status::kError;
+
+  [[nodiscard]] bool at(long call) const {
+    return from_call >= 0 && call >= from_call && (calls == 0 || call < from_call + calls);
+  }
+};
+
+struct Plant {
+  double mass_kg = 1.0;
+  double damping_Ns_per_m = 0.0;
+  double stiffness_N_per_m = 0.0;
+};
+
+/// A mass-spring-damper per axis (default: a free 1 kg mass, x'' = u), integrated in 10
+/// sub-steps per period. Commands are applied only while active.
+class TestPlant final : public Device {
  public:
-  FreeMass(int axes, bool fail_configure) : axes_(axes), fail_configure_(fail_configure) {}
+  TestPlant(int axes, bool fail_configure, bool report_truth, Plant plant, Failure read_failure,
+            Failure write_failure)
+      : axes_(axes),
+        fail_configure_(fail_configure),
+        report_truth_(report_truth),
+        plant_(plant),
+        read_failure_(read_failure),
+        write_failure_(write_failure) {}
   [[nodiscard]] int axes() const override { return axes_; }
   Result configure() override {
     if (fail_configure_) return Result::error("test driver told to fail configure");
@@ -39,20 +75,35 @@ class FreeMass final : public Device {
   }
   Result read(double, double, Reading& out) override {
     if (!configured_) return Result::error("read() before configure()");
+    if (read_failure_.at(reads_++)) {
+      return {read_failure_.status, "test driver: injected read failure (fail_read_from_call)"};
+    }
     out.position_m = x_;
-    out.truth_known = false;
-    out.true_position_m = teleop::core::zeroAxes(axes_);
-    out.true_velocity_m_per_s = teleop::core::zeroAxes(axes_);
-    out.true_force_N = teleop::core::zeroAxes(axes_);
+    out.truth_known = report_truth_;
+    out.true_position_m = report_truth_ ? x_ : teleop::core::zeroAxes(axes_);
+    out.true_velocity_m_per_s = report_truth_ ? v_ : teleop::core::zeroAxes(axes_);
+    out.true_force_N = teleop::core::zeroAxes(axes_);  // nothing external acts on it
     return Result::success();
   }
   Result write(double, double dt, const AxisVector& u) override {
     if (!configured_) return Result::error("write() before configure()");
     if (u.size() != axes_) return Result::error("command has the wrong axis count");
+    // A command that did not get through is not applied: the plant moves on under no force.
+    const bool failed = write_failure_.at(writes_++);
+    constexpr int kSubsteps = 10;
+    const double h = dt / kSubsteps;
     for (int i = 0; i < axes_; ++i) {
-      const double a = active_ ? u[i] : 0.0;
-      x_[i] += dt * v_[i] + 0.5 * dt * dt * a;
-      v_[i] += dt * a;
+      const double force = active_ && !failed ? u[i] : 0.0;
+      for (int k = 0; k < kSubsteps; ++k) {
+        const double a =
+            (force - plant_.damping_Ns_per_m * v_[i] - plant_.stiffness_N_per_m * x_[i]) /
+            plant_.mass_kg;
+        v_[i] += h * a;  // semi-implicit Euler
+        x_[i] += h * v_[i];
+      }
+    }
+    if (failed) {
+      return {write_failure_.status, "test driver: injected write failure (fail_write_from_call)"};
     }
     return Result::success();
   }
@@ -60,11 +111,33 @@ class FreeMass final : public Device {
  private:
   int axes_;
   bool fail_configure_;
+  bool report_truth_;
+  Plant plant_;
+  Failure read_failure_;
+  Failure write_failure_;
+  long reads_ = 0;
+  long writes_ = 0;
   bool configured_ = false;
   bool active_ = false;
   AxisVector x_;
   AxisVector v_;
 };
+
+/// `key` as a number in [lo, hi] into `out` (left alone when absent); false with a message.
+bool number(const DeviceParams& p, const char* key, double lo, double hi, double& out, char* error,
+            std::size_t n) {
+  const std::string* v = p.find(key);
+  if (v == nullptr) return true;
+  char* end = nullptr;
+  const double x = std::strtod(v->c_str(), &end);
+  if (end == v->c_str() || *end != '\0' || !(x >= lo && x <= hi)) {
+    std::snprintf(error, n, "test driver: param %s must be a number in [%g, %g], got '%s'", key, lo,
+                  hi, v->c_str());
+    return false;
+  }
+  out = x;
+  return true;
+}
 
 Device* create(const DeviceParams& p, char* error, std::size_t n) {
   if (const std::string* f = p.find("fail_create"); f != nullptr && *f == "true") {
@@ -72,7 +145,32 @@ Device* create(const DeviceParams& p, char* error, std::size_t n) {
     return nullptr;
   }
   const std::string* fc = p.find("fail_configure");
-  return new FreeMass(p.axes, fc != nullptr && *fc == "true");
+  Plant plant;
+  double read_from = -1.0;
+  double write_from = -1.0;
+  double calls = 0.0;
+  if (!number(p, "mass_kg", 1e-6, 1e6, plant.mass_kg, error, n) ||
+      !number(p, "damping_Ns_per_m", 0.0, 1e6, plant.damping_Ns_per_m, error, n) ||
+      !number(p, "stiffness_N_per_m", 0.0, 1e6, plant.stiffness_N_per_m, error, n) ||
+      !number(p, "fail_read_from_call", 0.0, 1e12, read_from, error, n) ||
+      !number(p, "fail_write_from_call", 0.0, 1e12, write_from, error, n) ||
+      !number(p, "fail_calls", 0.0, 1e12, calls, error, n)) {
+    return nullptr;
+  }
+  teleop::hw::Status status = teleop::hw::Status::kError;
+  if (const std::string* w = p.find("fail_with"); w != nullptr) {
+    if (*w == "deactivate") {
+      status = teleop::hw::Status::kDeactivate;
+    } else if (*w != "error") {
+      std::snprintf(error, n, "test driver: param fail_with must be error or deactivate");
+      return nullptr;
+    }
+  }
+  const Failure read_failure{static_cast<long>(read_from), static_cast<long>(calls), status};
+  const Failure write_failure{static_cast<long>(write_from), static_cast<long>(calls), status};
+  const std::string* truth = p.find("report_truth");
+  return new TestPlant(p.axes, fc != nullptr && *fc == "true", truth != nullptr && *truth == "true",
+                       plant, read_failure, write_failure);
 }
 
 void destroy(Device* d) { delete d; }
@@ -81,7 +179,7 @@ void destroy(Device* d) { delete d; }
 #define TEST_PLUGIN_ABI TELEOP_DEVICE_ABI_VERSION
 #endif
 
-const teleop::hw::DevicePlugin kPlugin{TEST_PLUGIN_ABI, "test free mass", create, destroy};
+const teleop::hw::DevicePlugin kPlugin{TEST_PLUGIN_ABI, "test plant", create, destroy};
 
 }  // namespace
 

@@ -329,6 +329,8 @@ tc::Simulation::Config sliceAxis(const tc::Simulation::Config& c, std::size_t i)
   }
   s.master_force_limit_N = one(s.master_force_limit_N);
   s.slave_force_limit_N = one(s.slave_force_limit_N);
+  s.master.command_limit_N = one(c.master.command_limit_N);
+  s.slave.command_limit_N = one(c.slave.command_limit_N);
   return s;
 }
 

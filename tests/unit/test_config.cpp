@@ -978,4 +978,37 @@ TEST(ConfigRegression, DurationGivingNoTicksOrTooManyIsRejected) {
   expectSetError({"timing.duration_s=1e300"}, "timing.duration_s", "");
 }
 
+// --------------------------------------------------------------------------------------------
+// Safety (docs/safety.md): side-level command limits and the device-error time.
+
+TEST(ConfigSafety, DefaultsAreUnlimitedAndHalfASecond) {
+  const SystemConfig c = loadConfig(kPaper);
+  EXPECT_EQ(c.master.command_limit_N, std::vector<double>{0.0});
+  EXPECT_EQ(c.slave.command_limit_N, std::vector<double>{0.0});
+  EXPECT_DOUBLE_EQ(c.safety_device_error_s, 0.5);
+  EXPECT_DOUBLE_EQ(c.safety_watchdog_s, 0.05);
+}
+
+TEST(ConfigSafety, CommandLimitsAreScalarOrPerAxis) {
+  const SystemConfig c =
+      loadConfig(kPaper, {"axes=3", "master.command_limit_N=40",
+                          "slave.command_limit_N=[10, 0, 30]", "safety={device_error_s: 0.25}"});
+  EXPECT_EQ(c.master.command_limit_N, (std::vector<double>{40.0, 40.0, 40.0}));
+  EXPECT_EQ(c.slave.command_limit_N, (std::vector<double>{10.0, 0.0, 30.0}));
+  EXPECT_DOUBLE_EQ(c.safety_device_error_s, 0.25);
+  // The in-process run gets them too (teleop_sim and lock-step stay equal).
+  EXPECT_EQ(c.simulation().slave.command_limit_N, c.slave.command_limit_N);
+}
+
+TEST(ConfigSafety, BadValuesNameTheirKey) {
+  expectSetError({"slave.command_limit_N=-1"}, "slave.command_limit_N", "must be >= 0, got -1");
+  expectSetError({"axes=2", "master.command_limit_N=[10, 10, 10]"}, "master.command_limit_N",
+                 "expected a number or a list of 2 numbers (one per axis), got a list of 3");
+  expectSetError({"master.command_limit_N=lots"}, "master.command_limit_N",
+                 "expected a number, got 'lots'");
+  expectSetError({"safety={device_error_s: 0.0001}"}, "safety.device_error_s",
+                 "must be at least one control period");
+  expectSetError({"safety={device_error_s: 0}"}, "safety.device_error_s", "must be > 0");
+}
+
 }  // namespace

@@ -296,7 +296,7 @@ TEST(MasterSide, RejectsABadMeasurementWithoutThrowing) {
   a.observer = {5.0,   1.5,  1.0, 10.0, 20.0, 628.0, 30.0, 1e-5, 100, tc::ObserverMode::kPaper,
                 false, 5e-4, 0.1, 0.0};
   a.controller = {kPaperPlant, kPaperTarget};
-  tc::MasterSide side({1, 1e-3, {a}});
+  tc::MasterSide side({1, 1e-3, {a}, {}});
   tc::MasterSide::Result out;
   tc::AxisVector y = tc::zeroAxes(1);
   EXPECT_EQ(side.step(0, y, tc::SlaveToMaster{}, out), tc::StepStatus::kOk);
@@ -307,4 +307,133 @@ TEST(MasterSide, RejectsABadMeasurementWithoutThrowing) {
   EXPECT_EQ(side.step(2, tc::zeroAxes(2), tc::SlaveToMaster{}, out),
             tc::StepStatus::kRejectedMeasurement);
   EXPECT_EQ(side.step(3, tc::zeroAxes(1), tc::SlaveToMaster{}, out), tc::StepStatus::kOk);
+}
+
+// --------------------------------------------------------------------------------------------
+// Side-level command limits (master.command_limit_N / slave.command_limit_N) and the observer
+// restart of a node that joins a running peer.
+
+namespace {
+
+tc::SlidingModeObserver::Config paperObserver() {
+  return {5.0,   1.5,  1.0, 10.0, 20.0, 628.0, 30.0, 1e-5, 100, tc::ObserverMode::kPaper,
+          false, 5e-4, 0.1, 0.0};
+}
+
+tc::MasterSide::Config masterConfig(std::vector<double> limit_N) {
+  tc::MasterSide::AxisConfig a;
+  a.observer = paperObserver();
+  a.controller = {kPaperPlant, kPaperTarget};
+  return {1, 1e-3, {a}, std::move(limit_N)};
+}
+
+tc::SlaveSide::Config slaveConfig(std::vector<double> limit_N) {
+  tc::SlaveSide::AxisConfig a;
+  a.observer = paperObserver();
+  a.controller.slave_plant = kPaperPlant;
+  a.controller.slave_desired = kPaperTarget;
+  a.controller.master_desired = kPaperTarget;
+  a.controller.master_mass_kg = 5.0;
+  a.controller.gain_Kg = 50.0;
+  a.controller.boundary_layer_eps = 0.05;
+  a.controller.sigma = 1.0;
+  a.controller.dt_s = 1e-3;
+  return {1, 1e-3, {a}, std::move(limit_N)};
+}
+
+/// A measured position that moves (so the commands are large at first, then small).
+double trajectory_m(int k) { return 0.05 * std::sin(2.0 * static_cast<double>(k) * 1e-3); }
+
+}  // namespace
+
+TEST(CommandLimit, MasterClipsCountsAndItsObserverIntegratesTheClippedCommand) {
+  const double limit_N = 5.0;
+  tc::MasterSide side(masterConfig({limit_N}));
+  tc::SlidingModeObserver twin(paperObserver());  // fed what the device was actually sent
+  tc::MasterSide::Result out;
+  tc::AxisVector y = tc::zeroAxes(1);
+  double sent_N = 0.0;
+  std::uint64_t clipped = 0;
+  for (int k = 0; k < 2000; ++k) {
+    y[0] = trajectory_m(k);
+    ASSERT_EQ(side.step(static_cast<std::uint64_t>(k), y, tc::SlaveToMaster{}, out),
+              tc::StepStatus::kOk);
+    const tc::SlidingModeObserver::Output est = twin.step(y[0], sent_N);
+    ASSERT_EQ(out.telemetry.position_hat_m[0], est.position_m) << "tick " << k;
+    ASSERT_LE(std::abs(out.command_N[0]), limit_N);
+    ASSERT_EQ(out.telemetry.command_N[0], out.command_N[0]);
+    if (std::abs(out.command_N[0]) == limit_N) ++clipped;
+    sent_N = out.command_N[0];
+  }
+  EXPECT_GT(clipped, 10U);  // the 0.1 m initial observer error saturates the first commands
+  EXPECT_EQ(side.saturations(), clipped);
+}
+
+TEST(CommandLimit, SlaveClipsAndCounts) {
+  const double limit_N = 20.0;
+  tc::SlaveSide side(slaveConfig({limit_N}));
+  tc::SlaveSide::Result out;
+  tc::AxisVector y = tc::zeroAxes(1);
+  std::uint64_t clipped = 0;
+  for (int k = 0; k < 2000; ++k) {
+    y[0] = trajectory_m(k);
+    side.step(static_cast<std::uint64_t>(k), y, tc::MasterToSlave{}, out);
+    ASSERT_LE(std::abs(out.command_N[0]), limit_N);
+    if (std::abs(out.command_N[0]) == limit_N) ++clipped;
+  }
+  EXPECT_GT(clipped, 0U);
+  EXPECT_EQ(side.saturations(), clipped);
+}
+
+TEST(CommandLimit, ZeroOrAboveEveryCommandChangesNothing) {
+  tc::MasterSide free(masterConfig({}));
+  tc::MasterSide zero(masterConfig({0.0}));
+  tc::MasterSide high(masterConfig({1e9}));
+  tc::MasterSide::Result a;
+  tc::MasterSide::Result b;
+  tc::MasterSide::Result c;
+  tc::AxisVector y = tc::zeroAxes(1);
+  for (int k = 0; k < 500; ++k) {
+    y[0] = trajectory_m(k);
+    free.step(static_cast<std::uint64_t>(k), y, tc::SlaveToMaster{}, a);
+    zero.step(static_cast<std::uint64_t>(k), y, tc::SlaveToMaster{}, b);
+    high.step(static_cast<std::uint64_t>(k), y, tc::SlaveToMaster{}, c);
+    ASSERT_EQ(a.command_N[0], b.command_N[0]);
+    ASSERT_EQ(a.command_N[0], c.command_N[0]);
+  }
+  EXPECT_EQ(zero.saturations() + high.saturations(), 0U);
+  EXPECT_THROW(tc::MasterSide(masterConfig({-1.0})), std::invalid_argument);
+  EXPECT_THROW(tc::SlaveSide(slaveConfig({1.0, 2.0})), std::invalid_argument);
+}
+
+TEST(RestartObservers, AJoiningNodeStartsAtItsMeasurementWithoutTheStartTransient) {
+  // The configured observer starts 0.1 m off (the paper's demonstration of convergence); a node
+  // joining a running peer restarts it on its first measurement instead, at rest.
+  tc::MasterSide configured(masterConfig({}));
+  tc::MasterSide restarted(masterConfig({}));
+  // At rest at 0: nothing pushes, so every force estimated is the start transient.
+  tc::AxisVector y = tc::zeroAxes(1);
+  restarted.restartObserversAt(tc::AxisVector::Constant(1, 0.03));
+  EXPECT_EQ(restarted.observer(0).output().position_m, 0.03);
+  restarted.restartObserversAt(y);
+  EXPECT_EQ(restarted.observer(0).output().position_m, 0.0);
+  EXPECT_EQ(restarted.observer(0).output().velocity_m_per_s, 0.0);
+  tc::MasterSide::Result a;
+  tc::MasterSide::Result b;
+  double peak_configured_N = 0.0;
+  double peak_restarted_N = 0.0;
+  for (int k = 0; k < 300; ++k) {
+    configured.step(static_cast<std::uint64_t>(k), y, tc::SlaveToMaster{}, a);
+    restarted.step(static_cast<std::uint64_t>(k), y, tc::SlaveToMaster{}, b);
+    peak_configured_N = std::max(peak_configured_N, std::abs(a.telemetry.human_force_hat_N[0]));
+    peak_restarted_N = std::max(peak_restarted_N, std::abs(b.telemetry.human_force_hat_N[0]));
+  }
+  EXPECT_GT(peak_configured_N, 10.0);
+  EXPECT_LT(peak_restarted_N, 0.5);
+  EXPECT_NEAR(b.telemetry.position_hat_m[0], 0.0, 1e-4);
+  tc::SlaveSide slave(slaveConfig({}));
+  slave.restartObserversAt(tc::AxisVector::Constant(1, 0.03));
+  EXPECT_EQ(slave.observer(0).output().position_m, 0.03);
+  slave.restartObserversAt(tc::AxisVector::Constant(1, NAN));  // ignored, not absorbed
+  EXPECT_EQ(slave.observer(0).output().position_m, 0.03);
 }

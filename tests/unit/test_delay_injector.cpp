@@ -138,6 +138,59 @@ TEST(LinkHealth, CountsGapsDuplicatesAndAge) {
   EXPECT_EQ(h.silenceNs(130), 100);
 }
 
+TEST(LinkHealth, ARestartedSenderIsANewSessionAndItsSequenceStartsOver) {
+  constexpr std::int64_t kWatchdogNs = 50;
+  LinkHealth h;
+  EXPECT_EQ(h.session(7, 0, kWatchdogNs), LinkHealth::Session::kNew);
+  for (std::uint64_t seq = 0; seq < 100; ++seq) {
+    const auto now = static_cast<std::int64_t>(seq);
+    ASSERT_EQ(h.session(7, now, kWatchdogNs), LinkHealth::Session::kCurrent);
+    ASSERT_TRUE(h.accept(seq, now, 0, 0));
+  }
+  // Another sender while session 7 is alive (last sample at 99): not taken.
+  EXPECT_EQ(h.session(42, 120, kWatchdogNs), LinkHealth::Session::kForeign);
+  EXPECT_EQ(h.foreign(), 1U);
+  // Session 7 silent for the watchdog time: the restarted sender (seq 0 again) is taken.
+  // Without the session it would be stale (0 <= 99) until the new run passed seq 99.
+  EXPECT_EQ(h.session(42, 149, kWatchdogNs), LinkHealth::Session::kNew);
+  EXPECT_TRUE(h.accept(0, 149, 0, 0));
+  EXPECT_TRUE(h.accept(1, 150, 0, 0));
+  EXPECT_EQ(h.lastSeq(), 1U);
+  EXPECT_EQ(h.lost(), 0U);
+  EXPECT_EQ(h.stale(), 0U);
+  // A late sample of the replaced run is never used (and is counted stale).
+  EXPECT_EQ(h.session(7, 151, kWatchdogNs), LinkHealth::Session::kRetired);
+  EXPECT_EQ(h.stale(), 1U);
+  EXPECT_EQ(h.session(42, 152, kWatchdogNs), LinkHealth::Session::kCurrent);
+  EXPECT_EQ(h.sessions(), 2U);
+  EXPECT_EQ(h.received(), 103U);
+}
+
+TEST(LinkHealth, DataLaterThanTheLinksBestIsLateWhateverTheClockOffset) {
+  // The sender's clock is 5 s ahead of ours and runs 50 ppm slow: only lateness against the
+  // best arrival - stamp seen counts, and that drift stays within the 100 ppm leak.
+  constexpr std::int64_t kLimitNs = 50000000;
+  LinkHealth h;
+  h.session(1, 0, kLimitNs);
+  std::int64_t late = 0;
+  for (std::int64_t k = 0; k < 200000; ++k) {                              // 200 s at 1 kHz
+    const std::int64_t sent = 5000000000 + k * 1000000 - k * 50;           // 50 ppm slow
+    const std::int64_t arrival = k * 1000000 + 200000 + (k % 7) * 300000;  // 0.2-2 ms transit
+    if (h.late(sent, arrival, kLimitNs)) ++late;
+  }
+  EXPECT_EQ(late, 0);
+  // After a 1 s partition the writer retransmits what was missed: 1 s old data, late; new
+  // data is fresh again.
+  const std::int64_t now = 201000000000;
+  EXPECT_TRUE(h.late(5000000000 + 199999000000, now, kLimitNs));
+  EXPECT_TRUE(h.late(5000000000 + 200900000000, now, kLimitNs));              // 100 ms old: late
+  EXPECT_FALSE(h.late(5000000000 + 200990000000 - 10000000, now, kLimitNs));  // 20 ms: fresh
+  EXPECT_EQ(h.late(), 2U);
+  // A new session starts its own reference.
+  h.session(2, now, 0);
+  EXPECT_FALSE(h.late(-7000000000, now, kLimitNs));
+}
+
 TEST(SpscQueue, FifoAndBoundedAcrossThreadsOfOne) {
   SpscQueue<int> q(3);
   EXPECT_GE(q.capacity(), 3U);

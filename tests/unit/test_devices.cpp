@@ -237,6 +237,61 @@ TEST(PluginLoader, TheConfigSelectsTheDriver) {
   EXPECT_FALSE(r.truth_known);  // the plugin cannot know the truth; the simulation does
 }
 
+// The test driver's fault injection, which the safe-mode integration tests rely on.
+TEST(TestPlugin, InjectedReadFailuresStartAtTheirCallAndEndAfterTheirCount) {
+  th::DeviceParams p;
+  p.values = {{"fail_read_from_call", "5"}, {"fail_calls", "3"}};
+  auto d = th::loadDevicePlugin(plugin("teleop_test_plugin"), p);
+  ASSERT_TRUE(d->configure().ok());
+  ASSERT_TRUE(d->activate().ok());
+  th::Reading r;
+  std::string failed;
+  for (int k = 0; k < 12; ++k) {
+    const th::Result res = d->read(k * 1e-3, 1e-3, r);
+    failed += res.ok() ? '.' : 'x';
+    if (!res.ok()) {
+      EXPECT_EQ(res.status, th::Status::kError);
+      EXPECT_NE(std::string(res.message).find("injected read failure"), std::string::npos);
+    }
+    EXPECT_TRUE(d->write(k * 1e-3, 1e-3, tc::zeroAxes(1)).ok());
+  }
+  EXPECT_EQ(failed, ".....xxx....");
+}
+
+TEST(TestPlugin, InjectedWriteFailureForGoodOrAsADeactivationRequest) {
+  th::DeviceParams p;
+  p.values = {{"fail_write_from_call", "2"}, {"fail_with", "deactivate"}};
+  auto d = th::loadDevicePlugin(plugin("teleop_test_plugin"), p);
+  ASSERT_TRUE(d->configure().ok());
+  ASSERT_TRUE(d->activate().ok());
+  std::string failed;
+  for (int k = 0; k < 6; ++k) {
+    const th::Result res = d->write(k * 1e-3, 1e-3, tc::zeroAxes(1));
+    failed += res.ok() ? '.' : (res.status == th::Status::kDeactivate ? 'd' : 'x');
+  }
+  EXPECT_EQ(failed, "..dddd");
+  const std::string bad = loadError(plugin("teleop_test_plugin"), {{"fail_with", "maybe"}});
+  EXPECT_NE(bad.find("fail_with must be error or deactivate"), std::string::npos) << bad;
+  const std::string neg = loadError(plugin("teleop_test_plugin"), {{"mass_kg", "-5"}});
+  EXPECT_NE(neg.find("param mass_kg must be a number"), std::string::npos) << neg;
+}
+
+TEST(TestPlugin, PlantParamsGiveAMassSpringDamper) {
+  // 5 kg, 1.5 Ns/m, 1 N/m (the paper's plant) under 10 N for 1 s, against the closed form's
+  // first-order estimate: x ~ F t^2 / (2 m) for small b t / m and k t^2 / m.
+  th::DeviceParams p;
+  p.values = {{"mass_kg", "5"}, {"damping_Ns_per_m", "1.5"}, {"stiffness_N_per_m", "1"}};
+  auto d = th::loadDevicePlugin(plugin("teleop_test_plugin"), p);
+  ASSERT_TRUE(d->configure().ok());
+  ASSERT_TRUE(d->activate().ok());
+  th::Reading r;
+  for (int k = 0; k < 1000; ++k)
+    ASSERT_TRUE(d->write(k * 1e-3, 1e-3, tc::AxisVector::Constant(1, 10.0)).ok());
+  ASSERT_TRUE(d->read(1.0, 1e-3, r).ok());
+  EXPECT_NEAR(r.position_m[0], 1.0, 0.15);  // damping and spring take ~10 % off F t^2 / 2m
+  EXPECT_LT(r.position_m[0], 1.0);
+}
+
 TEST(SimulatedDevice, QuantisationNoiseDelayAndSaturation) {
   auto cfg = paper({"master.device={encoder_resolution_m: 1.0e-3, force_limit_N: 5.0}",
                     "master.human={profile: constant, force_N: 3.0}"});

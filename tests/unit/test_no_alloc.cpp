@@ -49,7 +49,9 @@ teleop::config::SystemConfig paper(const std::string& mode) {
                                     {"master.observer.mode=" + mode, "slave.observer.mode=" + mode,
                                      "slave.device={encoder_resolution_m: 1.0e-6, "
                                      "noise_stddev_m: 1.0e-6, sample_delay_ticks: 2, "
-                                     "force_limit_N: 100}"});
+                                     "force_limit_N: 100}",
+                                     // side-level limits low enough to clip (docs/safety.md)
+                                     "master.command_limit_N=10", "slave.command_limit_N=50"});
 }
 
 }  // namespace
@@ -81,6 +83,9 @@ TEST_P(NoAllocation, NodeTickWork) {
   master.step(0, mr.position_m, s_in, mo);
   slave.step(0, sr.position_m, m_in, so);
   Counting counting;
+  // A node joining a running peer restarts its observers on its first measurement.
+  master.restartObserversAt(mr.position_m);
+  slave.restartObserversAt(sr.position_m);
   for (std::uint64_t k = 1; k < 3000; ++k) {
     const double t = static_cast<double>(k) * 1e-3;
     md.read(t, 1e-3, mr);
@@ -102,6 +107,7 @@ TEST_P(NoAllocation, NodeTickWork) {
     sd.write(t, 1e-3, so.command_N);
   }
   EXPECT_EQ(counting.count(), 0);
+  EXPECT_GT(master.saturations() + slave.saturations(), 0U);  // the limits were exercised
 }
 
 TEST_P(NoAllocation, InProcessStep) {

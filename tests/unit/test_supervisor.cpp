@@ -78,6 +78,37 @@ TEST(Supervisor, ARestartedPeerIsANewSession) {
   EXPECT_LE(o.engagement, 0.001 / 0.5 + 1e-12);
 }
 
+TEST(Supervisor, APeerThatDiedAndCameBackRestartedIsANewSession) {
+  // Killed (link lost), then a fresh process: the fault stays "link lost", the new session is
+  // recognised, and it is engaged from zero once the old one has faded out.
+  Supervisor s(config());
+  for (int k = 0; k < 600; ++k) s.step(sample(7));
+  for (int k = 0; k < 60; ++k) s.step(silence());  // safe for 10 ms: engagement still > 0.9
+  ASSERT_EQ(s.output().mode, Mode::kSafe);
+  ASSERT_GT(s.output().engagement, 0.9);
+  auto o = s.step(sample(99));
+  EXPECT_EQ(o.mode, Mode::kSafe);  // not back at once: the old session is still engaged
+  EXPECT_EQ(o.reason, Reason::kPeerRestarted);
+  int fading = 0;
+  while ((o = s.step(sample(99))).mode == Mode::kSafe && fading < 1000) ++fading;
+  EXPECT_GT(fading, 150);
+  EXPECT_EQ(o.mode, Mode::kRunning);
+  EXPECT_LE(o.engagement, 0.001 / 0.5 + 1e-12);
+  EXPECT_EQ(s.faults(), 1U);
+  EXPECT_EQ(s.lastFault(), Reason::kLinkLost);
+  EXPECT_EQ(s.peerSessions(), 2U);
+}
+
+TEST(Supervisor, TheSameSessionAfterALinkLossIsNotARestart) {
+  Supervisor s(config());
+  for (int k = 0; k < 600; ++k) s.step(sample(7));
+  for (int k = 0; k < 1000; ++k) s.step(silence());
+  const auto o = s.step(sample(7));
+  EXPECT_EQ(o.mode, Mode::kRunning);
+  EXPECT_EQ(s.peerSessions(), 1U);
+  EXPECT_EQ(s.lastFault(), Reason::kLinkLost);
+}
+
 TEST(Supervisor, DeviceErrorIsSafeUntilTheDeviceRecovers) {
   Supervisor s(config());
   for (int k = 0; k < 600; ++k) s.step(sample());

@@ -512,6 +512,12 @@ SystemConfig build(YAML::Node root, Context& ctx) {
     cfg.safety_watchdog_s = sf.number("watchdog_s", 0.05, Constraint::kPositive);
     cfg.safety_fade_s = sf.number("fade_s", 0.2, Constraint::kPositive);
     cfg.safety_reengage_s = sf.number("reengage_s", 0.5, Constraint::kPositive);
+    cfg.safety_device_error_s = sf.number("device_error_s", 0.5, Constraint::kPositive);
+    if (cfg.safety_device_error_s < cfg.control_period_s) {
+      sf.fail("device_error_s", "must be at least one control period (" +
+                                    fmt(cfg.control_period_s) + " s), got " +
+                                    fmt(cfg.safety_device_error_s));
+    }
     if (cfg.safety_watchdog_s < 2.0 * cfg.control_period_s) {
       sf.fail("watchdog_s", "must be at least two control periods (" +
                                 fmt(2.0 * cfg.control_period_s) + " s), got " +
@@ -546,6 +552,9 @@ SystemConfig build(YAML::Node root, Context& ctx) {
   const std::vector<double> vs0 = slave.perAxis("initial_velocity_m_per_s", 0.0);
   cfg.master_device = readDevice(master, ctx);
   cfg.slave_device = readDevice(slave, ctx);
+  // Side-level command limits (docs/safety.md): |u| <= limit per axis, 0 = unlimited.
+  cfg.master.command_limit_N = master.perAxis("command_limit_N", 0.0, Constraint::kNonNegative);
+  cfg.slave.command_limit_N = slave.perAxis("command_limit_N", 0.0, Constraint::kNonNegative);
 
   std::vector<YAML::Node> human_nodes;
   if (master.has("human")) {

@@ -6,7 +6,8 @@
 namespace teleop::core {
 namespace {
 
-void checkAxes(int axes, std::size_t blocks, const char* who) {
+/// Checks the axis count and the per-axis blocks; returns the axis count (for initialisers).
+int checkAxes(int axes, std::size_t blocks, const char* who) {
   if (axes < 1 || axes > kMaxAxes) {
     throw std::invalid_argument(std::string(who) + ": axes must be in [1, " +
                                 std::to_string(kMaxAxes) + "], got " + std::to_string(axes));
@@ -15,6 +16,7 @@ void checkAxes(int axes, std::size_t blocks, const char* who) {
     throw std::invalid_argument(std::string(who) + ": expected " + std::to_string(axes) +
                                 " per-axis blocks, got " + std::to_string(blocks));
   }
+  return axes;
 }
 
 bool measurementOk(const AxisVector& measured, int axes) {
@@ -25,10 +27,23 @@ void resizeAll(int axes, std::initializer_list<AxisVector*> vectors) {
   for (AxisVector* v : vectors) *v = zeroAxes(axes);
 }
 
+/// Both sides' restartObserversAt: every axis's observer restarts at its measurement with the
+/// given velocity, and no previous command is integrated. Ignored for a bad measurement.
+void restartObservers(std::vector<SlidingModeObserver>& observers, int axes,
+                      const AxisVector& measured_position_m, const AxisVector& velocity_m_per_s,
+                      AxisVector& last_command_N) {
+  if (!measurementOk(measured_position_m, axes) || !measurementOk(velocity_m_per_s, axes)) return;
+  for (int i = 0; i < axes; ++i) {
+    observers[static_cast<std::size_t>(i)].restartAt(measured_position_m[i], velocity_m_per_s[i]);
+  }
+  last_command_N.setZero();
+}
+
 }  // namespace
 
-MasterSide::MasterSide(const Config& config) : config_(config) {
-  checkAxes(config.axes, config.axis.size(), "MasterSide");
+MasterSide::MasterSide(const Config& config)
+    : config_(config),
+      limit_(config.command_limit_N, checkAxes(config.axes, config.axis.size(), "MasterSide")) {
   observers_.reserve(config.axis.size());
   controllers_.reserve(config.axis.size());
   for (const AxisConfig& a : config.axis) {
@@ -60,8 +75,8 @@ StepStatus MasterSide::step(std::uint64_t tick, const AxisVector& measured_posit
     const SlidingModeObserver::Output est =
         observers_[ui].step(measured_position_m[i], last_command_N_[i]);
     const double fe_d = peer ? from_slave.env_force_hat_N[i] : 0.0;  // F^_e^d
-    const double u = controllers_[ui].command(est.position_m, est.velocity_m_per_s,
-                                              est.unknown_input_N, fe_d);  // eq. (18)
+    const double u = limit_.apply(i, controllers_[ui].command(est.position_m, est.velocity_m_per_s,
+                                                              est.unknown_input_N, fe_d));  // (18)
     last_command_N_[i] = u;
     out.command_N[i] = u;
     out.to_slave.position_hat_m[i] = est.position_m;
@@ -84,8 +99,23 @@ StepStatus MasterSide::step(std::uint64_t tick, const AxisVector& measured_posit
   return StepStatus::kOk;
 }
 
-SlaveSide::SlaveSide(const Config& config) : config_(config) {
-  checkAxes(config.axes, config.axis.size(), "SlaveSide");
+void MasterSide::restartObserversAt(const AxisVector& measured_position_m) {
+  restartObserversAt(measured_position_m, zeroAxes(config_.axes));
+}
+
+void MasterSide::restartObserversAt(const AxisVector& measured_position_m,
+                                    const AxisVector& velocity_m_per_s) {
+  restartObservers(observers_, config_.axes, measured_position_m, velocity_m_per_s,
+                   last_command_N_);
+}
+
+void MasterSide::setAppliedCommand(const AxisVector& applied_N) {
+  if (applied_N.size() == config_.axes && applied_N.allFinite()) last_command_N_ = applied_N;
+}
+
+SlaveSide::SlaveSide(const Config& config)
+    : config_(config),
+      limit_(config.command_limit_N, checkAxes(config.axes, config.axis.size(), "SlaveSide")) {
   observers_.reserve(config.axis.size());
   controllers_.reserve(config.axis.size());
   for (const AxisConfig& a : config.axis) {
@@ -130,15 +160,16 @@ StepStatus SlaveSide::step(std::uint64_t tick, const AxisVector& measured_positi
       in.env_force_hat_dd_N = from_master.echo_valid ? from_master.env_force_hat_echo_N[i] : 0.0;
     }
     const SlidingModeController::Output ctl = controllers_[ui].step(in);
-    last_command_N_[i] = ctl.command_N;
-    out.command_N[i] = ctl.command_N;
+    const double u = limit_.apply(i, ctl.command_N);
+    last_command_N_[i] = u;
+    out.command_N[i] = u;
     out.to_master.env_force_hat_N[i] = in.env_force_hat_N;
     out.to_master.position_hat_m[i] = est.position_m;
     out.to_master.velocity_hat_m_per_s[i] = est.velocity_m_per_s;
     out.telemetry.position_hat_m[i] = est.position_m;
     out.telemetry.velocity_hat_m_per_s[i] = est.velocity_m_per_s;
     out.telemetry.env_force_hat_N[i] = in.env_force_hat_N;
-    out.telemetry.command_N[i] = ctl.command_N;
+    out.telemetry.command_N[i] = u;
     out.telemetry.sliding_variable[i] = ctl.sliding_variable;
     out.telemetry.position_error_m[i] = ctl.position_error_m;
     out.telemetry.master_position_hat_delayed_m[i] = in.master_position_hat_d_m;
@@ -148,6 +179,20 @@ StepStatus SlaveSide::step(std::uint64_t tick, const AxisVector& measured_positi
   out.to_master.stamp_s = static_cast<double>(tick) * config_.control_period_s;
   out.telemetry.peer_valid = peer;
   return StepStatus::kOk;
+}
+
+void SlaveSide::restartObserversAt(const AxisVector& measured_position_m) {
+  restartObserversAt(measured_position_m, zeroAxes(config_.axes));
+}
+
+void SlaveSide::restartObserversAt(const AxisVector& measured_position_m,
+                                   const AxisVector& velocity_m_per_s) {
+  restartObservers(observers_, config_.axes, measured_position_m, velocity_m_per_s,
+                   last_command_N_);
+}
+
+void SlaveSide::setAppliedCommand(const AxisVector& applied_N) {
+  if (applied_N.size() == config_.axes && applied_N.allFinite()) last_command_N_ = applied_N;
 }
 
 }  // namespace teleop::core

@@ -129,6 +129,18 @@ SlidingModeObserver::Output SlidingModeObserver::step(double measured_position_m
   return output();
 }
 
+void SlidingModeObserver::restartAt(double measured_position_m, double velocity_m_per_s) {
+  // The next step() integrates the period that ends with this measurement: start it where a
+  // plant moving at `velocity_m_per_s` was one period earlier, so the two agree.
+  const double period_s = config_.substep_s * config_.substeps_per_period;
+  const double start_m = measured_position_m - velocity_m_per_s * period_s;
+  state_ = State{};
+  state_.position_m = start_m;
+  state_.velocity_m_per_s = velocity_m_per_s;
+  state_.last_measurement_m = start_m;
+  state_.has_measurement = true;
+}
+
 SlidingModeObserver::Output SlidingModeObserver::output() const {
   return Output{state_.position_m, state_.velocity_m_per_s, state_.z2_m_per_s2,
                 config_.mass_kg * state_.z2_m_per_s2};  // eq. (36)

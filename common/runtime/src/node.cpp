@@ -123,12 +123,32 @@ struct MasterTraits {
     put(t.command_N, m.command_N());
     m.sliding_variable().fill(0.0);
   }
+  /// The master holds nothing: safe mode only fades the reflected force.
+  struct Hold {};
+  static void initHold(int /*axes*/, Hold& /*hold*/) {}
+
   /// Safe mode at the master: the reflected force is faded with the engagement (never cut);
   /// the impedance controller keeps the device stable on its own.
-  static void applySafety(const Supervisor::Output& o, const InCore& live, InCore& /*held*/,
-                          InCore& used) {
+  static void applySafety(const Supervisor::Output& o, const InCore& live, double /*period_s*/,
+                          double /*fade_s*/, Hold& /*hold*/, InCore& used) {
     used = live;
     if (o.engagement < 1.0) used.env_force_hat_N *= o.engagement;
+  }
+  /// Joining a running slave: the master has no reference to hold (the force ramps in).
+  static void holdAt(const core::AxisVector& /*position_m*/, Hold& /*hold*/) {}
+  static void reseatHold(const core::AxisVector& /*position_m*/,
+                         const core::AxisVector& /*velocity_m_per_s*/, Hold& /*hold*/) {}
+
+  /// Every vector of a step result sized to `axes` (a tick whose read failed is recorded
+  /// before the side ever stepped).
+  static void sizeResult(int axes, Side::Result& r) {
+    r.command_N = core::zeroAxes(axes);
+    r.to_slave = core::MasterToSlave::zeros(axes);
+    for (core::AxisVector* v : {&r.telemetry.position_hat_m, &r.telemetry.velocity_hat_m_per_s,
+                                &r.telemetry.human_force_hat_N,
+                                &r.telemetry.env_force_hat_delayed_N, &r.telemetry.command_N}) {
+      *v = core::zeroAxes(axes);
+    }
   }
 
   /// Live status: tick, the operator force estimate, the reflected force.
@@ -186,32 +206,101 @@ struct SlaveTraits {
     MasterTraits::put(t.command_N, m.command_N());
     MasterTraits::put(t.sliding_variable, m.sliding_variable());
   }
-  /// Safe mode at the slave: the reference is frozen where it was at the fault, with zero
-  /// velocity, so the slave stops there; on re-engagement it is blended back to the live one.
-  static void applySafety(const Supervisor::Output& o, const InCore& live, InCore& held,
-                          InCore& used) {
-    if (o.fault_edge || !held.valid) {
-      held = live;
-      held.velocity_hat_m_per_s.setZero();
-      held.human_force_hat_N.setZero();
-      held.injection_m_per_s2.setZero();
-      held.env_force_hat_echo_N.setZero();
+  /// What the slave holds when it is not following the master: the reference it was using at
+  /// the fault, coming to rest, then at rest.
+  struct Hold {
+    InCore ref;             ///< the held reference (its position moves on while it stops)
+    InCore at_fault;        ///< the reference in use at the fault: its velocity, its forces
+    double stopping = 0.0;  ///< 1 at the fault .. 0 once at rest, over safety.fade_s
+  };
+  static void initHold(int axes, Hold& hold) {
+    hold.ref = InCore::zeros(axes);  // before the first sample: zeros, as teleop_sim
+    hold.at_fault = InCore::zeros(axes);
+  }
+
+  /// Quintic smootherstep 10x^3 - 15x^4 + 6x^5 and its slope: 0 -> 1 with zero first and second
+  /// derivatives at both ends.
+  static double smootherstep(double x) { return x * x * x * (10.0 + x * (-15.0 + 6.0 * x)); }
+  static double smootherstepSlope(double x) { return 30.0 * x * x * (1.0 - x) * (1.0 - x); }
+
+  /// Safe mode at the slave: the reference it was following at the fault (the live one, or a
+  /// blend if the fault came during a re-engagement) is brought to rest: its velocity and the
+  /// master's forces fade out along a smootherstep over safety.fade_s while its position
+  /// follows that velocity, so the slave stops v0 fade_s / 2 further on, with no step in the
+  /// reference (nor in the command). On re-engagement the held reference is blended back to
+  /// the live one.
+  static void applySafety(const Supervisor::Output& o, const InCore& live, double period_s,
+                          double fade_s, Hold& hold, InCore& used) {
+    if (o.fault_edge) {
+      hold.ref = used;  // `used` still holds the previous tick's reference
+      hold.at_fault = used;
+      hold.stopping = 1.0;
+    }
+    if (hold.stopping > 0.0) {
+      hold.stopping = std::max(0.0, hold.stopping - period_s / fade_s);
+      const double g = smootherstep(hold.stopping);
+      hold.ref.velocity_hat_m_per_s = g * hold.at_fault.velocity_hat_m_per_s;
+      hold.ref.position_hat_m += period_s * hold.ref.velocity_hat_m_per_s;
+      hold.ref.human_force_hat_N = g * hold.at_fault.human_force_hat_N;
+      hold.ref.injection_m_per_s2 = g * hold.at_fault.injection_m_per_s2;
+      hold.ref.env_force_hat_echo_N = g * hold.at_fault.env_force_hat_echo_N;
+    }
+    if (o.mode != Supervisor::Mode::kRunning) {
+      used = hold.ref;
+      return;
     }
     used = live;
     if (o.engagement >= 1.0) return;
-    // A smoothstep of the engagement, b = 3e^2 - 2e^3, so the reference's velocity is
-    // continuous at both ends of the blend: position = held + b (live - held), velocity =
-    // b v_live + b' (live - held), consistent, so the sliding surface sees no phantom error.
+    // Blend held -> live with b = smootherstep(engagement): the reference's velocity and
+    // acceleration are continuous at both ends (with a cubic smoothstep the acceleration steps
+    // to 6 gap / reengage_s^2 at the start, and the command with it). position = held +
+    // b (live - held), velocity = (1 - b) v_held + b v_live + b' (live - held), consistent, so
+    // the sliding surface sees no phantom error. Peak reference speed: 1.875 gap / reengage_s
+    // on top of the master's own.
     const double e = o.engagement;
-    const double b = e * e * (3.0 - 2.0 * e);
-    const double b_rate = 6.0 * e * (1.0 - e) * o.engagement_rate_per_s;
-    used.valid = live.valid || held.valid;
-    used.position_hat_m = held.position_hat_m + b * (live.position_hat_m - held.position_hat_m);
-    used.velocity_hat_m_per_s =
-        b * live.velocity_hat_m_per_s + b_rate * (live.position_hat_m - held.position_hat_m);
-    used.human_force_hat_N = b * live.human_force_hat_N;
-    used.injection_m_per_s2 = b * live.injection_m_per_s2;
-    used.env_force_hat_echo_N = b * live.env_force_hat_echo_N;
+    const double b = smootherstep(e);
+    const double b_rate = smootherstepSlope(e) * o.engagement_rate_per_s;
+    const InCore& h = hold.ref;
+    used.valid = live.valid || h.valid;
+    used.position_hat_m = h.position_hat_m + b * (live.position_hat_m - h.position_hat_m);
+    used.velocity_hat_m_per_s = (1.0 - b) * h.velocity_hat_m_per_s + b * live.velocity_hat_m_per_s +
+                                b_rate * (live.position_hat_m - h.position_hat_m);
+    used.human_force_hat_N = (1.0 - b) * h.human_force_hat_N + b * live.human_force_hat_N;
+    used.injection_m_per_s2 = (1.0 - b) * h.injection_m_per_s2 + b * live.injection_m_per_s2;
+    used.env_force_hat_echo_N = (1.0 - b) * h.env_force_hat_echo_N + b * live.env_force_hat_echo_N;
+  }
+  /// Joining a running master: the slave holds where it is (its first measurement, at rest)
+  /// until the master's samples come, then blends to them as on a re-engagement.
+  static void holdAt(const core::AxisVector& position_m, Hold& hold) {
+    hold.ref.valid = true;
+    hold.ref.position_hat_m = position_m;
+    hold.ref.velocity_hat_m_per_s.setZero();
+    hold.ref.human_force_hat_N.setZero();
+    hold.ref.injection_m_per_s2.setZero();
+    hold.ref.env_force_hat_echo_N.setZero();
+    hold.ref.echo_valid = false;
+    hold.stopping = 0.0;
+  }
+  /// Back from a gap in the measurements (device read errors): what was held no longer matches
+  /// where the device is, so the held reference is re-seated at the device, moving as it
+  /// moves, and brought to rest from there as after a fault.
+  static void reseatHold(const core::AxisVector& position_m,
+                         const core::AxisVector& velocity_m_per_s, Hold& hold) {
+    holdAt(position_m, hold);
+    hold.ref.velocity_hat_m_per_s = velocity_m_per_s;
+    hold.at_fault = hold.ref;
+    hold.stopping = 1.0;
+  }
+
+  static void sizeResult(int axes, Side::Result& r) {
+    r.command_N = core::zeroAxes(axes);
+    r.to_master = core::SlaveToMaster::zeros(axes);
+    for (core::AxisVector* v :
+         {&r.telemetry.position_hat_m, &r.telemetry.velocity_hat_m_per_s,
+          &r.telemetry.env_force_hat_N, &r.telemetry.command_N, &r.telemetry.sliding_variable,
+          &r.telemetry.position_error_m, &r.telemetry.master_position_hat_delayed_m}) {
+      *v = core::zeroAxes(axes);
+    }
   }
 
   /// Live status: tracking error against the delayed master, the environment force estimate.
@@ -240,6 +329,9 @@ struct TickRecord {
   std::uint64_t saturations = 0;
   msg::Mode mode = msg::Mode::RUNNING;
   double engagement = 1.0;
+  Supervisor::Reason reason = Supervisor::Reason::kNone;
+  std::uint32_t peer_session = 0;        // the session of the peer sample in use (0: none yet)
+  const char* device_message = nullptr;  // the device's last error (static or device-owned)
 };
 
 template <class Tr>
@@ -273,16 +365,26 @@ class Node {
                   capacity_),
         slots_(capacity_),
         slot_seq_(capacity_, UINT64_MAX),
-        supervisor_(Supervisor::Config{cfg.control_period_s, cfg.safety_watchdog_s,
-                                       cfg.safety_fade_s, cfg.safety_reengage_s, false,
-                                       Tr::kSide == hw::Side::kSlave}) {
+        supervisor_(supervisorConfig(cfg, false)),
+        watchdog_ns_(std::llround(cfg.safety_watchdog_s * 1e9)),
+        device_error_limit_ticks_(std::max<std::uint64_t>(
+            1, static_cast<std::uint64_t>(
+                   std::llround(cfg.safety_device_error_s / cfg.control_period_s)))) {
     std::random_device rd;
     session_ = static_cast<std::uint32_t>(rd()) | 1U;
     sem_init(&inbox_sem_, 0, 0);
     sem_init(&io_sem_, 0, 0);
     peer_ = Tr::InCore::zeros(axes_);
-    held_ = Tr::InCore::zeros(axes_);
+    Tr::initHold(axes_, hold_);
     used_ = Tr::InCore::zeros(axes_);
+    Tr::sizeResult(axes_, result_);
+    last_position_m_ = core::zeroAxes(axes_);
+    gap_velocity_m_per_s_ = core::zeroAxes(axes_);
+    for (core::AxisVector* v :
+         {&record_.reading.position_m, &record_.reading.true_position_m,
+          &record_.reading.true_velocity_m_per_s, &record_.reading.true_force_N}) {
+      *v = core::zeroAxes(axes_);
+    }
   }
 
   ~Node() {
@@ -312,7 +414,7 @@ class Node {
     dds::Writer<msg::StatusPubSubType> status_writer(
         participant, std::string("teleop/") + Tr::kName + "_status", "status_writer");
     dds::Reader<typename Tr::InWirePubSub> state_reader(
-        participant, Tr::kInTopic, "state_reader",
+        participant, Tr::kInTopic, stateReaderProfile(participant),
         [this](const typename Tr::InWire& s, const dds::fdds::SampleInfo&) { onPeerSample(s); });
     const std::string peer_status_topic =
         std::string("teleop/") + (Tr::kSide == hw::Side::kMaster ? "slave" : "master") + "_status";
@@ -331,6 +433,10 @@ class Node {
             const std::int64_t known = peer_start_ns_.load();
             if (known == 0 || implied < known) peer_start_ns_.store(implied);
           }
+          // A status with ticks done comes from a peer whose loop already runs (this node was
+          // restarted, or started late): it is joined at once, without a shared tick 0.
+          peer_in_loop_.store(s.tick() > 0 && s.mode() != msg::Mode::STOPPED && !s.finished());
+          peer_tick_.store(s.tick());
           peer_session_.store(s.session());
           peer_mode_.store(static_cast<int>(s.mode()));
         });
@@ -356,8 +462,19 @@ class Node {
     const int wait =
         waitForPeer(state_writer, state_reader, telemetry_writer, status_writer, status_reader);
     if (wait != kExitOk) return wait;
+    if (joined_late_) {
+      // The peer has been running without us (we were restarted, or started late): our
+      // observers start on our first measurement, and we ramp in as on a re-engagement.
+      supervisor_ = Supervisor(supervisorConfig(cfg_, true));
+      join_pending_ = true;
+      std::fprintf(stderr,
+                   "%s_node: %s is already running (its tick %" PRIu64
+                   ", session %08x): joining it, ramping in over %.3g s\n",
+                   Tr::kName, Tr::kPeer, peer_tick_.load(), peer_session_.load(),
+                   cfg_.safety_reengage_s);
+    }
 
-    std::thread io([&] { ioThread(state_writer, telemetry_writer); });
+    std::thread io([&] { ioThread(state_writer, telemetry_writer, status_writer); });
     if (opt_.clock == ClockMode::kRealtime) prepareRealtime();
     const std::int64_t wall_start = monotonicNs();
     const bool completed = opt_.clock == ClockMode::kRealtime ? loopRealtime() : loopLockstep();
@@ -402,6 +519,26 @@ class Node {
     return kExitRuntimeError;
   }
 
+  /// Real time reads the peer's state best effort (qos.xml state_reader_realtime): after a
+  /// partition the first sample through is fresh, where a reliable reader delivers the whole
+  /// repaired backlog first, in order (seen taking seconds after a 1 s partition). Lock-step
+  /// needs every sample: reliable. A QoS file without the real-time profile falls back to the
+  /// reliable one, with a warning.
+  std::string stateReaderProfile(dds::Participant& participant) const {
+    if (opt_.clock != ClockMode::kRealtime) return "state_reader";
+    dds::fdds::DataReaderQos qos;
+    if (participant.subscriber()->get_datareader_qos_from_profile("state_reader_realtime", qos) ==
+        eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      return "state_reader_realtime";
+    }
+    std::fprintf(stderr,
+                 "%s_node: warning: the QoS profiles have no data_reader 'state_reader_realtime'; "
+                 "using 'state_reader' (reliable: after a partition the link returns only once "
+                 "the backlog is repaired)\n",
+                 Tr::kName);
+    return "state_reader";
+  }
+
   // -- middleware threads: validate and hand over, nothing else -----------------------------
 
   void onPeerSample(const typename Tr::InWire& s) {
@@ -418,14 +555,16 @@ class Node {
 
   // -- start -------------------------------------------------------------------------------
 
+  /// `ticks` is the number of ticks done (the loop's own count; the I/O thread passes the one
+  /// of the record it is publishing, so it never reads the loop's variables).
   void publishStatus(dds::Writer<msg::StatusPubSubType>& w, msg::Mode mode, bool finished,
-                     std::int64_t start_at_ns = 0) {
+                     std::int64_t start_at_ns = 0, std::uint64_t ticks = UINT64_MAX) {
     msg::Status s;
     s.start_in_ns(start_at_ns > 0 ? start_at_ns - monotonicNs() : 0);
     s.role(Tr::kRole);
     s.mode(mode);
     s.session(session_);
-    s.tick(ticks_done_);
+    s.tick(ticks == UINT64_MAX ? ticks_done_ : ticks);
     s.state_published(state_published_.load());
     s.telemetry_published(telemetry_published_.load());
     s.finished(finished);
@@ -439,6 +578,9 @@ class Node {
   /// starts at its receipt time plus that, i.e. one network latency after the master, on its
   /// own clock (no clock synchronisation between hosts). Both loops start at an absolute
   /// deadline, so the set-up each side still does after the handshake costs nothing.
+  /// A peer that is already in its loop (its periodic status carries its ticks: this node was
+  /// restarted after a crash) does not repeat the handshake: it is joined at once (real time
+  /// only), and the supervisor treats us as its new session.
   int waitForPeer(dds::Writer<typename Tr::OutWirePubSub>& writer,
                   dds::Reader<typename Tr::InWirePubSub>& reader,
                   dds::Writer<msg::TelemetryPubSubType>& telemetry_writer,
@@ -500,10 +642,16 @@ class Node {
     }
     if (Tr::kSide == hw::Side::kMaster) {
       // The slave says READY once it knows our writer too; only then is tick 0 safe to send.
-      if (!waitUntil([&] { return peerMode() == ready || peerMode() == running; })) {
+      if (!waitUntil([&] {
+            return peerMode() == ready || peerMode() == running || peer_in_loop_.load();
+          })) {
         return g_stop.load() ? kExitOk : timedOut();
       }
       if (opt_.clock == ClockMode::kLockstep) return kExitOk;  // the data itself paces lock-step
+      if (peer_in_loop_.load()) {
+        joined_late_ = true;  // the slave runs on; tick 0 is now
+        return kExitOk;
+      }
       start_ns_ = monotonicNs() + kStartLeadNs;
       while (monotonicNs() < start_ns_ - kStartLeadNs / 10) {
         publishStatus(status_writer, msg::Mode::RUNNING, false, start_ns_);
@@ -513,9 +661,11 @@ class Node {
     }
     publishStatus(status_writer, msg::Mode::READY, false);
     if (opt_.clock == ClockMode::kLockstep) return kExitOk;  // paced by the master's tick 0
-    if (!waitUntil([&] { return peerMode() == running; })) {
+    if (!waitUntil([&] { return peerMode() == running || peer_in_loop_.load(); })) {
       return g_stop.load() ? kExitOk : timedOut();
     }
+    // No tick-0 time from the master but it is in its loop: join it now.
+    if (peer_start_ns_.load() == 0 && peer_in_loop_.load()) joined_late_ = true;
     publishStatus(status_writer, msg::Mode::RUNNING, false);
     return kExitOk;
   }
@@ -541,28 +691,90 @@ class Node {
   // -- the loop ----------------------------------------------------------------------------
 
   /// One control period. No allocation, no locks, no stdout, no exceptions.
+  ///
+  /// Device errors (real time): a failed read means nothing was measured, so the side is not
+  /// stepped (no stale measurement enters the observers), no state is published (the peer's
+  /// watchdog sees the silence and holds) and the device is commanded zero; a failed write
+  /// leaves the step valid. Either puts the supervisor in SAFE until the device works again;
+  /// device_error_limit_ticks_ failing ticks in a row end the run. Lock-step (exact, simulated
+  /// time) ends at the first error, and a device asking to be deactivated (its own e-stop)
+  /// ends the run in either clock.
   bool tickOnce(std::uint64_t tick, std::int64_t stamp_ns) {
     const double t = static_cast<double>(tick) * cfg_.control_period_s;
+    const bool realtime = opt_.clock == ClockMode::kRealtime;
     const hw::Result rd = device_->read(t, cfg_.control_period_s, record_.reading);
-    if (!rd.ok()) {
+    if (!rd.ok() && (!realtime || rd.status == hw::Status::kDeactivate)) {
       device_error_ = rd.message;
+      device_deactivated_ = rd.status == hw::Status::kDeactivate;
       return false;
+    }
+    const bool read_ok = rd.ok();
+    if (read_ok) {
+      if (read_gap_ticks_ > 0) {
+        // Back after a gap in the measurements: the observers restart on this one, moving at
+        // the velocity the gap implies (their state is that many periods old), and the slave
+        // re-seats its held reference there.
+        const double gap_s = static_cast<double>(read_gap_ticks_ + 1) * cfg_.control_period_s;
+        if (has_last_position_) {
+          gap_velocity_m_per_s_ = (record_.reading.position_m - last_position_m_) / gap_s;
+        }  // else: nothing measured before the gap: at rest (zero)
+        side_.restartObserversAt(record_.reading.position_m, gap_velocity_m_per_s_);
+        Tr::reseatHold(record_.reading.position_m, gap_velocity_m_per_s_, hold_);
+      }
+      read_gap_ticks_ = 0;
+      last_position_m_ = record_.reading.position_m;
+      has_last_position_ = true;
+      if (!last_write_ok_) {
+        // The device is not taking commands: the slave's held reference follows where the
+        // device is, so the first command that gets through starts from there (no wind-up).
+        Tr::reseatHold(record_.reading.position_m, result_.telemetry.velocity_hat_m_per_s, hold_);
+      }
+    } else {
+      ++read_gap_ticks_;
+    }
+    if (read_ok && join_pending_) {
+      // Joining a running peer: the observers start on this measurement, at rest, and the
+      // slave holds here until the master's samples blend in.
+      side_.restartObserversAt(record_.reading.position_m);
+      Tr::holdAt(record_.reading.position_m, hold_);
+      join_pending_ = false;
     }
     // Real time: the supervisor's watchdog and safe mode shape what the side is given.
     // Lock-step is data-driven and exact (it must equal teleop_sim), so it has no watchdog.
-    const bool realtime = opt_.clock == ClockMode::kRealtime;
     if (realtime) {
-      safety_ = supervisor_.step({fresh_, peer_session_now_, true});
-      Tr::applySafety(safety_, peer_, held_, used_);
+      safety_ = supervisor_.step({fresh_, peer_session_now_, read_ok && last_write_ok_});
+      Tr::applySafety(safety_, peer_, cfg_.control_period_s, cfg_.safety_fade_s, hold_, used_);
       fresh_ = false;
     }
-    side_.step(tick, record_.reading.position_m, realtime ? used_ : peer_, result_);
-    dds::toWire(Tr::outgoing(result_), stamp_ns, session_, out_wire_);
-    if (!state_out_.push(out_wire_)) state_out_overflow_.fetch_add(1, std::memory_order_relaxed);
+    if (read_ok) {
+      side_.step(tick, record_.reading.position_m, realtime ? used_ : peer_, result_);
+      dds::toWire(Tr::outgoing(result_), stamp_ns, session_, out_wire_);
+      if (!state_out_.push(out_wire_)) {
+        state_out_overflow_.fetch_add(1, std::memory_order_relaxed);
+      }
+    } else {
+      result_.command_N.setZero();  // nothing measured: no actuation
+      result_.telemetry.command_N.setZero();
+    }
     const hw::Result wr = device_->write(t, cfg_.control_period_s, result_.command_N);
-    if (!wr.ok()) {
+    if (!wr.ok() && (!realtime || wr.status == hw::Status::kDeactivate)) {
       device_error_ = wr.message;
+      device_deactivated_ = wr.status == hw::Status::kDeactivate;
       return false;
+    }
+    last_write_ok_ = wr.ok();
+    // Not applied: the observer must not integrate a command the device never got.
+    if (!wr.ok()) side_.setAppliedCommand(core::zeroAxes(axes_));
+    bool keep_going = true;
+    if (read_ok && wr.ok()) {
+      device_error_run_ = 0;
+    } else {
+      ++device_error_ticks_;
+      device_message_ = !read_ok ? rd.message : wr.message;
+      if (++device_error_run_ >= device_error_limit_ticks_) {
+        device_error_ = device_message_;
+        keep_going = false;  // this tick is still recorded
+      }
     }
     record_.tick = tick;
     record_.stamp_ns = stamp_ns;
@@ -571,21 +783,25 @@ class Node {
     record_.peer_stamp_ns = health_.lastStampNs();
     record_.peer_age_ns = opt_.clock == ClockMode::kRealtime ? health_.silenceNs(stamp_ns) : 0;
     record_.received = health_.received();
-    record_.lost = health_.lost() + injector_.droppedByLoss();
+    // A sample the injector dropped never reaches health_: it is already a sequence gap there.
+    record_.lost = health_.lost();
     record_.rejected = rejected_.load(std::memory_order_relaxed);
     record_.overruns = overruns_;
-    record_.saturations = device_->saturationCount();
+    record_.saturations = side_.saturations() + device_->saturationCount();
     record_.mode = !realtime || safety_.mode == Supervisor::Mode::kRunning ? msg::Mode::RUNNING
                    : safety_.mode == Supervisor::Mode::kSafe               ? msg::Mode::SAFE
                                                              : msg::Mode::WAITING_FOR_PEER;
     record_.engagement = realtime ? safety_.engagement : 1.0;
+    record_.reason = realtime ? safety_.reason : Supervisor::Reason::kNone;
+    record_.peer_session = peer_session_now_;
+    record_.device_message = device_message_;
     if (!records_.push(record_)) records_overflow_.fetch_add(1, std::memory_order_relaxed);
     // Real time wakes the I/O thread every tick (the peer needs the sample now). Lock-step
     // hands over in batches, and before it blocks for the peer (holdPeerSample), so a small
     // delay never waits for a batch: waking a thread per tick costs more than the tick.
     if (opt_.clock == ClockMode::kRealtime || ++unposted_ >= kIoBatch) wakeIo();
     ticks_done_ = tick + 1;
-    return true;
+    return keep_going;
   }
 
   bool loopRealtime() {
@@ -602,6 +818,17 @@ class Node {
       Inbound<Tr> in;
       while (inbox_.pop(in)) injector_.arrive(in, in.arrival_ns);
       injector_.release(now, [this](const Inbound<Tr>& s, std::int64_t release_ns) {
+        // A restarted peer is a new session: its sequence numbers start over. It is taken
+        // once the current session has been silent for the watchdog time; a second sender
+        // while the peer is alive, and late samples of a replaced session, are never used.
+        const auto from = health_.session(s.sample.session(), release_ns, watchdog_ns_);
+        if (from == dds::LinkHealth::Session::kRetired ||
+            from == dds::LinkHealth::Session::kForeign) {
+          return;
+        }
+        // Data that arrived a watchdog time later than the link's best is old (retransmitted
+        // after a partition, or stuck on a stalled path): never fresh, never used.
+        if (health_.late(s.sample.stamp_ns(), s.arrival_ns, watchdog_ns_)) return;
         if (health_.accept(s.sample.seq(), release_ns, s.sample.stamp_ns(), s.arrival_ns)) {
           dds::fromWire(s.sample, axes_, peer_);
           fresh_ = true;
@@ -660,7 +887,8 @@ class Node {
   // -- I/O thread: DDS writes, telemetry, CSV and the live status line -----------------------
 
   void ioThread(dds::Writer<typename Tr::OutWirePubSub>& state_writer,
-                dds::Writer<msg::TelemetryPubSubType>& telemetry_writer) {
+                dds::Writer<msg::TelemetryPubSubType>& telemetry_writer,
+                dds::Writer<msg::StatusPubSubType>& status_writer) {
     std::unique_ptr<telemetry::CsvWriter> csv;
     if (!opt_.csv_path.empty()) {
       try {
@@ -677,6 +905,11 @@ class Node {
     std::int64_t next_status = monotonicNs();
     const bool live = !quiet();
     bool printed = false;
+    // The status topic while running: the mode and the ticks done, every kStatusPeriodNs and
+    // at every mode change (a restarted peer learns from it that we are already running).
+    std::int64_t next_status_sample = 0;
+    msg::Mode last_mode = msg::Mode::WAITING_FOR_PEER;
+    std::uint32_t last_peer_session = 0;
     while (true) {
       semWaitFor(&io_sem_, 100000000);
       bool any = false;
@@ -688,6 +921,20 @@ class Node {
         any = true;
         toTelemetry(rec, tm);
         if (telemetry_writer.write(tm)) telemetry_published_.fetch_add(1);
+        const bool mode_changed = rec.mode != last_mode;
+        if (opt_.clock == ClockMode::kRealtime) {
+          if (printed && (mode_changed || rec.peer_session != last_peer_session)) {
+            std::fputc('\n', stderr);
+          }
+          reportEvents(rec, last_mode, last_peer_session);
+        }
+        last_mode = rec.mode;
+        last_peer_session = rec.peer_session;
+        const std::int64_t now_ns = monotonicNs();
+        if (opt_.clock == ClockMode::kRealtime && (mode_changed || now_ns >= next_status_sample)) {
+          publishStatus(status_writer, rec.mode, false, 0, rec.tick + 1);
+          next_status_sample = now_ns + kStatusPeriodNs;
+        }
         if (csv) {
           row.t_s = static_cast<double>(rec.tick) * cfg_.control_period_s;
           Tr::fillRow(rec.reading, rec.side, row);
@@ -719,6 +966,28 @@ class Node {
     }
   }
 
+  /// One line on stderr per safety event (the I/O thread, never the loop): entering safe mode
+  /// and why, running again, a restarted peer.
+  void reportEvents(const TickRecord<Tr>& rec, msg::Mode before, std::uint32_t peer_before) const {
+    const double t_s = static_cast<double>(rec.tick) * cfg_.control_period_s;
+    if (peer_before != 0 && rec.peer_session != peer_before) {
+      std::fprintf(stderr, "%s_node: t %.3f s: %s restarted: new session %08x (was %08x)\n",
+                   Tr::kName, t_s, Tr::kPeer, rec.peer_session, peer_before);
+    }
+    if (rec.mode == before) return;
+    if (rec.mode == msg::Mode::SAFE) {
+      const bool device = rec.reason == Supervisor::Reason::kDeviceError;
+      std::fprintf(
+          stderr, "%s_node: t %.3f s: safe mode (%s%s%s): %s\n", Tr::kName, t_s,
+          toString(rec.reason), device && rec.device_message ? ": " : "",
+          device && rec.device_message ? rec.device_message : "",
+          Tr::kSide == hw::Side::kMaster ? "reflected force fading out" : "holding position");
+    } else if (rec.mode == msg::Mode::RUNNING && before == msg::Mode::SAFE) {
+      std::fprintf(stderr, "%s_node: t %.3f s: running again, ramping in over %.3g s\n", Tr::kName,
+                   t_s, cfg_.safety_reengage_s);
+    }
+  }
+
   void toTelemetry(const TickRecord<Tr>& rec, msg::Telemetry& m) const {
     m.seq(rec.tick);
     m.stamp_ns(rec.stamp_ns);
@@ -746,7 +1015,15 @@ class Node {
 
   void summary(std::int64_t wall_ns, bool completed) {
     if (!completed && error_.empty()) {
-      if (device_error_ != nullptr) {
+      if (device_error_ != nullptr && device_deactivated_) {
+        error_ = std::string("the device asked to be deactivated: ") + device_error_;
+      } else if (device_error_ != nullptr && opt_.clock == ClockMode::kRealtime) {
+        char buf[112];
+        std::snprintf(buf, sizeof buf,
+                      " (failing for %" PRIu64 " ticks in a row: safety.device_error_s = %.3g s)",
+                      device_error_run_, cfg_.safety_device_error_s);
+        error_ = std::string("device error: ") + device_error_ + buf;
+      } else if (device_error_ != nullptr) {
         error_ = std::string("device error: ") + device_error_;
       } else if (lost_peer_at_ != UINT64_MAX) {
         error_ = "lost " + std::string(Tr::kPeer) + ": no sample for its tick " +
@@ -763,12 +1040,15 @@ class Node {
                  Tr::kName,
                  completed ? "finished" : (g_stop.load() ? "stopped by signal" : "aborted"),
                  ticks_done_, sim_s, wall_s, wall_s > 0 ? sim_s / wall_s : 0.0);
-    std::fprintf(
-        stderr,
-        "%s_node: link: %" PRIu64 " samples received, %" PRIu64 " lost, %" PRIu64
-        " rejected, %" PRIu64 " stale; published %" PRIu64 " state, %" PRIu64 " telemetry\n",
-        Tr::kName, health_.received(), health_.lost() + injector_.droppedByLoss(), rejected_.load(),
-        health_.stale(), state_published_.load(), telemetry_published_.load());
+    std::fprintf(stderr,
+                 "%s_node: link: %" PRIu64 " samples received, %" PRIu64 " lost, %" PRIu64
+                 " rejected, %" PRIu64 " stale, %" PRIu64 " too late, %" PRIu64
+                 " from another sender (%" PRIu64
+                 " of the lost dropped on purpose, link.loss_probability); published %" PRIu64
+                 " state, %" PRIu64 " telemetry\n",
+                 Tr::kName, health_.received(), health_.lost(), rejected_.load(), health_.stale(),
+                 health_.late(), health_.foreign(), injector_.droppedByLoss(),
+                 state_published_.load(), telemetry_published_.load());
     if (opt_.clock == ClockMode::kRealtime) {
       std::fprintf(stderr,
                    "%s_node: real time: %" PRIu64
@@ -786,10 +1066,21 @@ class Node {
       }
     }
     if (opt_.clock == ClockMode::kRealtime) {
-      std::fprintf(stderr, "%s_node: safety: %" PRIu64 " fault(s)%s%s; mode at exit: %s\n",
+      std::fprintf(stderr,
+                   "%s_node: safety: %" PRIu64 " fault(s)%s%s; %" PRIu64
+                   " peer session(s); %" PRIu64 " device error tick(s); mode at exit: %s\n",
                    Tr::kName, supervisor_.faults(), supervisor_.faults() > 0 ? ", last: " : "",
-                   supervisor_.faults() > 0 ? toString(safety_.reason) : "",
-                   toString(safety_.mode));
+                   supervisor_.faults() > 0 ? toString(supervisor_.lastFault()) : "",
+                   supervisor_.peerSessions(), device_error_ticks_, toString(safety_.mode));
+    }
+    const auto& limit = Tr::sideConfig(cfg_).command_limit_N;
+    const bool limited = std::any_of(limit.begin(), limit.end(), [](double l) { return l > 0.0; });
+    if (limited || device_->saturationCount() > 0) {
+      std::fprintf(stderr,
+                   "%s_node: command limit: %" PRIu64
+                   " command(s) clipped at %s.command_limit_N, %" PRIu64
+                   " at the device's force limit\n",
+                   Tr::kName, side_.saturations(), Tr::kName, device_->saturationCount());
     }
     const std::uint64_t overflow =
         inbox_overflow_.load() + state_out_overflow_.load() + records_overflow_.load();
@@ -821,10 +1112,23 @@ class Node {
   sem_t io_sem_{};
 
   typename Tr::InCore peer_;
-  typename Tr::InCore held_;  // real time: the reference frozen at a fault (slave)
+  typename Tr::Hold hold_;    // real time: what the slave holds in safe mode
   typename Tr::InCore used_;  // what the side is given this tick
   Supervisor supervisor_;
   Supervisor::Output safety_;
+  std::int64_t watchdog_ns_;                // safety.watchdog_s
+  std::uint64_t device_error_limit_ticks_;  // safety.device_error_s in ticks
+  std::uint64_t device_error_run_ = 0;      // failing ticks in a row
+  std::uint64_t device_error_ticks_ = 0;    // failing ticks in all
+  const char* device_message_ = nullptr;    // the last device error
+  bool device_deactivated_ = false;
+  bool last_write_ok_ = true;
+  std::uint64_t read_gap_ticks_ = 0;  // failed reads since the last good one
+  core::AxisVector last_position_m_;  // the last good measurement
+  bool has_last_position_ = false;
+  core::AxisVector gap_velocity_m_per_s_;  // across a gap in the measurements
+  bool joined_late_ = false;               // the peer was already running: no shared tick 0
+  bool join_pending_ = false;              // ... and the first measurement is still to come
   bool fresh_ = false;
   std::uint32_t peer_session_now_ = 0;
   typename Tr::Side::Result result_;
@@ -856,6 +1160,15 @@ class Node {
   static constexpr std::int64_t kStartLeadNs = 100000000;  // 100 ms: covers set-up and latency
   std::atomic<std::uint32_t> peer_session_{0};
   std::atomic<bool> io_stop_{false};
+  std::atomic<bool> peer_in_loop_{false};
+  std::atomic<std::uint64_t> peer_tick_{0};
+  static constexpr std::int64_t kStatusPeriodNs = 100000000;  // 10 Hz status while running
+
+  static Supervisor::Config supervisorConfig(const config::SystemConfig& c, bool soft_start) {
+    return Supervisor::Config{c.control_period_s, c.safety_watchdog_s,
+                              c.safety_fade_s,    c.safety_reengage_s,
+                              soft_start,         Tr::kSide == hw::Side::kSlave};
+  }
 };
 
 }  // namespace

@@ -23,6 +23,7 @@ void Supervisor::enterSafe(Reason why) {
   if (out_.mode != Mode::kSafe) {
     out_.fault_edge = true;
     ++faults_;
+    last_fault_ = why;
   }
   out_.mode = Mode::kSafe;
   out_.reason = why;
@@ -33,6 +34,7 @@ Supervisor::Output Supervisor::step(const Input& in) {
   if (out_.mode == Mode::kStopped) return out_;
   ticks_since_sample_ = in.fresh_peer_sample ? 0 : ticks_since_sample_ + 1;
   const bool new_session = in.fresh_peer_sample && session_ != 0 && in.peer_session != session_;
+  if (in.fresh_peer_sample && in.peer_session != session_) ++sessions_;
   if (in.fresh_peer_sample) session_ = in.peer_session;
 
   switch (out_.mode) {
@@ -58,7 +60,9 @@ Supervisor::Output Supervisor::step(const Input& in) {
     case Mode::kSafe:
       // Back once the peer sends again and the device works. A restarted peer's estimates
       // start from scratch, so its session is re-engaged only after the old one has faded out
-      // completely (fade, then ramp: never a jump).
+      // completely (fade, then ramp: never a jump). A peer that died (link lost) and comes
+      // back restarted is such a new session too.
+      if (new_session) out_.reason = Reason::kPeerRestarted;
       if (in.device_ok && in.fresh_peer_sample &&
           (out_.reason != Reason::kPeerRestarted || out_.engagement <= 0.0)) {
         out_.mode = Mode::kRunning;

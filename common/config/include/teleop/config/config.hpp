@@ -50,10 +50,13 @@ struct SystemConfig {
   double link_loss_probability = 0.0;
   std::uint64_t link_seed = 1;
   /// Real time: the watchdog and the safe mode's fade and re-engagement ramp (section
-  /// `safety`; README "Safe modes").
+  /// `safety`; docs/safety.md).
   double safety_watchdog_s = 0.05;
   double safety_fade_s = 0.2;
   double safety_reengage_s = 0.5;
+  /// Real time: a device whose read or write keeps failing for this long ends the run (exit 1);
+  /// shorter failures are ridden out in safe mode (docs/safety.md).
+  double safety_device_error_s = 0.5;
 
   core::MasterSide::Config master;
   core::SlaveSide::Config slave;

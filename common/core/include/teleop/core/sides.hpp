@@ -7,6 +7,7 @@
 #include "teleop/core/axes.hpp"
 #include "teleop/core/impedance_controller.hpp"
 #include "teleop/core/messages.hpp"
+#include "teleop/core/sensor.hpp"
 #include "teleop/core/sliding_mode_controller.hpp"
 #include "teleop/core/sliding_mode_observer.hpp"
 
@@ -31,6 +32,10 @@ class MasterSide {
     int axes = 1;
     double control_period_s = 0.001;
     std::vector<AxisConfig> axis;  ///< exactly `axes` entries
+    /// |u_m| <= limit per axis, applied to the command before it leaves the side (so the
+    /// observer integrates the command actually sent); empty or 0: unlimited. Clipped commands
+    /// are counted (saturations()).
+    std::vector<double> command_limit_N;
   };
 
   /// What this side knows at one tick (no ground truth: that comes from the device).
@@ -61,14 +66,29 @@ class MasterSide {
   StepStatus step(std::uint64_t tick, const AxisVector& measured_position_m,
                   const SlaveToMaster& from_slave, Result& out);
 
+  /// A node joining a peer that is already running starts its observers on its first
+  /// measurement, at rest (SlidingModeObserver::restartAt), with no previous command; after a
+  /// gap in the measurements they restart moving at the velocity the gap implies. Ignored for
+  /// a bad measurement. Does not allocate.
+  void restartObserversAt(const AxisVector& measured_position_m);
+  void restartObserversAt(const AxisVector& measured_position_m,
+                          const AxisVector& velocity_m_per_s);
+
+  /// The device did not apply the command this side computed last (a failed write): the
+  /// observer integrates `applied_N` over that period instead. Does not allocate.
+  void setAppliedCommand(const AxisVector& applied_N);
+
   [[nodiscard]] int axes() const { return config_.axes; }
   [[nodiscard]] const Config& config() const { return config_; }
   [[nodiscard]] const SlidingModeObserver& observer(int axis) const {
     return observers_[static_cast<std::size_t>(axis)];
   }
+  /// Commands clipped at command_limit_N so far (one per axis and tick).
+  [[nodiscard]] std::uint64_t saturations() const { return limit_.saturations(); }
 
  private:
   Config config_;
+  ActuatorLimit limit_;
   std::vector<SlidingModeObserver> observers_;
   std::vector<ImpedanceController> controllers_;
   AxisVector last_command_N_;
@@ -85,6 +105,7 @@ class SlaveSide {
     int axes = 1;
     double control_period_s = 0.001;
     std::vector<AxisConfig> axis;
+    std::vector<double> command_limit_N;  ///< |u_s| <= limit per axis, as MasterSide's
   };
 
   struct Telemetry {
@@ -111,14 +132,22 @@ class SlaveSide {
   StepStatus step(std::uint64_t tick, const AxisVector& measured_position_m,
                   const MasterToSlave& from_master, Result& out);
 
+  /// As MasterSide::restartObserversAt and setAppliedCommand.
+  void restartObserversAt(const AxisVector& measured_position_m);
+  void restartObserversAt(const AxisVector& measured_position_m,
+                          const AxisVector& velocity_m_per_s);
+  void setAppliedCommand(const AxisVector& applied_N);
+
   [[nodiscard]] int axes() const { return config_.axes; }
   [[nodiscard]] const Config& config() const { return config_; }
   [[nodiscard]] const SlidingModeObserver& observer(int axis) const {
     return observers_[static_cast<std::size_t>(axis)];
   }
+  [[nodiscard]] std::uint64_t saturations() const { return limit_.saturations(); }
 
  private:
   Config config_;
+  ActuatorLimit limit_;
   std::vector<SlidingModeObserver> observers_;
   std::vector<SlidingModeController> controllers_;
   AxisVector last_command_N_;

@@ -57,8 +57,11 @@ class Simulation {
   [[nodiscard]] std::uint64_t tick() const { return tick_; }
   [[nodiscard]] int axes() const { return config_.master.axes; }
   [[nodiscard]] const Config& config() const { return config_; }
+  /// Commands clipped so far: at the simulated devices' force limits and at the sides'
+  /// command limits.
   [[nodiscard]] std::uint64_t saturations() const {
-    return master_limit_.saturations() + slave_limit_.saturations();
+    return master_limit_.saturations() + slave_limit_.saturations() + master_.saturations() +
+           slave_.saturations();
   }
 
  private:

@@ -76,6 +76,13 @@ class SlidingModeObserver {
   /// during which `command_N` was applied. Returns the estimates at the end of the period.
   Output step(double measured_position_m, double command_N);
 
+  /// Starts over on `measured_position_m` moving at `velocity_m_per_s` (default: at rest), to
+  /// be followed by step() with that measurement: x^1 = y - v T (where the plant was one
+  /// period T earlier), x^2 = v, both injections zero. For a node that joins a peer already
+  /// running (where the configured initial state, a shared start, does not apply) and after a
+  /// gap in the measurements (a device read error).
+  void restartAt(double measured_position_m, double velocity_m_per_s = 0.0);
+
   /// The estimates without advancing (at construction: the initial conditions).
   [[nodiscard]] Output output() const;
   [[nodiscard]] const State& state() const { return state_; }

@@ -6,7 +6,8 @@
 //   RUNNING --no fresh sample for watchdog_s, peer restarted, device error--> SAFE
 //            (engagement fades 1 -> 0 over fade_s: forces are faded, never cut)
 //   SAFE --fresh samples again and device ok--> RUNNING (ramp again from where the fade got;
-//          a restarted peer, a new session id, only once the fade reached 0)
+//          a restarted peer, a new session id, only once the fade reached 0, whether it was
+//          seen while running or came back after the link was lost)
 //   any --stop()--> STOPPED
 //
 // What the engagement means is the side's business: the master scales the reflected force by
@@ -57,6 +58,10 @@ class Supervisor {
 
   [[nodiscard]] const Output& output() const { return out_; }
   [[nodiscard]] std::uint64_t faults() const { return faults_; }
+  /// Why the last fault happened (kNone before the first).
+  [[nodiscard]] Reason lastFault() const { return last_fault_; }
+  /// Distinct peer sessions seen: 1 for a run without a peer restart, one more per restart.
+  [[nodiscard]] std::uint64_t peerSessions() const { return sessions_; }
 
  private:
   void enterSafe(Reason why);
@@ -68,6 +73,8 @@ class Supervisor {
   std::uint64_t ticks_since_sample_ = 0;
   std::uint32_t session_ = 0;
   std::uint64_t faults_ = 0;
+  std::uint64_t sessions_ = 0;
+  Reason last_fault_ = Reason::kNone;
   bool first_ = false;
   Output out_;
 };
