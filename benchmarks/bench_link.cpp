@@ -3,9 +3,12 @@
 //
 // Run (the binary is <build>/benchmarks/bench_link; about 2 x seconds + set-up):
 //   bench_link [--seconds 10] [--rate 1000] [--profile FILE] [--participant-profile NAME]
-//              [--qos FILE] [--best-effort] [--shm] [--secure CERT_DIR] [--domain N (13)]
+//              [--qos FILE] [--best-effort | --realtime-reader] [--shm] [--secure CERT_DIR]
+//              [--domain N (13)]
 //   bench_link                 reliable (qos.xml state_writer/state_reader) over loopback.xml
 //   bench_link --best-effort   the same QoS with BEST_EFFORT (profiles written to /tmp)
+//   bench_link --realtime-reader  the real-time nodes' pairing: qos.xml's reliable
+//                              state_writer and best-effort state_reader_realtime
 //   bench_link --shm           shared-memory transport only (participant profile written to
 //                              /tmp: SHM, useBuiltinTransports false), reliable unless
 //                              --best-effort too; /dev/shm is checked before and after
@@ -837,7 +840,8 @@ void usage() {
   std::fprintf(stderr,
                "usage: bench_link [--seconds S (10)] [--rate HZ (1000)] [--profile FILE]\n"
                "                  [--participant-profile NAME (teleop_participant)] [--qos FILE]\n"
-               "                  [--best-effort] [--shm] [--secure CERT_DIR] [--domain N (13)]\n");
+               "                  [--best-effort | --realtime-reader] [--shm] [--secure CERT_DIR]\n"
+               "                  [--domain N (13)]\n");
 }
 
 bool parseDouble(const char* text, double& out) {
@@ -864,6 +868,7 @@ int main(int argc, char** argv) {
   std::string participant_profile = "teleop_participant";
   std::string qos_file = TELEOP_DDS_CONFIG_DIR "/qos.xml";
   bool best_effort = false;
+  bool realtime_reader = false;
   bool shm = false;
   bool profile_given = false;
   std::string secure_dir;
@@ -909,6 +914,8 @@ int main(int argc, char** argv) {
       qos_file = argv[++i];
     } else if (arg == "--best-effort") {
       best_effort = true;
+    } else if (arg == "--realtime-reader") {
+      realtime_reader = true;
     } else if (arg == "--shm") {
       shm = true;
     } else if (arg == "--secure") {
@@ -917,6 +924,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "bench_link: unknown argument '%s' (see --help)\n", arg.c_str());
       return kExitUsage;
     }
+  }
+  if (best_effort && realtime_reader) {
+    std::fprintf(stderr, "bench_link: --best-effort and --realtime-reader are exclusive\n");
+    return kExitUsage;
   }
   if (shm && profile_given) {
     std::fprintf(stderr, "bench_link: --shm and --profile are exclusive\n");
@@ -954,7 +965,7 @@ int main(int argc, char** argv) {
     setup.domain = domain;
     setup.files.push_back(qos_file);
     setup.writer_profile = "state_writer";
-    setup.reader_profile = "state_reader";
+    setup.reader_profile = realtime_reader ? "state_reader_realtime" : "state_reader";
     std::unique_ptr<TempFile> be_xml;
     std::unique_ptr<TempFile> shm_xml;
     std::string transport = "UDPv4 on 127.0.0.1 (" +
@@ -1076,7 +1087,10 @@ int main(int argc, char** argv) {
     std::printf("\n  %-26s %7s %6s | %8s %8s %9s | %8s %8s %9s   [us]\n", "", "samples", "lost",
                 "1-way p50", "p99", "max", "RTT/2 p50", "p99", "max");
     printRow("UDP raw sockets", udp);
-    const std::string dds_name = std::string("DDS ") + (best_effort ? "best-effort" : "reliable") +
+    const std::string dds_name = std::string("DDS ") +
+                                 (best_effort       ? "best-effort"
+                                  : realtime_reader ? "rel. w/b.e. r"
+                                                    : "reliable") +
                                  (shm ? ", SHM" : ", UDPv4");
     printRow(dds_name.c_str(), dds.figures);
     std::printf("  %-26s %14s | %7.2fx %7.2fx %9s | %7.2fx %7.2fx\n", "ratio DDS/UDP", "",

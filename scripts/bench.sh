@@ -49,6 +49,7 @@ else
   echo "(no secure link: make_certs.sh failed)"
   "$build/benchmarks/bench_link" --seconds "$link_s"
 fi
+"$build/benchmarks/bench_link" --seconds "$link_s" --realtime-reader
 "$build/benchmarks/bench_link" --seconds "$link_s" --best-effort
 "$build/benchmarks/bench_link" --seconds "$link_s" --shm
 
