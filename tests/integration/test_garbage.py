@@ -68,7 +68,10 @@ class Garbage(unittest.TestCase):
         return report
 
     def test_lockstep_run_is_unaffected_and_every_garbage_sample_is_counted(self):
-        duration = 20
+        # 40 s of simulated time (about 6 s of wall time here): long enough that the probe,
+        # which starts publishing once both nodes' readers exist, is done well before the
+        # nodes finish even when a loaded machine slows its pacing down.
+        duration = 40
         domain = free_domain()
         sim = self.w.file("sim.csv")
         r = subprocess.run([nodes.BIN["teleop_sim"], "--config", PAPER, "--duration",
