@@ -13,7 +13,8 @@
 // finished Status with its counts, so the recorder's own loss check says whether it kept
 // everything. Printed per rate: offered and achieved publish rate, what the recorder held, its
 // verdict, bytes per second into the file, the recorder's CPU time per second and its peak RSS
-// (wait4 rusage), and the ratio to the writer-only baseline.
+// (wait4 rusage), and the ratio to the writer-only baseline. Exit 1 only if the recorder loses
+// messages at the nodes' own load (1000 per topic); loss above it is the limit being measured.
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/resource.h>
@@ -384,7 +385,9 @@ int main(int argc, char** argv) {
       }
       const double achieved = static_cast<double>(r.published) / r.publish_s;
       const char* verdict = passed && e.code == 0 ? "no loss" : "LOSS";
-      if (!(passed && e.code == 0)) ++failures;
+      // Loss at the nodes' own load (1000 per topic) is a failure; above it, it is the limit
+      // being measured.
+      if (!(passed && e.code == 0) && rate == 1000) ++failures;
       std::printf("%9d %10.0f %10" PRIu64 " %10s %8.2f %9.3f %8.1f %9" PRIu64 " %7.2fx\n", 4 * rate,
                   achieved, recorded, verdict,
                   static_cast<double>(fileSize(out)) / r.publish_s / 1e6, e.cpu_s / r.publish_s,
