@@ -48,6 +48,7 @@ cleanup() {
   ip netns del "$ns_b" 2>/dev/null || true
 }
 trap cleanup EXIT
+trap 'exit 143' TERM INT  # so that a test's timeout (SIGTERM) still removes the namespaces
 
 skip() { echo "netns_two_hosts: SKIPPED: $1" >&2; exit 77; }
 [[ $(id -u) -eq 0 ]] || skip "needs root to create network namespaces"

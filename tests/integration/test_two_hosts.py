@@ -78,6 +78,23 @@ def check_partition(out, failures):
                 failures.append(f"partition slave: moved {drift:.4f} m while safe")
 
 
+def run_script(args, timeout):
+    """netns_two_hosts.sh; on a timeout it gets SIGTERM (its trap ends its nodes and removes the
+    namespaces), then SIGKILL if it is still there 10 s later."""
+    p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        out, err = p.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        p.terminate()
+        try:
+            out, err = p.communicate(timeout=10)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            out, err = p.communicate()
+        raise AssertionError(f"{args[0]} did not finish within {timeout} s:\n{err}")
+    return subprocess.CompletedProcess(args, p.returncode, out, err)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--bin-dir", required=True)
@@ -87,8 +104,8 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         for clock in ("lockstep", "realtime"):
             out = os.path.join(tmp, clock)
-            r = subprocess.run([script, "--build", a.bin_dir, "--out", out, "--clock", clock,
-                                "--duration", "3"], capture_output=True, text=True, timeout=240)
+            r = run_script([script, "--build", a.bin_dir, "--out", out, "--clock", clock,
+                            "--duration", "3"], timeout=240)
             if r.returncode == SKIP:
                 print(r.stderr.strip())
                 return SKIP
@@ -123,10 +140,9 @@ def main():
                         failures.append(f"lockstep {side}: {bad} rows differ from teleop_sim")
         # A link partition in the middle of a real-time run.
         out = os.path.join(tmp, "partition")
-        r = subprocess.run([script, "--build", a.bin_dir, "--out", out, "--clock", "realtime",
-                            "--duration", "8", "--partition-at", "4", "--partition-for", "1",
-                            "--", "--rt-priority", "20"],
-                           capture_output=True, text=True, timeout=240)
+        r = run_script([script, "--build", a.bin_dir, "--out", out, "--clock", "realtime",
+                        "--duration", "8", "--partition-at", "4", "--partition-for", "1",
+                        "--", "--rt-priority", "20"], timeout=240)
         if r.returncode != 0:
             failures.append(f"partition: exit {r.returncode}\n{r.stdout}{r.stderr}")
         else:
