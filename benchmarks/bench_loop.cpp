@@ -2,15 +2,16 @@
 // per-tick work, measured side by side in one run.
 //
 // Run (as root for --fifo; the binary is <build>/benchmarks/bench_loop):
-//   bench_loop [--seconds 30] [--rate 1000] [--fifo PRIO]
+//   bench_loop [--seconds 30] [--rate 1000] [--fifo PRIO [--no-pin]]
 // --seconds is per variant: (a) and (b) run interleaved in 1 s blocks (a, b, a, b, ...), so
 // both see the same background load, and the whole run takes about 2 x seconds. Before the
 // measured blocks each variant runs 200 untimed ticks (caches, page faults, observer start-up).
 //
 // The loop is the node's (common/runtime/src/node.cpp, loopRealtime): absolute deadlines
 // start + k * period on CLOCK_MONOTONIC, clock_nanosleep(TIMER_ABSTIME), PR_SET_TIMERSLACK 1 ns
-// (always), and with --fifo PRIO SCHED_FIFO PRIO plus mlockall for the loop thread only (as
-// the node's --rt-priority; a warning, not a failure, when not permitted).
+// (always), and with --fifo PRIO SCHED_FIFO PRIO plus mlockall for the loop thread only, and
+// the consumer thread pinned to the loop's CPU (as the node's --rt-priority; --no-pin leaves it
+// free, to compare; a warning, not a failure, when not permitted).
 //   (a) bare:      sleep to the deadline, read the clock, record; nothing else.
 //   (b) node-like: the same, then what a node tick does: core::MasterSide::step for one axis
 //                  with config/paper.yaml (100 observer sub-steps + eq. 18), a copy of a
@@ -62,6 +63,7 @@
 #include "teleop/core/sides.hpp"
 #include "teleop/dds/spsc_queue.hpp"
 #include "teleop/runtime/clock.hpp"
+#include "teleop/runtime/realtime.hpp"
 
 namespace {
 
@@ -158,6 +160,7 @@ class Consumer {
   [[nodiscard]] std::uint64_t overflow() const { return overflow_; }
   [[nodiscard]] std::uint64_t lines() const { return lines_.load(); }
   [[nodiscard]] std::uint64_t checksum() const { return checksum_.load(); }
+  [[nodiscard]] pthread_t handle() { return thread_.native_handle(); }
 
  private:
   void run() {
@@ -235,6 +238,7 @@ class NodeWork {
   }
 
   [[nodiscard]] const Consumer& consumer() const { return consumer_; }
+  [[nodiscard]] Consumer& consumer() { return consumer_; }
 
  private:
   core::MasterSide side_;
@@ -299,7 +303,8 @@ bool runBlock(std::int64_t ticks, std::int64_t period_ns, std::uint64_t& tick_co
 }
 
 void usage(const char* argv0) {
-  std::fprintf(stderr, "usage: %s [--seconds S (30)] [--rate HZ (1000)] [--fifo PRIO (1-99)]\n",
+  std::fprintf(stderr,
+               "usage: %s [--seconds S (30)] [--rate HZ (1000)] [--fifo PRIO (1-99) [--no-pin]]\n",
                argv0);
 }
 
@@ -323,6 +328,7 @@ int main(int argc, char** argv) {
   double seconds = 30.0;
   double rate = 1000.0;
   int fifo = 0;
+  bool pin = true;  // with --fifo, as the node: the consumer on the loop's CPU
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool has_value = i + 1 < argc;
@@ -335,7 +341,9 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "bench_loop: %s needs a value\n", arg.c_str());
       return kExitUsage;
     }
-    if (arg == "--seconds") {
+    if (arg == "--no-pin") {
+      pin = false;
+    } else if (arg == "--seconds") {
       if (!parseDouble(argv[++i], v) || v <= 0.0 || v > 3600.0) {
         std::fprintf(stderr, "bench_loop: --seconds must be in (0, 3600], got '%s'\n", argv[i]);
         return kExitUsage;
@@ -399,6 +407,12 @@ int main(int argc, char** argv) {
                      std::strerror(errno));
       } else {
         policy += " + mlockall";
+      }
+      // As the node under --rt-priority: the consumer (its I/O thread) on the loop's CPU.
+      if (pin) {
+        const int cpu = teleop::runtime::pinBesideCaller(node_work.consumer().handle());
+        policy += cpu >= 0 ? ", loop and consumer pinned to CPU " + std::to_string(cpu)
+                           : ", pinning failed";
       }
     }
 

@@ -33,6 +33,7 @@
 #include "teleop/hw/factory.hpp"
 #include "teleop/hw/plugin_loader.hpp"
 #include "teleop/runtime/clock.hpp"
+#include "teleop/runtime/realtime.hpp"
 #include "teleop/runtime/stop_signal.hpp"
 #include "teleop/runtime/supervisor.hpp"
 #include "teleop/telemetry/csv.hpp"
@@ -475,7 +476,7 @@ class Node {
     }
 
     std::thread io([&] { ioThread(state_writer, telemetry_writer, status_writer); });
-    if (opt_.clock == ClockMode::kRealtime) prepareRealtime();
+    if (opt_.clock == ClockMode::kRealtime) prepareRealtime(io.native_handle());
     const std::int64_t wall_start = monotonicNs();
     const bool completed = opt_.clock == ClockMode::kRealtime ? loopRealtime() : loopLockstep();
     const std::int64_t wall_ns = monotonicNs() - wall_start;
@@ -670,7 +671,10 @@ class Node {
     return kExitOk;
   }
 
-  void prepareRealtime() {
+  /// Timer slack, and with --rt-priority SCHED_FIFO, mlockall and the I/O thread pinned beside
+  /// the loop: the per-tick wake-up of an I/O thread idling on another vCPU cost 13-21 us at
+  /// the median under SCHED_FIFO, 2-4 us on the loop's own CPU (bench_loop, BENCHMARKS.md 3).
+  void prepareRealtime(pthread_t io_thread) {
     prctl(PR_SET_TIMERSLACK, 1UL);  // wake up within 1 ns of the deadline, not 50 us
     if (opt_.rt_priority > 0) {
       sched_param sp{};
@@ -680,6 +684,10 @@ class Node {
                      "%s_node: warning: SCHED_FIFO %d not permitted (%s); running "
                      "with the default scheduler\n",
                      Tr::kName, opt_.rt_priority, std::strerror(errno));
+      } else if (pinBesideCaller(io_thread) < 0) {
+        std::fprintf(stderr,
+                     "%s_node: warning: could not pin the I/O thread beside the loop (%s)\n",
+                     Tr::kName, std::strerror(errno));
       }
       if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
         std::fprintf(stderr, "%s_node: warning: mlockall not permitted (%s)\n", Tr::kName,
