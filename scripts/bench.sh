@@ -35,8 +35,19 @@ slave=$!
 wait "$slave"; grep finished /tmp/bench_slave.$$; rm -f /tmp/bench_slave.$$
 
 echo "== 3. real-time loop at 1 kHz: bare clock_nanosleep vs the node's per-tick work"
-"$build/benchmarks/bench_loop" --seconds "$loop_s"
-"$build/benchmarks/bench_loop" --seconds "$loop_s" --fifo 20
+# Three runs per scheduler: the p99 ratio is set by host pauses and varies from run to run, so
+# the median of the three is the figure (each run's full table is printed too).
+for sched in "" "--fifo 20"; do
+  ratios=()
+  for _ in 1 2 3; do
+    # shellcheck disable=SC2086
+    out=$("$build/benchmarks/bench_loop" --seconds "$(( loop_s / 3 > 3 ? loop_s / 3 : 3 ))" $sched)
+    echo "$out"
+    ratios+=("$(sed -n 's/.*ratio (b)\/(a) of p99: lateness \([0-9.]*\).*/\1/p' <<<"$out")")
+  done
+  median=$(printf '%s\n' "${ratios[@]}" | sort -g | sed -n 2p)
+  echo "bench_loop ${sched:-SCHED_OTHER}: p99 lateness ratio (b)/(a) over 3 runs: ${ratios[*]}; median $median"
+done
 
 echo "== 4. one-way latency of the state topic at 1 kHz vs raw UDP ping-pong (plain and DDS Security)"
 # The reliable run carries a third link with the secure profile (scripts/make_certs.sh
