@@ -83,10 +83,16 @@
 #include <thread>
 #include <vector>
 
+#include "bench_common.hpp"
 #include "teleop.h"
 #include "teleop/dds/entities.hpp"
 #include "teleop/runtime/clock.hpp"
 #include "teleopPubSubTypes.h"
+
+using teleop::bench::cpuModel;
+using teleop::bench::Quantiles;
+using teleop::bench::quantiles;
+using teleop::bench::ratio;
 
 namespace {
 
@@ -150,18 +156,6 @@ extern "C" void onWatchdog(int /*signal*/) {
   ssize_t ignored = write(STDERR_FILENO, text, sizeof text - 1);
   (void)ignored;
   _exit(kExitRuntime);
-}
-
-std::string cpuModel() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("model name", 0) == 0) {
-      const auto colon = line.find(':');
-      return colon == std::string::npos ? line : line.substr(colon + 2);
-    }
-  }
-  return "unknown";
 }
 
 std::set<std::string> listDevShm() {
@@ -349,24 +343,6 @@ struct Stamps {
   std::vector<std::int64_t> send_call_ns;  // main thread only
   std::uint64_t send_failures = 0;
 };
-
-struct Quantiles {
-  double p50 = 0, p99 = 0, max = 0;
-};
-
-Quantiles quantiles(std::vector<std::int64_t> v) {
-  Quantiles q;
-  if (v.empty()) return q;
-  std::sort(v.begin(), v.end());
-  auto at = [&](double p) {
-    const auto rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
-    return static_cast<double>(v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)]) / 1000.0;
-  };
-  q.p50 = at(0.5);
-  q.p99 = at(0.99);
-  q.max = static_cast<double>(v.back()) / 1000.0;
-  return q;
-}
 
 struct Figures {
   std::size_t measured = 0;  // samples after the warm-up
@@ -850,8 +826,6 @@ bool parseDouble(const char* text, double& out) {
   out = std::strtod(text, &end);
   return errno == 0 && end != text && *end == '\0' && std::isfinite(out);
 }
-
-double ratio(double b, double a) { return a > 0.0 ? b / a : 0.0; }
 
 void printRow(const char* name, const Figures& f) {
   std::printf("  %-26s %7zu %6zu | %8.1f %8.1f %9.1f | %8.1f %8.1f %9.1f\n", name, f.measured,

@@ -57,6 +57,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench_common.hpp"
 #include "teleop/config/config.hpp"
 #include "teleop/core/axes.hpp"
 #include "teleop/core/messages.hpp"
@@ -64,6 +65,11 @@
 #include "teleop/dds/spsc_queue.hpp"
 #include "teleop/runtime/clock.hpp"
 #include "teleop/runtime/realtime.hpp"
+
+using teleop::bench::cpuModel;
+using teleop::bench::Quantiles;
+using teleop::bench::quantiles;
+using teleop::bench::ratio;
 
 namespace {
 
@@ -85,45 +91,11 @@ extern "C" void onWatchdog(int /*signal*/) {
   _exit(kExitRuntime);
 }
 
-std::string cpuModel() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("model name", 0) == 0) {
-      const auto colon = line.find(':');
-      return colon == std::string::npos ? line : line.substr(colon + 2);
-    }
-  }
-  return "unknown";
-}
-
 std::string firstLine(const char* path) {
   std::ifstream in(path);
   std::string line;
   std::getline(in, line);
   return line.empty() ? "unknown" : line;
-}
-
-/// Nearest-rank quantiles of a sorted sample, in microseconds.
-struct Quantiles {
-  double p50 = 0, p99 = 0, p999 = 0, max = 0;
-  std::size_t n = 0;
-};
-
-Quantiles quantiles(std::vector<std::int64_t>& v) {
-  Quantiles q;
-  q.n = v.size();
-  if (v.empty()) return q;
-  std::sort(v.begin(), v.end());
-  auto at = [&](double p) {
-    const auto rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
-    return static_cast<double>(v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)]) / 1000.0;
-  };
-  q.p50 = at(0.50);
-  q.p99 = at(0.99);
-  q.p999 = at(0.999);
-  q.max = static_cast<double>(v.back()) / 1000.0;
-  return q;
 }
 
 /// What the loop hands the second thread every tick (about the size of the node's record).
@@ -319,8 +291,6 @@ void printRow(const char* name, const Quantiles& q) {
   std::printf("  %-22s %9.1f %9.1f %9.1f %9.1f   (n = %zu)\n", name, q.p50, q.p99, q.p999, q.max,
               q.n);
 }
-
-double ratio(double b, double a) { return a > 0.0 ? b / a : 0.0; }
 
 }  // namespace
 

@@ -70,6 +70,26 @@ def read_csv(path):
     return rows[0], rows[1:]
 
 
+def sim_mismatch(node_csv, sim_csv):
+    """None if a node's CSV holds exactly teleop_sim's values: as many rows, and its contract
+    columns (teleop_sim's, at least 8, before the node's own link columns) equal to teleop_sim's
+    row for row; otherwise what differs, in one line."""
+    sh, srows = read_csv(sim_csv)
+    h, rows = read_csv(node_csv)
+    name = os.path.basename(node_csv)
+    shared = [c for c in h if c in sh]
+    if len(rows) != len(srows):
+        return f"{name}: {len(rows)} rows, teleop_sim {len(srows)}"
+    if shared != h[:len(shared)] or len(shared) < 8:
+        return f"{name}: contract columns {shared} are not teleop_sim's, first"
+    idx = [sh.index(c) for c in shared]
+    for k, (a, b) in enumerate(zip(rows, srows)):
+        if [b[i] for i in idx] != a[:len(shared)]:
+            return f"{name} differs from teleop_sim at row {k}: {a[:len(shared)]} != " \
+                   f"{[b[i] for i in idx]}"
+    return None
+
+
 def columns(path):
     """{column name: list of floats}"""
     header, rows = read_csv(path)

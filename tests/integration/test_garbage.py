@@ -17,7 +17,7 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import nodes  # noqa: E402
-from nodes import PAPER, ROOT, Workdir, free_domain, node_args, read_csv  # noqa: E402
+from nodes import PAPER, ROOT, Workdir, free_domain, node_args  # noqa: E402
 
 LOOPBACK = os.path.join(ROOT, "config", "fastdds", "loopback.xml")
 STATE = ("teleop/master_state", "teleop/slave_state")
@@ -91,17 +91,8 @@ class Garbage(unittest.TestCase):
         for p in (master, slave):
             self.assertEqual(rejected(p.stderr()), INJECTED, p.stderr())
 
-        sh, srows = read_csv(sim)
         for path in (m_csv, s_csv):
-            h, rows = read_csv(path)
-            self.assertEqual(len(rows), len(srows))
-            shared = [c for c in h if c in sh]
-            self.assertGreaterEqual(len(shared), 8)
-            idx = [sh.index(c) for c in shared]
-            for k, (a, b) in enumerate(zip(rows, srows)):
-                if [b[i] for i in idx] != a[:len(shared)]:
-                    self.fail(f"{os.path.basename(path)} differs from teleop_sim at row {k}: "
-                              f"{a[:len(shared)]} != {[b[i] for i in idx]}")
+            self.assertIsNone(nodes.sim_mismatch(path, sim))
 
     def test_realtime_run_raises_no_fault_and_counts_every_garbage_sample(self):
         duration = 4

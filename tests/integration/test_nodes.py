@@ -49,19 +49,8 @@ class LockStep(unittest.TestCase):
         return m_csv, s_csv, procs
 
     def assert_equal_to_sim(self, m_csv, s_csv, sim_csv):
-        sh, srows = read_csv(sim_csv)
         for path in (m_csv, s_csv):
-            h, rows = read_csv(path)
-            self.assertEqual(len(rows), len(srows))
-            # The contract columns (the node adds link columns after them).
-            shared = [c for c in h if c in sh]
-            self.assertEqual(shared, h[:len(shared)])
-            self.assertGreaterEqual(len(shared), 8)
-            idx = [sh.index(c) for c in shared]
-            for k, (a, b) in enumerate(zip(rows, srows)):
-                if [b[i] for i in idx] != a[:len(shared)]:
-                    self.fail(f"{os.path.basename(path)} differs from teleop_sim at row {k}: "
-                              f"{a} != {[b[i] for i in idx]}")
+            self.assertIsNone(nodes.sim_mismatch(path, sim_csv))
 
     def test_lockstep_pair_equals_teleop_sim_exactly(self):
         sim = run_sim(self.w, 6)

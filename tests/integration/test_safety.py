@@ -18,7 +18,7 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import nodes  # noqa: E402
-from nodes import PAPER, Workdir, columns, free_domain, node_args, read_csv  # noqa: E402
+from nodes import PAPER, Workdir, columns, free_domain, node_args  # noqa: E402
 
 WAITING, RUNNING, SAFE = 0, 2, 3
 WATCHDOG_TICKS = 50  # safety.watchdog_s default 0.05 s at 1 ms
@@ -384,13 +384,8 @@ class CommandLimits(unittest.TestCase):
                             "--csv", sim_csv, "--quiet", *limits], capture_output=True,
                            text=True, timeout=120)
         self.assertEqual(r.returncode, 0, r.stderr)
-        sh, srows = read_csv(sim_csv)
         for path in (m_csv, s_csv):
-            h, rows = read_csv(path)
-            shared = [c for c in h if c in sh]
-            idx = [sh.index(c) for c in shared]
-            bad = sum(1 for x, y in zip(rows, srows) if x[:len(shared)] != [y[i] for i in idx])
-            self.assertEqual(bad, 0, f"{path}: {bad} rows differ from teleop_sim")
+            self.assertIsNone(nodes.sim_mismatch(path, sim_csv))
 
 
 if __name__ == "__main__":

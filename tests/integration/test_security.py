@@ -32,7 +32,7 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import nodes  # noqa: E402
-from nodes import PAPER, Workdir, columns, free_domain, node_args, read_csv  # noqa: E402
+from nodes import PAPER, Workdir, columns, free_domain, node_args  # noqa: E402
 
 MAKE_CERTS = os.path.join(nodes.ROOT, "scripts", "make_certs.sh")
 LOOPBACK = os.path.join(nodes.ROOT, "config", "fastdds", "loopback.xml")
@@ -224,18 +224,8 @@ class Security(unittest.TestCase):
             self.assertEqual(p.wait(150), 0, p.stderr())
             self.assertIn(f"finished after {duration * 1000} ticks", p.stderr())
             self.assertIn(" 0 lost, 0 rejected", p.stderr())
-        sh, srows = read_csv(sim)
         for path in (m_csv, s_csv):
-            h, rows = read_csv(path)
-            self.assertEqual(len(rows), len(srows))
-            shared = [c for c in h if c in sh]
-            self.assertEqual(shared, h[:len(shared)])
-            self.assertGreaterEqual(len(shared), 8)
-            idx = [sh.index(c) for c in shared]
-            for k, (a, b) in enumerate(zip(rows, srows)):
-                if [b[i] for i in idx] != a[:len(shared)]:
-                    self.fail(f"{os.path.basename(path)} differs from teleop_sim at row {k}: "
-                              f"{a} != {[b[i] for i in idx]}")
+            self.assertIsNone(nodes.sim_mismatch(path, sim))
 
     def run_realtime_pair_with_probes(self, secure, duration):
         """A real-time pair (secure or plain) with, during the run: a plain probe and a rogue

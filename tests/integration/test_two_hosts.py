@@ -14,6 +14,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import nodes  # noqa: E402
 from nodes import PAPER, ROOT, read_csv  # noqa: E402
 
 SKIP = 77
@@ -135,15 +136,10 @@ def main():
                 subprocess.run([os.path.join(a.bin_dir, "tools", "teleop_sim", "teleop_sim"),
                                 "--config", PAPER, "--duration", "3", "--csv", sim, "--quiet"],
                                check=True, timeout=60)
-                sh, srows = read_csv(sim)
                 for side in ("master", "slave"):
-                    h, rows = read_csv(os.path.join(out, f"{side}.csv"))
-                    shared = [c for c in h if c in sh]
-                    idx = [sh.index(c) for c in shared]
-                    bad = sum(1 for x, y in zip(rows, srows)
-                              if x[:len(shared)] != [y[i] for i in idx])
-                    if bad or len(rows) != len(srows):
-                        failures.append(f"lockstep {side}: {bad} rows differ from teleop_sim")
+                    why = nodes.sim_mismatch(os.path.join(out, f"{side}.csv"), sim)
+                    if why:
+                        failures.append(f"lockstep {side}: {why}")
         # A link partition in the middle of a real-time run.
         out = os.path.join(tmp, "partition")
         r = run_script([script, "--build", a.bin_dir, "--out", out, "--clock", "realtime",
