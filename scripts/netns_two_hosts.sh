@@ -64,6 +64,18 @@ for ns in "$ns_a" "$ns_b"; do ip -n "$ns" link set lo up; done
 ip -n "$ns_a" link set "$veth_a" up
 ip -n "$ns_b" link set "$veth_b" up
 
+# Static ARP entries, as a managed LAN would have them. Taking an interface down flushes its
+# neighbour cache, and the kernel re-resolves the peer only on its 1 s ARP retransmit timer: up to
+# a second after the link is back would be lost to ARP, not to DDS or the nodes (seen in CI).
+mac_of() { ip -n "$1" -br link show "$2" | awk '{print $3}'; }
+mac_a=$(mac_of "$ns_a" "$veth_a")
+mac_b=$(mac_of "$ns_b" "$veth_b")
+pin_neighbours() {
+  ip -n "$ns_a" neigh replace "$addr_b" lladdr "$mac_b" dev "$veth_a" nud permanent
+  ip -n "$ns_b" neigh replace "$addr_a" lladdr "$mac_a" dev "$veth_b" nud permanent
+}
+pin_neighbours
+
 # One LAN profile per host, from the documented template.
 profile() { sed -e "s/192\.0\.2\.10/$1/g" -e "s/192\.0\.2\.11/$2/g" "$root/config/fastdds/lan.xml"; }
 profile "$addr_a" "$addr_b" > "$out/lan-master.xml"
@@ -90,6 +102,7 @@ if [[ -n ${PARTITION_AT:-} ]]; then
   echo "down $(mono_ns)" > "$out/partition.log"
   sleep "${PARTITION_FOR:-1}"
   ip -n "$ns_a" link set "$veth_a" up
+  pin_neighbours
   echo "up $(mono_ns)" >> "$out/partition.log"
 fi
 
