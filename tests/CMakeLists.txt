@@ -128,8 +128,9 @@ if(TELEOP_BUILD_DDS)
             --bin-dir ${PROJECT_BINARY_DIR})
   set_tests_properties(integration.security PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
     SKIP_RETURN_CODE 77)
-  # A third participant injecting garbage (NaN, 7 axes, 1e300) on both state topics: rejected
-  # and counted, no effect on the controllers (lock-step still equals teleop_sim), no fault.
+  # A third participant injecting garbage (NaN, 7 axes, 1e300; in lock-step on the batch topics,
+  # also a bad tick count) on both state topics: rejected and counted, no effect on the
+  # controllers (lock-step still equals teleop_sim), no fault.
   add_test(NAME integration.garbage
     COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_garbage.py
             --bin-dir ${PROJECT_BINARY_DIR})

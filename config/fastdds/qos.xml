@@ -43,6 +43,86 @@
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_reader>
 
+    <!-- Lock-step, up to 32 ticks per sample (MasterStateBatch, SlaveStateBatch,
+         TelemetryBatch: 9, 5.5 and 22 kB). KEEP_ALL writers: a reader that falls behind (a
+         recorder) makes the node wait instead of losing samples; a write refused after
+         max_blocking_time is retried. 4096 samples cover the pipeline even in batches of one
+         tick. Memory is taken as samples are in flight (DYNAMIC_REUSABLE), not up front. -->
+    <data_writer profile_name="state_batch_writer">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>4096</max_samples>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time><sec>1</sec><nanosec>0</nanosec></max_blocking_time>
+        </reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+      </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>10000000</nanosec></heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="state_batch_reader">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>4096</max_samples>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_reader>
+    <data_writer profile_name="telemetry_batch_writer">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>1024</max_samples>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time><sec>1</sec><nanosec>0</nanosec></max_blocking_time>
+        </reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+      </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="telemetry_batch_reader">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>1024</max_samples>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_reader>
+
     <!-- The peer's state in real time (docs/safety.md): best effort. The writer stays reliable
          and deep (a recorder and lock-step lose nothing), but with this reader it does not
          repair: a lost sample is lost (the loop holds the last one; the watchdog covers

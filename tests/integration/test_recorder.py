@@ -305,6 +305,46 @@ class RecorderTest(unittest.TestCase):
         for topic in PER_TICK:
             self.assertEqual(recorded[topic], 2000, topic)
 
+    # -- 1c: lock-step waits for a recorder that falls behind --------------------------------
+
+    def test_paused_recorder_holds_lockstep_back_and_loses_nothing(self):
+        # Lock-step publishes in batches through KEEP_ALL writers, and the recorder's batch
+        # listeners wait for room: a recorder that stops reading stops the pair, which then
+        # goes on and loses nothing. 60 s simulated runs in about 1.5 s here; the writers and
+        # the socket buffers hold about 33 000 ticks, so a pair that did not wait would be done
+        # long before the recorder is thawed.
+        dur = 60
+        domain = free_domain()
+        out = self.w.file("paused.mcap")
+        rec = start_recorder(self.w, domain, out)
+        wait = ["--wait-for-recorder"]
+        slave = self.w.start("slave_node", node_args(domain, "lockstep", dur, extra=wait))
+        master = self.w.start("master_node", node_args(domain, "lockstep", dur, extra=wait))
+        # The first chunks are on disk: the pair is running. Then the recorder stops.
+        deadline = time.monotonic() + 60
+        while not os.path.exists(out) or os.path.getsize(out) < 2_000_000:
+            self.assertLess(time.monotonic(), deadline, rec.stderr())
+            for p in (master, slave, rec):
+                self.assertIsNone(p.p.poll(), p.stderr())
+            time.sleep(0.005)
+        rec.signal(signal.SIGSTOP)
+        try:
+            time.sleep(3.0)
+            for p in (master, slave):
+                # Not done with its ticks (its summary comes before the wait for acks at exit).
+                self.assertNotIn("finished after", p.stderr(), f"{p.name} did not wait")
+                self.assertIsNone(p.p.poll(), p.stderr())
+        finally:
+            rec.signal(signal.SIGCONT)
+        for p in (master, slave):
+            self.assertEqual(p.wait(60), 0, p.stderr())
+            self.assertIn(f"finished after {dur * 1000} ticks", p.stderr())
+            self.assertNotIn("dropped by full queues", p.stderr())
+        self.assertEqual(rec.wait(60), 0, rec.stderr())
+        recorded = self.assert_no_loss(rec, master, slave)
+        for topic in PER_TICK:
+            self.assertEqual(recorded[topic], dur * 1000, topic)
+
     # -- 2: real time at 1 kHz, nothing lost --------------------------------------------------
 
     def test_realtime_1khz_recording_loses_nothing(self):

@@ -9,21 +9,27 @@
 //             [--delay S (0)]
 //
 // The type follows the topic name: *master_state MasterState, *slave_state SlaveState,
-// *_telemetry Telemetry, *_status Status (publishing: the two state types only). Published
-// samples are well formed (axes 1, finite values) unless --garbage: then every sample is one a
-// node must reject and count, in turn: non-finite values (NaN, infinity), an axis count of 7,
-// and finite values far out of range (1e300, beyond teleop::dds::kMaxWireMagnitude). Publishing
-// starts
-// --delay seconds after the entities are created, then once every writer matched a reader or
-// after --match-wait more, whichever comes first; the probe runs for --seconds in all (longer if
-// publishing needs it).
+// *master_state_batch MasterStateBatch, *slave_state_batch SlaveStateBatch (the lock-step
+// topics), *_telemetry Telemetry, *_status Status (publishing: the four state types only; the
+// batch writers use the QoS profile state_batch_writer, the readers state_batch_reader).
+// Published samples are well formed (axes 1, finite values; a batch carries one such tick,
+// count 1) unless --garbage: then every sample is one a node must reject and count exactly
+// once, in turn: non-finite values (NaN, infinity), an axis count of 7, finite values far out
+// of range (1e300, beyond teleop::dds::kMaxWireMagnitude), and on batch topics a fourth kind: a
+// batch whose count is invalid (0 and 33, alternately; its one tick is well formed), which a
+// node rejects as a whole. Publishing starts --delay seconds after the entities are created,
+// then once every writer matched a reader or after --match-wait more, whichever comes first;
+// the probe runs for --seconds in all (longer if publishing needs it).
 //
 // Output (stdout, one fact per line, for the tests to parse):
 //   participant created
 //   reader TOPIC created | reader TOPIC refused: WHY
 //   writer TOPIC created | writer TOPIC refused: WHY
 //   reader TOPIC received N wellformed W matched M
-//                          (W: samples a node would accept; M: most writers matched at once)
+//                          (W: samples a node would accept; M: most writers matched at once;
+//                          on a batch topic N and W count ticks: N the ticks of the batches with
+//                          a valid count, W those a node would accept, and a batch with an
+//                          invalid count counts as one received, not well formed)
 //   writer TOPIC published N failed F matched M (F: write() refused by the middleware)
 // Exit: 0 the probe ran (refused entities are results, not failures); 2 bad command line or
 // profile; 3 the participant itself could not be created (line "participant refused: WHY").
@@ -41,8 +47,10 @@
 #include <limits>
 #include <memory>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "teleop.h"
@@ -74,9 +82,19 @@ bool endsWith(const std::string& s, const std::string& suffix) {
          s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-enum class Kind { kMasterState, kSlaveState, kTelemetry, kStatus, kUnknown };
+enum class Kind {
+  kMasterState,
+  kSlaveState,
+  kMasterStateBatch,
+  kSlaveStateBatch,
+  kTelemetry,
+  kStatus,
+  kUnknown
+};
 
 Kind kindOf(const std::string& topic) {
+  if (endsWith(topic, "master_state_batch")) return Kind::kMasterStateBatch;
+  if (endsWith(topic, "slave_state_batch")) return Kind::kSlaveStateBatch;
   if (endsWith(topic, "master_state")) return Kind::kMasterState;
   if (endsWith(topic, "slave_state")) return Kind::kSlaveState;
   if (endsWith(topic, "_telemetry")) return Kind::kTelemetry;
@@ -99,8 +117,40 @@ bool wellFormed(const msg::SlaveState& s) {
   return s.axes() >= 1 && s.axes() <= 6 && tdds::check(s, s.axes()) == tdds::SampleCheck::kOk;
 }
 
-/// One subscribed topic: a reader of the topic's type that counts the samples it receives, and
-/// among them the well-formed ones (a node's; the probes' --garbage ones are not).
+bool canPublish(Kind k) {
+  return k == Kind::kMasterState || k == Kind::kSlaveState || k == Kind::kMasterStateBatch ||
+         k == Kind::kSlaveStateBatch;
+}
+
+/// What one received sample counts for: received, and well formed among them.
+struct Tally {
+  std::uint64_t received = 0;
+  std::uint64_t well_formed = 0;
+};
+
+template <class Sample>
+Tally tally(const Sample& s) {
+  return {1, wellFormed(s) ? 1U : 0U};
+}
+
+/// A batch counts per tick, as a node's listener does: an invalid count is one rejected sample,
+/// otherwise each tick i < count is checked on its own.
+template <class Batch>
+Tally tallyBatch(const Batch& b) {
+  if (!tdds::validCount(b)) return {1, 0};
+  Tally t;
+  for (std::size_t i = 0; i < b.count(); ++i) {
+    ++t.received;
+    if (wellFormed(b.ticks()[i])) ++t.well_formed;
+  }
+  return t;
+}
+Tally tally(const msg::MasterStateBatch& b) { return tallyBatch(b); }
+Tally tally(const msg::SlaveStateBatch& b) { return tallyBatch(b); }
+
+/// One subscribed topic: a reader of the topic's type that counts the samples (batch topics:
+/// ticks) it receives, and among them the well-formed ones (a node's; the probes' --garbage ones
+/// are not).
 class Listener {
  public:
   virtual ~Listener() = default;
@@ -116,8 +166,9 @@ class TypedListener : public Listener {
   TypedListener(tdds::Participant& p, const std::string& topic, const std::string& profile)
       : reader_(p, topic, profile,
                 [this](const typename PubSub::type& sample, const tdds::fdds::SampleInfo&) {
-                  received.fetch_add(1, std::memory_order_relaxed);
-                  if (wellFormed(sample)) well_formed.fetch_add(1, std::memory_order_relaxed);
+                  const Tally t = tally(sample);
+                  received.fetch_add(t.received, std::memory_order_relaxed);
+                  well_formed.fetch_add(t.well_formed, std::memory_order_relaxed);
                 }) {}
   [[nodiscard]] int matched() const override { return reader_.matched(); }
 
@@ -131,6 +182,12 @@ std::unique_ptr<Listener> makeListener(tdds::Participant& p, const std::string& 
       return std::make_unique<TypedListener<msg::MasterStatePubSubType>>(p, topic, "state_reader");
     case Kind::kSlaveState:
       return std::make_unique<TypedListener<msg::SlaveStatePubSubType>>(p, topic, "state_reader");
+    case Kind::kMasterStateBatch:
+      return std::make_unique<TypedListener<msg::MasterStateBatchPubSubType>>(p, topic,
+                                                                              "state_batch_reader");
+    case Kind::kSlaveStateBatch:
+      return std::make_unique<TypedListener<msg::SlaveStateBatchPubSubType>>(p, topic,
+                                                                             "state_batch_reader");
     case Kind::kTelemetry:
       return std::make_unique<TypedListener<msg::TelemetryPubSubType>>(p, topic,
                                                                        "telemetry_reader");
@@ -142,7 +199,7 @@ std::unique_ptr<Listener> makeListener(tdds::Participant& p, const std::string& 
   throw std::invalid_argument("no type known for topic '" + topic + "'");
 }
 
-/// One published topic: a writer of the topic's state type.
+/// One published topic: a writer of the topic's state or state batch type.
 class Injector {
  public:
   virtual ~Injector() = default;
@@ -157,17 +214,43 @@ class Injector {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// The k-th garbage kind: 0 non-finite, 1 seven axes, 2 out of range.
-int garbageKind(std::uint64_t k) { return static_cast<int>(k % 3); }
-double garbageValue(std::uint64_t k) { return garbageKind(k) == 2 ? 1e300 : kNaN; }
-double garbageVelocity(std::uint64_t k) { return garbageKind(k) == 2 ? -1e300 : kInf; }
+/// What a published sample is: well formed, or one of the garbage kinds.
+enum class Garbage { kNone, kNonFinite, kSevenAxes, kOutOfRange, kBadCount };
 
-void fill(msg::MasterState& s, std::uint64_t k, bool garbage) {
-  s.axes(garbage && garbageKind(k) == 1 ? 7 : 1);
-  const double v = garbage ? garbageValue(k) : 0.01;
+/// The k-th garbage kind, in turn: non-finite, seven axes, out of range, and on batch topics
+/// an invalid count.
+Garbage garbageKind(std::uint64_t k, bool batch) {
+  switch (k % (batch ? 4 : 3)) {
+    case 0:
+      return Garbage::kNonFinite;
+    case 1:
+      return Garbage::kSevenAxes;
+    case 2:
+      return Garbage::kOutOfRange;
+    default:
+      return Garbage::kBadCount;
+  }
+}
+/// The k-th sample's invalid batch count (k is a kBadCount one): 0 and 33, alternately.
+std::uint8_t badCount(std::uint64_t k) {
+  return static_cast<std::uint8_t>((k / 4) % 2 == 0 ? 0 : tdds::kMaxBatchTicks + 1);
+}
+
+// The garbage values (a seven-axis sample is non-finite too); kBadCount's tick is well formed.
+bool garbageTick(Garbage g) { return g != Garbage::kNone && g != Garbage::kBadCount; }
+double tickValue(Garbage g) {
+  return !garbageTick(g) ? 0.01 : g == Garbage::kOutOfRange ? 1e300 : kNaN;
+}
+double tickVelocity(Garbage g) {
+  return !garbageTick(g) ? 0.0 : g == Garbage::kOutOfRange ? -1e300 : kInf;
+}
+
+void fill(msg::MasterState& s, std::uint64_t k, Garbage g) {
+  s.axes(g == Garbage::kSevenAxes ? 7 : 1);
+  const double v = tickValue(g);
   for (std::size_t a = 0; a < 6; ++a) {
     s.position_hat_m()[a] = v;
-    s.velocity_hat_m_per_s()[a] = garbage ? garbageVelocity(k) : 0.0;
+    s.velocity_hat_m_per_s()[a] = tickVelocity(g);
     s.human_force_hat_N()[a] = v;
     s.injection_m_per_s2()[a] = v;
     s.env_force_hat_echo_N()[a] = v;
@@ -176,35 +259,54 @@ void fill(msg::MasterState& s, std::uint64_t k, bool garbage) {
   s.echo_valid(true);
 }
 
-void fill(msg::SlaveState& s, std::uint64_t k, bool garbage) {
-  s.axes(garbage && garbageKind(k) == 1 ? 7 : 1);
-  const double v = garbage ? garbageValue(k) : 0.01;
+void fill(msg::SlaveState& s, std::uint64_t /*k*/, Garbage g) {
+  s.axes(g == Garbage::kSevenAxes ? 7 : 1);
+  const double v = tickValue(g);
   for (std::size_t a = 0; a < 6; ++a) {
     s.env_force_hat_N()[a] = v;
     s.position_hat_m()[a] = v;
-    s.velocity_hat_m_per_s()[a] = garbage ? garbageVelocity(k) : 0.0;
+    s.velocity_hat_m_per_s()[a] = tickVelocity(g);
+  }
+}
+
+/// The tick a published sample carries: the sample itself, or a batch's first and only one.
+template <class Sample>
+constexpr bool kIsBatch =
+    std::is_same_v<Sample, msg::MasterStateBatch> || std::is_same_v<Sample, msg::SlaveStateBatch>;
+template <class Sample>
+auto& tickOf(Sample& s) {
+  if constexpr (kIsBatch<Sample>) {
+    return s.ticks()[0];
+  } else {
+    return s;
   }
 }
 
 template <class PubSub>
 class TypedInjector : public Injector {
  public:
+  using Sample = typename PubSub::type;
+
   TypedInjector(tdds::Participant& p, const std::string& topic, std::uint32_t session)
-      : writer_(p, topic, "state_writer") {
-    sample_.session(session);
+      : writer_(p, topic, kIsBatch<Sample> ? "state_batch_writer" : "state_writer") {
+    tickOf(sample_).session(session);
   }
   [[nodiscard]] int matched() const override { return writer_.matched(); }
   bool publish(std::uint64_t k, bool garbage) override {
-    sample_.seq(k);
-    sample_.stamp_ns(nowNs());
-    fill(sample_, k, garbage);
+    const Garbage g = garbage ? garbageKind(k, kIsBatch<Sample>) : Garbage::kNone;
+    auto& tick = tickOf(sample_);
+    tick.seq(k);
+    tick.stamp_ns(nowNs());
+    fill(tick, k, g);
+    if constexpr (kIsBatch<Sample>)
+      sample_.count(g == Garbage::kBadCount ? badCount(k) : std::uint8_t{1});
     return writer_.write(sample_);
   }
   void waitForAcks() override { writer_.waitForAcks(std::chrono::milliseconds(1000)); }
 
  private:
   tdds::Writer<PubSub> writer_;
-  typename PubSub::type sample_;
+  Sample sample_;
 };
 
 std::unique_ptr<Injector> makeInjector(tdds::Participant& p, const std::string& topic,
@@ -214,11 +316,17 @@ std::unique_ptr<Injector> makeInjector(tdds::Participant& p, const std::string& 
       return std::make_unique<TypedInjector<msg::MasterStatePubSubType>>(p, topic, session);
     case Kind::kSlaveState:
       return std::make_unique<TypedInjector<msg::SlaveStatePubSubType>>(p, topic, session);
+    case Kind::kMasterStateBatch:
+      return std::make_unique<TypedInjector<msg::MasterStateBatchPubSubType>>(p, topic, session);
+    case Kind::kSlaveStateBatch:
+      return std::make_unique<TypedInjector<msg::SlaveStateBatchPubSubType>>(p, topic, session);
     default:
       break;
   }
-  throw std::invalid_argument("can only publish on *master_state or *slave_state topics, not '" +
-                              topic + "'");
+  throw std::invalid_argument(
+      "can only publish on *master_state, *slave_state, *master_state_batch or "
+      "*slave_state_batch topics, not '" +
+      topic + "'");
 }
 
 void sleepMs(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
@@ -249,7 +357,8 @@ int main(int argc, char** argv) {
   app.add_option("--count", count, "samples to publish per topic")->check(CLI::Range(1, 1000000));
   app.add_option("--rate", rate, "publishing rate [Hz]")->check(CLI::Range(1.0, 10000.0));
   app.add_flag("--garbage", garbage,
-               "publish samples a node must reject (NaN/infinity, 7 axes, 1e300 in turn)");
+               "publish samples a node must reject (NaN/infinity, 7 axes, 1e300, and on batch "
+               "topics a count of 0 or 33, in turn)");
   app.add_option("--match-wait", match_wait, "seconds to wait for a match before publishing")
       ->check(CLI::Range(0.0, 600.0));
   app.add_option("--delay", delay, "seconds to wait before publishing at all")
@@ -273,10 +382,10 @@ int main(int argc, char** argv) {
     }
   }
   for (const auto& t : publish) {
-    const Kind k = kindOf(t);
-    if (k != Kind::kMasterState && k != Kind::kSlaveState) {
+    if (!canPublish(kindOf(t))) {
       std::fprintf(stderr,
-                   "dds_probe: can only publish on *master_state or *slave_state, not '%s'\n",
+                   "dds_probe: can only publish on *master_state, *slave_state, "
+                   "*master_state_batch or *slave_state_batch, not '%s'\n",
                    t.c_str());
       return kExitUsage;
     }

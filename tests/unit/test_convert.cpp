@@ -108,4 +108,22 @@ TEST(SampleCheck, SlotsBeyondTheAxisCountAreIgnored) {
   EXPECT_EQ(check(s, 2), SampleCheck::kOk);
 }
 
+TEST(BatchCount, OnlyOneToMaxBatchTicksIsValid) {
+  using teleop::dds::kMaxBatchTicks;
+  using teleop::dds::validCount;
+  teleop::msg::MasterStateBatch mb;
+  teleop::msg::SlaveStateBatch sb;
+  teleop::msg::TelemetryBatch tb;
+  for (int n = 0; n <= 255; ++n) {
+    mb.count(static_cast<std::uint8_t>(n));
+    sb.count(static_cast<std::uint8_t>(n));
+    tb.count(static_cast<std::uint8_t>(n));
+    const bool valid = n >= 1 && n <= kMaxBatchTicks;
+    EXPECT_EQ(validCount(mb), valid) << n;
+    EXPECT_EQ(validCount(sb), valid) << n;
+    EXPECT_EQ(validCount(tb), valid) << n;
+  }
+  EXPECT_EQ(static_cast<int>(mb.ticks().size()), kMaxBatchTicks);
+}
+
 }  // namespace

@@ -27,6 +27,11 @@ inline constexpr const char* kMasterTelemetry = "teleop/master_telemetry";
 inline constexpr const char* kSlaveTelemetry = "teleop/slave_telemetry";
 inline constexpr const char* kMasterStatus = "teleop/master_status";
 inline constexpr const char* kSlaveStatus = "teleop/slave_status";
+/// Lock-step's topics: batches, recorded tick by tick on the four per-tick topics' channels.
+inline constexpr const char* kMasterStateBatch = "teleop/master_state_batch";
+inline constexpr const char* kSlaveStateBatch = "teleop/slave_state_batch";
+inline constexpr const char* kMasterTelemetryBatch = "teleop/master_telemetry_batch";
+inline constexpr const char* kSlaveTelemetryBatch = "teleop/slave_telemetry_batch";
 
 struct RecordOptions {
   std::string out_path;

@@ -25,6 +25,7 @@
 
 #include "record.hpp"
 #include "teleop.h"
+#include "teleop/dds/convert.hpp"
 #include "teleop/dds/entities.hpp"
 #include "teleop/dds/spsc_queue.hpp"
 #include "teleop/mcap/writer.hpp"
@@ -112,10 +113,22 @@ class Topic {
     return false;
   }
 
+  /// False for a batch topic: its ticks go to the per-tick topic's channel and counts.
+  [[nodiscard]] virtual bool ownChannel() const { return true; }
+  /// Samples dropped as malformed (batch topics: a bad tick count).
+  [[nodiscard]] virtual std::uint64_t malformed() const { return 0; }
+
   [[nodiscard]] const std::string& name() const { return name_; }
   [[nodiscard]] const Counts& counts() const { return counts_; }
   [[nodiscard]] std::uint64_t overflow() const { return overflow_.load(); }
   void setChannel(std::uint16_t id) { channel_ = id; }
+  [[nodiscard]] std::uint16_t channel() const { return channel_; }
+  /// Writer thread: one message of `session` written on this topic's channel.
+  void noteWritten(std::uint64_t bytes, std::uint32_t session) {
+    ++counts_.messages;
+    counts_.bytes += bytes;
+    ++counts_.by_session[session];
+  }
 
  protected:
   std::string name_;
@@ -158,9 +171,7 @@ class TypedTopic final : public Topic {
       }
       writer.write(channel_, out_.sequence, out_.log_time_ns, out_.publish_time_ns, payload_.data,
                    payload_.length);
-      ++counts_.messages;
-      counts_.bytes += payload_.length;
-      ++counts_.by_session[out_.sample.session()];
+      noteWritten(payload_.length, out_.sample.session());
       if (on_written_) on_written_(*this, out_.sample);
       ++n;
     }
@@ -236,6 +247,102 @@ class TypedTopic final : public Topic {
   bool sender_known_ = false;
 };
 
+/// A lock-step batch topic (teleop/<side>_state_batch, _telemetry_batch; idl/teleop.idl): each
+/// batch is unpacked and its ticks recorded as MasterState/SlaveState/Telemetry messages on the
+/// per-tick topic's channel, so a recording reads the same whichever clock the nodes ran on.
+/// Per tick: log_time = the batch's receive time, publish_time = the tick's stamp_ns, sequence
+/// = its seq + 1 (low 32 bits; a per-tick writer's first sample is 1 too). A batch with a bad
+/// tick count is dropped and counted (`malformed`).
+/// Unlike the per-tick topics, a full queue makes the listener wait: the reader then stops
+/// acknowledging, the nodes' KEEP_ALL writers wait, and lock-step slows down to what the
+/// recorder can write instead of losing samples (real time cannot wait, lock-step can).
+template <class BatchPubSub, class TickPubSub>
+class BatchTopic final : public Topic {
+ public:
+  using Batch = typename BatchPubSub::type;
+
+  BatchTopic(dds::Participant& participant, const std::string& name, const std::string& profile,
+             std::size_t capacity, Topic& ticks_topic)
+      : Topic(name, profile),
+        ticks_topic_(ticks_topic),
+        queue_(capacity),
+        payload_(tick_type_.m_typeSize) {
+    reader_ = std::make_unique<dds::Reader<BatchPubSub>>(
+        participant, name, profile,
+        [this](const Batch& b, const fdds::SampleInfo&) { onBatch(b); });
+  }
+  ~BatchTopic() override { BatchTopic::stopReading(); }
+  BatchTopic(const BatchTopic&) = delete;
+  BatchTopic& operator=(const BatchTopic&) = delete;
+
+  [[nodiscard]] bool ownChannel() const override { return false; }
+
+  std::size_t drain(mcap::Writer& writer, std::size_t max) override {
+    std::size_t n = 0;
+    while (n < max && queue_.pop(out_)) {
+      if (!dds::validCount(out_.batch)) {
+        ++malformed_;
+        continue;
+      }
+      for (std::size_t i = 0; i < out_.batch.count(); ++i) {
+        auto& tick = out_.batch.ticks()[i];
+        payload_.length = 0;
+        payload_.pos = 0;
+        if (!tick_type_.serialize(&tick, &payload_)) {
+          throw std::runtime_error("cannot serialize a tick of " + name_);
+        }
+        writer.write(ticks_topic_.channel(), static_cast<std::uint32_t>(tick.seq() + 1),
+                     out_.log_time_ns, nonNegative(tick.stamp_ns()), payload_.data,
+                     payload_.length);
+        ticks_topic_.noteWritten(payload_.length, tick.session());
+      }
+      ++n;
+    }
+    return n;
+  }
+
+  void stopReading() override {
+    stopping_.store(true);
+    reader_.reset();
+  }
+  [[nodiscard]] std::map<std::string, std::string> qosMetadata() const override { return {}; }
+  [[nodiscard]] const char* typeName() const override { return batch_type_.getName(); }
+  [[nodiscard]] bool matchedParticipant(const dds::ParticipantKey& peer) const override {
+    return reader_ != nullptr && reader_->matchedParticipant(peer);
+  }
+  [[nodiscard]] std::uint64_t malformed() const override { return malformed_; }
+
+ private:
+  struct Item {
+    Batch batch;
+    std::uint64_t log_time_ns = 0;
+  };
+
+  // Middleware thread: stamp, copy, hand over; wait while the writer thread catches up.
+  void onBatch(const Batch& b) {
+    in_.log_time_ns = receiveTimeNs();
+    in_.batch = b;
+    while (!queue_.push(in_)) {
+      if (stopping_.load()) {
+        overflow_.fetch_add(1, std::memory_order_relaxed);
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+  }
+
+  Topic& ticks_topic_;
+  BatchPubSub batch_type_;
+  TickPubSub tick_type_;
+  dds::SpscQueue<Item> queue_;
+  Item in_;
+  Item out_;
+  SerializedPayload_t payload_;
+  std::uint64_t malformed_ = 0;
+  std::atomic<bool> stopping_{false};
+  std::unique_ptr<dds::Reader<BatchPubSub>> reader_;
+};
+
 const char* modeName(msg::Mode m) {
   switch (m) {
     case msg::Mode::WAITING_FOR_PEER:
@@ -278,17 +385,36 @@ class Recorder {
         participant, kMasterStatus, "status_reader", 1024, on_status));
     topics_.push_back(std::make_unique<TypedTopic<msg::StatusPubSubType>>(
         participant, kSlaveStatus, "status_reader", 1024, on_status));
+    // Lock-step's batches of up to 32 ticks, recorded tick by tick on the channels above.
+    topics_.push_back(
+        std::make_unique<BatchTopic<msg::MasterStateBatchPubSubType, msg::MasterStatePubSubType>>(
+            participant, kMasterStateBatch, "state_batch_reader", kBatchQueue, *topics_[0]));
+    topics_.push_back(
+        std::make_unique<BatchTopic<msg::SlaveStateBatchPubSubType, msg::SlaveStatePubSubType>>(
+            participant, kSlaveStateBatch, "state_batch_reader", kBatchQueue, *topics_[1]));
+    topics_.push_back(
+        std::make_unique<BatchTopic<msg::TelemetryBatchPubSubType, msg::TelemetryPubSubType>>(
+            participant, kMasterTelemetryBatch, "telemetry_batch_reader", kBatchQueue,
+            *topics_[2]));
+    topics_.push_back(
+        std::make_unique<BatchTopic<msg::TelemetryBatchPubSubType, msg::TelemetryPubSubType>>(
+            participant, kSlaveTelemetryBatch, "telemetry_batch_reader", kBatchQueue, *topics_[3]));
 
     // "omgidl" schemas: the fully qualified type name, the whole IDL text as data.
     std::map<std::string, std::uint16_t> schema_ids;
     for (auto& t : topics_) {
+      if (!t->ownChannel()) continue;
       auto it = schema_ids.find(t->typeName());
       if (it == schema_ids.end()) {
         it =
             schema_ids.emplace(t->typeName(), writer_.addSchema(t->typeName(), "omgidl", idlText()))
                 .first;
       }
-      t->setChannel(writer_.addChannel(it->second, t->name(), "cdr", t->qosMetadata()));
+      std::map<std::string, std::string> metadata = t->qosMetadata();
+      if (t->name().find("_status") == std::string::npos) {
+        metadata["lockstep_topic"] = t->name() + "_batch";  // lock-step's ticks come from there
+      }
+      t->setChannel(writer_.addChannel(it->second, t->name(), "cdr", metadata));
     }
   }
 
@@ -335,6 +461,7 @@ class Recorder {
                  reason_.c_str(), elapsed_s_, messages, megabytes(bytes).c_str(),
                  megabytes(file_bytes).c_str(), opt_.out_path.c_str());
     for (const auto& t : topics_) {
+      if (!t->ownChannel()) continue;
       std::fprintf(stderr, "teleop_record:   %-24s %8" PRIu64 " messages %10" PRIu64 " bytes\n",
                    t->name().c_str(), t->counts().messages, t->counts().bytes);
     }
@@ -345,6 +472,14 @@ class Recorder {
       loss = true;
       std::fprintf(stderr, "teleop_record: LOSS: %" PRIu64 " samples dropped by full queues\n",
                    overflow);
+    }
+    for (const auto& t : topics_) {
+      if (t->malformed() > 0) {
+        std::fprintf(stderr,
+                     "teleop_record: warning: %" PRIu64
+                     " batches on %s with a bad tick count, not recorded\n",
+                     t->malformed(), t->name().c_str());
+      }
     }
     std::fprintf(
         stderr,
@@ -394,9 +529,12 @@ class Recorder {
       dds::ParticipantKey key{};
       std::uint32_t session = 0;
       if (!topics_[4 + role]->lastSender(key, session)) continue;
-      if (!topics_[role]->matchedParticipant(key) || !topics_[2 + role]->matchedParticipant(key)) {
-        continue;
-      }
+      // A node writes per tick (real time) or in batches (lock-step): either.
+      const auto matched = [&](std::size_t i) {
+        return topics_[i]->matchedParticipant(key) ||
+               topics_[kFirstBatchTopic + i]->matchedParticipant(key);
+      };
+      if (!matched(role) || !matched(2 + role)) continue;
       msg::Status ready;
       ready.role(role == 0 ? msg::Role::MASTER : msg::Role::SLAVE);
       ready.mode(msg::Mode::READY);
@@ -508,7 +646,10 @@ class Recorder {
   const RecordOptions& opt_;
   mcap::Writer& writer_;
   dds::Writer<msg::StatusPubSubType> ready_writer_;  // teleop/recorder_status
-  std::vector<std::unique_ptr<Topic>> topics_;       // master/slave state, telemetry, status
+  // master/slave: state, telemetry, status, state batches (kFirstBatchTopic)
+  std::vector<std::unique_ptr<Topic>> topics_;
+  static constexpr std::size_t kFirstBatchTopic = 6;  // then in the order of topics 0..3
+  static constexpr std::size_t kBatchQueue = 256;     // batches: 8192 ticks per topic
   std::array<NodeFinal, 2> finals_{};
   std::array<std::uint32_t, 2> seen_session_{};  // writer thread; read by report() after the join
   std::atomic<bool> done_{false};
@@ -573,7 +714,7 @@ int runRecorder(const RecordOptions& o) {
     return kExitBadInput;
   }
   // Tests and scripts wait for this line before starting the nodes.
-  std::fprintf(stderr, "teleop_record: ready: recording 6 topics on DDS domain %u to %s\n",
+  std::fprintf(stderr, "teleop_record: ready: recording 10 topics on DDS domain %u to %s\n",
                o.domain, o.out_path.c_str());
   try {
     recorder->run();

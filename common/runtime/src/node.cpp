@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -90,6 +91,8 @@ struct MasterTraits {
   using OutWirePubSub = msg::MasterStatePubSubType;
   using InWire = msg::SlaveState;
   using InWirePubSub = msg::SlaveStatePubSubType;
+  using OutBatchPubSub = msg::MasterStateBatchPubSubType;
+  using InBatchPubSub = msg::SlaveStateBatchPubSubType;
   using InCore = core::SlaveToMaster;
   static constexpr hw::Side kSide = hw::Side::kMaster;
   static constexpr msg::Role kRole = msg::Role::MASTER;
@@ -171,6 +174,8 @@ struct SlaveTraits {
   using OutWirePubSub = msg::SlaveStatePubSubType;
   using InWire = msg::MasterState;
   using InWirePubSub = msg::MasterStatePubSubType;
+  using OutBatchPubSub = msg::SlaveStateBatchPubSubType;
+  using InBatchPubSub = msg::MasterStateBatchPubSubType;
   using InCore = core::MasterToSlave;
   static constexpr hw::Side kSide = hw::Side::kSlave;
   static constexpr msg::Role kRole = msg::Role::SLAVE;
@@ -313,6 +318,129 @@ struct SlaveTraits {
 
 // ------------------------------------------------------------------------------------------
 
+/// Whether a QoS profile exists; a QoS file from before a profile was added (--dds-qos) then
+/// falls back to an older one, with a warning.
+std::string profileOr(dds::Participant& p, const char* node, bool writer, const char* wanted,
+                      const char* fallback) {
+  dds::fdds::DataWriterQos writer_qos;
+  dds::fdds::DataReaderQos reader_qos;
+  const auto ok = eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  if (writer ? p.publisher()->get_datawriter_qos_from_profile(wanted, writer_qos) == ok
+             : p.subscriber()->get_datareader_qos_from_profile(wanted, reader_qos) == ok) {
+    return wanted;
+  }
+  std::fprintf(stderr, "%s_node: warning: the QoS profiles have no %s '%s'; using '%s'\n", node,
+               writer ? "data_writer" : "data_reader", wanted, fallback);
+  return fallback;
+}
+
+/// A per-tick topic, written one way or the other. Real time: a sample per tick on `topic`
+/// (the latency is the point). Lock-step: up to kMaxBatchTicks ticks per sample on
+/// `topic`_batch; the pipeline is the delay deep, so batching costs no simulated time and
+/// divides Fast DDS's per-sample cost (BENCHMARKS.md section 2). Its writer profile is
+/// KEEP_ALL: a reader that falls behind (a recorder) makes write() wait, and the lock-step run
+/// slows down instead of losing samples. Only the mode's writer exists. I/O thread only.
+template <class TickPubSub, class BatchPubSub>
+class TickWriter {
+ public:
+  using Tick = typename TickPubSub::type;
+
+  TickWriter(dds::Participant& p, const char* node, const std::string& topic, bool batched,
+             const char* tick_profile, const char* batch_profile) {
+    if (batched) {
+      batch_writer_.emplace(p, topic + "_batch",
+                            profileOr(p, node, true, batch_profile, tick_profile));
+    } else {
+      tick_writer_.emplace(p, topic, tick_profile);
+    }
+  }
+
+  [[nodiscard]] const dds::MatchCounter& matches() const {
+    return tick_writer_ ? static_cast<const dds::MatchCounter&>(*tick_writer_) : *batch_writer_;
+  }
+
+  /// The sample to fill for the next tick; then commit().
+  Tick& next() { return tick_writer_ ? tick_ : batch_.ticks()[static_cast<std::size_t>(staged_)]; }
+
+  /// Publishes the tick filled in next(): at once, or once the batch is full. Returns the
+  /// ticks the middleware took.
+  std::uint64_t commit(const std::atomic<bool>& give_up) {
+    if (tick_writer_) return tick_writer_->write(tick_) ? 1U : 0U;
+    return ++staged_ == dds::kMaxBatchTicks ? flush(give_up) : 0U;
+  }
+
+  /// Lock-step: publishes the partial batch. A write refused after the profile's blocking
+  /// time (a reader far behind) is retried until `give_up`.
+  std::uint64_t flush(const std::atomic<bool>& give_up) {
+    if (!batch_writer_ || staged_ == 0) return 0;
+    auto& ticks = batch_.ticks();
+    for (std::size_t i = static_cast<std::size_t>(staged_); i < batch_.count(); ++i) ticks[i] = {};
+    batch_.count(static_cast<std::uint8_t>(staged_));
+    const auto n = static_cast<std::uint64_t>(staged_);
+    staged_ = 0;
+    do {
+      if (batch_writer_->write(batch_)) return n;
+    } while (!give_up.load() && !g_stop.load());
+    return 0;
+  }
+
+  void waitForAcks(std::chrono::milliseconds timeout) {
+    if (tick_writer_) tick_writer_->waitForAcks(timeout);
+    if (batch_writer_) batch_writer_->waitForAcks(timeout);
+  }
+
+ private:
+  std::optional<dds::Writer<TickPubSub>> tick_writer_;
+  std::optional<dds::Writer<BatchPubSub>> batch_writer_;
+  Tick tick_;
+  typename BatchPubSub::type batch_;
+  int staged_ = 0;
+};
+
+/// The peer's state: per tick in real time, in batches in lock-step (see TickWriter). A batch
+/// with a bad tick count is one rejected sample; each tick of a good one is checked alone.
+/// The callbacks run on a middleware thread.
+template <class Tr>
+class StateReader {
+ public:
+  /// (tick, last): `last` is false for all but the last tick of a batch, so the loop is woken
+  /// once per batch.
+  using OnSample = std::function<void(const typename Tr::InWire&, bool)>;
+  using OnBadBatch = std::function<void()>;
+
+  StateReader(dds::Participant& p, bool batched, const std::string& tick_profile,
+              OnSample on_sample, OnBadBatch on_bad_batch)
+      : on_sample_(std::move(on_sample)), on_bad_batch_(std::move(on_bad_batch)) {
+    if (!batched) {
+      tick_reader_.emplace(p, Tr::kInTopic, tick_profile,
+                           [this](const typename Tr::InWire& s, const dds::fdds::SampleInfo&) {
+                             on_sample_(s, true);
+                           });
+      return;
+    }
+    batch_reader_.emplace(
+        p, std::string(Tr::kInTopic) + "_batch",
+        profileOr(p, Tr::kName, false, "state_batch_reader", "state_reader"),
+        [this](const typename Tr::InBatchPubSub::type& b, const dds::fdds::SampleInfo&) {
+          if (!dds::validCount(b)) {
+            on_bad_batch_();
+            return;
+          }
+          for (std::size_t i = 0; i < b.count(); ++i) on_sample_(b.ticks()[i], i + 1 == b.count());
+        });
+  }
+
+  [[nodiscard]] const dds::MatchCounter& matches() const {
+    return tick_reader_ ? static_cast<const dds::MatchCounter&>(*tick_reader_) : *batch_reader_;
+  }
+
+ private:
+  OnSample on_sample_;
+  OnBadBatch on_bad_batch_;
+  std::optional<dds::Reader<typename Tr::InWirePubSub>> tick_reader_;
+  std::optional<dds::Reader<typename Tr::InBatchPubSub>> batch_reader_;
+};
+
 /// What the loop hands the I/O thread every tick (copied into a preallocated queue).
 template <class Tr>
 struct TickRecord {
@@ -344,6 +472,9 @@ struct Inbound {
 template <class Tr>
 class Node {
  public:
+  using StateWriter = TickWriter<typename Tr::OutWirePubSub, typename Tr::OutBatchPubSub>;
+  using TelemetryWriter = TickWriter<msg::TelemetryPubSubType, msg::TelemetryBatchPubSubType>;
+
   Node(const NodeOptions& options, const config::SystemConfig& cfg)
       : opt_(options),
         cfg_(cfg),
@@ -408,15 +539,17 @@ class Node {
 
     dds::Participant participant(opt_.domain, opt_.participant_profile,
                                  std::string("teleop_") + Tr::kName);
-    dds::Writer<typename Tr::OutWirePubSub> state_writer(participant, Tr::kOutTopic,
-                                                         "state_writer");
-    dds::Writer<msg::TelemetryPubSubType> telemetry_writer(participant, Tr::kTelemetryTopic,
-                                                           "telemetry_writer");
+    const bool batched = opt_.clock == ClockMode::kLockstep;
+    StateWriter state_writer(participant, Tr::kName, Tr::kOutTopic, batched, "state_writer",
+                             "state_batch_writer");
+    TelemetryWriter telemetry_writer(participant, Tr::kName, Tr::kTelemetryTopic, batched,
+                                     "telemetry_writer", "telemetry_batch_writer");
     dds::Writer<msg::StatusPubSubType> status_writer(
         participant, std::string("teleop/") + Tr::kName + "_status", "status_writer");
-    dds::Reader<typename Tr::InWirePubSub> state_reader(
-        participant, Tr::kInTopic, stateReaderProfile(participant),
-        [this](const typename Tr::InWire& s, const dds::fdds::SampleInfo&) { onPeerSample(s); });
+    StateReader<Tr> state_reader(
+        participant, batched, stateReaderProfile(participant),
+        [this](const typename Tr::InWire& s, bool last) { onPeerSample(s, last); },
+        [this] { rejected_.fetch_add(1, std::memory_order_relaxed); });
     const std::string peer_status_topic =
         std::string("teleop/") + (Tr::kSide == hw::Side::kMaster ? "slave" : "master") + "_status";
     dds::Reader<msg::StatusPubSubType> status_reader(
@@ -460,8 +593,8 @@ class Node {
       std::fprintf(stderr, "%s_node: waiting for %s on DDS domain %u (session %08x)\n", Tr::kName,
                    Tr::kPeer, opt_.domain, session_);
     }
-    const int wait =
-        waitForPeer(state_writer, state_reader, telemetry_writer, status_writer, status_reader);
+    const int wait = waitForPeer(state_writer.matches(), state_reader.matches(),
+                                 telemetry_writer.matches(), status_writer, status_reader);
     if (wait != kExitOk) return wait;
     if (joined_late_) {
       // The peer has been running without us (we were restarted, or started late): our
@@ -542,16 +675,14 @@ class Node {
 
   // -- middleware threads: validate and hand over, nothing else -----------------------------
 
-  void onPeerSample(const typename Tr::InWire& s) {
+  /// `wake`: post the loop's semaphore (once per DDS sample: a batch's ticks are queued first).
+  void onPeerSample(const typename Tr::InWire& s, bool wake) {
     if (dds::check(s, axes_) != dds::SampleCheck::kOk) {
       rejected_.fetch_add(1, std::memory_order_relaxed);
-      return;
-    }
-    if (!inbox_.push(Inbound<Tr>{s, monotonicNs()})) {
+    } else if (!inbox_.push(Inbound<Tr>{s, monotonicNs()})) {
       inbox_overflow_.fetch_add(1, std::memory_order_relaxed);
-      return;
     }
-    sem_post(&inbox_sem_);
+    if (wake) sem_post(&inbox_sem_);
   }
 
   // -- start -------------------------------------------------------------------------------
@@ -582,9 +713,8 @@ class Node {
   /// A peer that is already in its loop (its periodic status carries its ticks: this node was
   /// restarted after a crash) does not repeat the handshake: it is joined at once (real time
   /// only), and the supervisor treats us as its new session.
-  int waitForPeer(dds::Writer<typename Tr::OutWirePubSub>& writer,
-                  dds::Reader<typename Tr::InWirePubSub>& reader,
-                  dds::Writer<msg::TelemetryPubSubType>& telemetry_writer,
+  int waitForPeer(const dds::MatchCounter& writer, const dds::MatchCounter& reader,
+                  const dds::MatchCounter& telemetry_writer,
                   dds::Writer<msg::StatusPubSubType>& status_writer,
                   dds::Reader<msg::StatusPubSubType>& status_reader) {
     const std::int64_t deadline = monotonicNs() + std::llround(opt_.peer_timeout_s * 1e9);
@@ -757,9 +887,7 @@ class Node {
     if (read_ok) {
       side_.step(tick, record_.reading.position_m, realtime ? used_ : peer_, result_);
       dds::toWire(Tr::outgoing(result_), stamp_ns, session_, out_wire_);
-      if (!state_out_.push(out_wire_)) {
-        state_out_overflow_.fetch_add(1, std::memory_order_relaxed);
-      }
+      handOver(state_out_, out_wire_, state_out_overflow_);
     } else {
       result_.command_N.setZero();  // nothing measured: no actuation
       result_.telemetry.command_N.setZero();
@@ -803,7 +931,7 @@ class Node {
     record_.reason = realtime ? safety_.reason : Supervisor::Reason::kNone;
     record_.peer_session = peer_session_now_;
     record_.device_message = device_message_;
-    if (!records_.push(record_)) records_overflow_.fetch_add(1, std::memory_order_relaxed);
+    handOver(records_, record_, records_overflow_);
     // Real time wakes the I/O thread every tick (the peer needs the sample now). Lock-step
     // hands over in batches, and before it blocks for the peer (holdPeerSample), so a small
     // delay never waits for a batch: waking a thread per tick costs more than the tick.
@@ -886,6 +1014,22 @@ class Node {
     return true;
   }
 
+  /// Queues for the I/O thread. Real time never waits: a full queue drops and counts.
+  /// Lock-step waits for room (the I/O thread behind a slow reader, a recorder): the run
+  /// slows down and loses nothing.
+  template <class Queue, class Item>
+  void handOver(Queue& queue, const Item& item, std::atomic<std::uint64_t>& overflow) {
+    while (!queue.push(item)) {
+      if (opt_.clock == ClockMode::kRealtime || g_stop.load(std::memory_order_relaxed)) {
+        overflow.fetch_add(1, std::memory_order_relaxed);
+        return;
+      }
+      unposted_ = 1;
+      wakeIo();
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+  }
+
   void wakeIo() {
     if (unposted_ == 0 && opt_.clock == ClockMode::kLockstep) return;
     unposted_ = 0;
@@ -894,8 +1038,7 @@ class Node {
 
   // -- I/O thread: DDS writes, telemetry, CSV and the live status line -----------------------
 
-  void ioThread(dds::Writer<typename Tr::OutWirePubSub>& state_writer,
-                dds::Writer<msg::TelemetryPubSubType>& telemetry_writer,
+  void ioThread(StateWriter& state_writer, TelemetryWriter& telemetry_writer,
                 dds::Writer<msg::StatusPubSubType>& status_writer) {
     std::unique_ptr<telemetry::CsvWriter> csv;
     if (!opt_.csv_path.empty()) {
@@ -907,8 +1050,6 @@ class Node {
       }
     }
     core::TelemetryRow row = core::TelemetryRow::zeros(axes_);
-    msg::Telemetry tm;
-    typename Tr::OutWire out;
     TickRecord<Tr> rec;
     std::int64_t next_status = monotonicNs();
     const bool live = !quiet();
@@ -921,14 +1062,17 @@ class Node {
     while (true) {
       semWaitFor(&io_sem_, 100000000);
       bool any = false;
-      while (state_out_.pop(out)) {
-        if (state_writer.write(out)) state_published_.fetch_add(1);
+      // Lock-step: what the loop queued since the last wake-up goes out in batches, the last
+      // one partial (the loop wakes us before it waits for the peer).
+      while (state_out_.pop(state_writer.next())) {
         any = true;
+        state_published_.fetch_add(state_writer.commit(io_stop_));
       }
+      state_published_.fetch_add(state_writer.flush(io_stop_));
       while (records_.pop(rec)) {
         any = true;
-        toTelemetry(rec, tm);
-        if (telemetry_writer.write(tm)) telemetry_published_.fetch_add(1);
+        toTelemetry(rec, telemetry_writer.next());
+        telemetry_published_.fetch_add(telemetry_writer.commit(io_stop_));
         const bool mode_changed = rec.mode != last_mode;
         if (opt_.clock == ClockMode::kRealtime) {
           if (printed && (mode_changed || rec.peer_session != last_peer_session)) {
@@ -962,6 +1106,7 @@ class Node {
           printed = true;
         }
       }
+      telemetry_published_.fetch_add(telemetry_writer.flush(io_stop_));
       if (!any && io_stop_.load()) break;
     }
     if (printed) std::fputc('\n', stderr);

@@ -2,6 +2,10 @@
 // with the wrong axis count or a non-finite value is rejected, never used.
 #pragma once
 
+#include <cstddef>
+#include <tuple>
+#include <type_traits>
+
 #include "teleop.h"
 #include "teleop/core/messages.hpp"
 
@@ -19,6 +23,24 @@ inline constexpr double kMaxWireMagnitude = 1e6;
 
 SampleCheck check(const msg::MasterState& s, int axes);
 SampleCheck check(const msg::SlaveState& s, int axes);
+
+/// Ticks a lock-step batch can carry (idl/teleop.idl MasterStateBatch, SlaveStateBatch,
+/// TelemetryBatch).
+inline constexpr int kMaxBatchTicks = 32;
+template <class Batch>
+inline constexpr bool kBatchSizeMatches =
+    std::tuple_size<std::remove_reference_t<decltype(Batch{}.ticks())>>::value ==
+    static_cast<std::size_t>(kMaxBatchTicks);
+static_assert(kBatchSizeMatches<msg::MasterStateBatch> && kBatchSizeMatches<msg::SlaveStateBatch> &&
+                  kBatchSizeMatches<msg::TelemetryBatch>,
+              "IDL batch size must equal kMaxBatchTicks");
+
+/// A batch's tick count is valid: 1..kMaxBatchTicks. Its ticks are checked one by one, with
+/// check(): one bad tick does not spoil the others.
+template <class Batch>
+bool validCount(const Batch& b) {
+  return b.count() >= 1 && b.count() <= kMaxBatchTicks;
+}
 
 /// Core -> wire. `stamp_ns` is the sender's clock; `session` identifies the sender's run.
 void toWire(const core::MasterToSlave& in, std::int64_t stamp_ns, std::uint32_t session,
