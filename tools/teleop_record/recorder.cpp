@@ -649,7 +649,7 @@ class Recorder {
   // master/slave: state, telemetry, status, state batches (kFirstBatchTopic)
   std::vector<std::unique_ptr<Topic>> topics_;
   static constexpr std::size_t kFirstBatchTopic = 6;  // then in the order of topics 0..3
-  static constexpr std::size_t kBatchQueue = 256;     // batches: 8192 ticks per topic
+  static constexpr std::size_t kBatchQueue = 64;      // batches: 2048 ticks per topic
   std::array<NodeFinal, 2> finals_{};
   std::array<std::uint32_t, 2> seen_session_{};  // writer thread; read by report() after the join
   std::atomic<bool> done_{false};
