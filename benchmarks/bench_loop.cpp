@@ -26,7 +26,8 @@
 //              returns). Never negative; its floor is the kernel's timer + wake-up path.
 //   |jitter|   |actual period - nominal period|, the period being the time between two
 //              consecutive wake-ups inside a block (the first tick of each block has none).
-//   p50, p99, p99.9, max   of each; "ratio b/a p99" = p99 of (b) / p99 of (a).
+//   p50, p99, p99.9, max   of each; "ratio b/a p99" = p99 of (b) / p99 of (a), over the whole
+//                          run and, as a median, per pair of 1 s blocks (host pauses land in one)
 //   work (b)   time from the wake-up to the end of the tick's work (step + push + sem_post);
 //              "of which hand-over": the push + sem_post alone.
 //   overruns   ticks whose work ended after the next deadline (as the node counts them).
@@ -274,6 +275,36 @@ bool runBlock(std::int64_t ticks, std::int64_t period_ns, std::uint64_t& tick_co
   return true;
 }
 
+/// Per pair of 1 s blocks (a_i, b_i): p99(b_i) / p99(a_i). A host pause lands in one block and
+/// sets the whole run's p99, so the median over the pairs is what the node's work costs in a
+/// typical second; the whole-run ratio is printed beside it.
+struct BlockRatios {
+  double median = 0.0;
+  std::size_t within_1_2 = 0;  // pairs with a ratio <= 1.2
+  std::size_t pairs = 0;
+};
+
+BlockRatios blockRatios(const std::vector<std::int64_t>& a, const std::vector<std::int64_t>& b,
+                        std::size_t block) {
+  BlockRatios r;
+  std::vector<double> ratios;
+  for (std::size_t off = 0; off < std::min(a.size(), b.size()); off += block) {
+    const std::size_t end = std::min({off + block, a.size(), b.size()});
+    const auto slice = [&](const std::vector<std::int64_t>& v) {
+      return std::vector<std::int64_t>(v.begin() + static_cast<std::ptrdiff_t>(off),
+                                       v.begin() + static_cast<std::ptrdiff_t>(end));
+    };
+    ratios.push_back(ratio(quantiles(slice(b)).p99, quantiles(slice(a)).p99));
+  }
+  r.pairs = ratios.size();
+  if (ratios.empty()) return r;
+  r.within_1_2 = static_cast<std::size_t>(
+      std::count_if(ratios.begin(), ratios.end(), [](double x) { return x <= 1.2; }));
+  std::sort(ratios.begin(), ratios.end());
+  r.median = ratios[(ratios.size() - 1) / 2];
+  return r;
+}
+
 void usage(const char* argv0) {
   std::fprintf(stderr,
                "usage: %s [--seconds S (30)] [--rate HZ (1000)] [--fifo PRIO (1-99) [--no-pin]]\n",
@@ -449,6 +480,12 @@ int main(int argc, char** argv) {
     printRow("  of which hand-over", hb);
     std::printf("\n  ratio (b)/(a) of p99: lateness %.2f, |jitter| %.2f\n", ratio(lb.p99, la.p99),
                 ratio(jb.p99, ja.p99));
+    const BlockRatios br =
+        blockRatios(bare.lateness, busy.lateness, static_cast<std::size_t>(block_ticks));
+    std::printf(
+        "  per 1 s block pair, ratio (b)/(a) of lateness p99: median %.2f, %zu of %zu pairs <= "
+        "1.2\n",
+        br.median, br.within_1_2, br.pairs);
     std::printf(
         "  overruns (work ended after the next deadline): (a) %llu, (b) %llu; "
         "queue overflows %llu; lines formatted %llu (checksum %llu)\n",

@@ -24,29 +24,55 @@ for mode in paper improved; do
 done
 
 echo "== 2. the 20 s paper run: in process (teleop_sim) vs two lock-step DDS processes"
+# Three pairs (the median speed-up is the figure), then one pair recorded by teleop_record
+# (--wait-for-recorder, as scripts/demo.sh --lockstep does).
+lockstep_pair() {  # lockstep_pair TAG DOMAIN [node args...]: the pair's summary lines, tagged
+  local tag=$1 domain=$2 slave
+  shift 2
+  "$build/slave_node/slave_node" --config "$root/config/paper.yaml" --clock lockstep \
+    --domain "$domain" --quiet "$@" 2>"$tmp/slave.log" &
+  slave=$!
+  "$build/master_node/master_node" --config "$root/config/paper.yaml" --clock lockstep \
+    --domain "$domain" --quiet "$@" 2>"$tmp/master.log"
+  wait "$slave"
+  grep -h finished "$tmp/master.log" "$tmp/slave.log" | sed "s/^/$tag: /"
+}
+tmp=$(mktemp -d /tmp/teleop-bench.XXXXXX)
 t0=$(date +%s.%N)
 "$build/tools/teleop_sim/teleop_sim" --config "$root/config/paper.yaml" --csv /dev/null --quiet
 t1=$(date +%s.%N)
 echo "teleop_sim: $(awk "BEGIN { printf \"%.3f\", $t1 - $t0 }") s wall"
+speeds=()
+for run in 1 2 3; do
+  lockstep_pair "pair $run" "$(( (RANDOM % 200) + 20 ))"
+  speeds+=("$(sed -n 's/.*wall, \([0-9.]*\)x real time.*/\1/p' "$tmp/master.log")")
+done
+echo "lock-step pair: speed-up over real time in 3 runs: ${speeds[*]}; median $(printf '%s\n' "${speeds[@]}" | sort -g | sed -n 2p)x"
 domain=$(( (RANDOM % 200) + 20 ))
-"$build/slave_node/slave_node" --config "$root/config/paper.yaml" --clock lockstep --domain "$domain" --quiet 2>/tmp/bench_slave.$$ &
-slave=$!
-"$build/master_node/master_node" --config "$root/config/paper.yaml" --clock lockstep --domain "$domain" --quiet 2>&1 | grep finished
-wait "$slave"; grep finished /tmp/bench_slave.$$; rm -f /tmp/bench_slave.$$
+"$build/tools/teleop_record/teleop_record" --out "$tmp/bench.mcap" --domain "$domain" --quiet 2>"$tmp/rec.log" &
+rec=$!
+until grep -q "ready:" "$tmp/rec.log"; do sleep 0.05; done
+lockstep_pair "recorded" "$domain" --wait-for-recorder
+wait "$rec" || true
+grep -E "loss check (passed|FAILED)|both nodes finished" "$tmp/rec.log"
+rm -rf "$tmp"
 
 echo "== 3. real-time loop at 1 kHz: bare clock_nanosleep vs the node's per-tick work"
-# Three runs per scheduler: the p99 ratio is set by host pauses and varies from run to run, so
-# the median of the three is the figure (each run's full table is printed too).
+# Three runs per scheduler: the whole-run p99 ratio is set by host pauses and varies from run
+# to run, so the median of the three is the figure, beside each run's median over its 1 s block
+# pairs (a pause lands in one block; each run's full table is printed too).
 for sched in "" "--fifo 20"; do
   ratios=()
+  blocks=()
   for _ in 1 2 3; do
     # shellcheck disable=SC2086
     out=$("$build/benchmarks/bench_loop" --seconds "$(( loop_s / 3 > 3 ? loop_s / 3 : 3 ))" $sched)
     echo "$out"
     ratios+=("$(sed -n 's/.*ratio (b)\/(a) of p99: lateness \([0-9.]*\).*/\1/p' <<<"$out")")
+    blocks+=("$(sed -n 's/.*block pair, ratio (b)\/(a) of lateness p99: median \([0-9.]*\).*/\1/p' <<<"$out")")
   done
   median=$(printf '%s\n' "${ratios[@]}" | sort -g | sed -n 2p)
-  echo "bench_loop ${sched:-SCHED_OTHER}: p99 lateness ratio (b)/(a) over 3 runs: ${ratios[*]}; median $median"
+  echo "bench_loop ${sched:-SCHED_OTHER}: p99 lateness ratio (b)/(a) over 3 runs: ${ratios[*]}; median $median; per-block medians: ${blocks[*]}"
 done
 
 echo "== 4. one-way latency of the state topic at 1 kHz vs raw UDP ping-pong (plain and DDS Security)"
