@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every benchmark figure in BENCHMARKS.md, each beside its baseline measured in the same run.
-# Installs dependencies and builds (Release) first. Takes about 3 minutes.
-#   scripts/bench.sh [--quick]      (--quick: 5 s per loop/link measurement instead of 30/10)
+# Installs dependencies and builds (Release) first. Takes about 10 minutes (3 with --quick).
+#   scripts/bench.sh [--quick]      (--quick: 5 s per loop/link run instead of 30/10; the loop
+#                                    runs three times per scheduler)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${BUILD_DIR:-$root/build}
@@ -66,7 +67,7 @@ for sched in "" "--fifo 20"; do
   blocks=()
   for _ in 1 2 3; do
     # shellcheck disable=SC2086
-    out=$("$build/benchmarks/bench_loop" --seconds "$(( loop_s / 3 > 3 ? loop_s / 3 : 3 ))" $sched)
+    out=$("$build/benchmarks/bench_loop" --seconds "$loop_s" $sched)
     echo "$out"
     ratios+=("$(sed -n 's/.*ratio (b)\/(a) of p99: lateness \([0-9.]*\).*/\1/p' <<<"$out")")
     blocks+=("$(sed -n 's/.*block pair, ratio (b)\/(a) of lateness p99: median \([0-9.]*\).*/\1/p' <<<"$out")")
