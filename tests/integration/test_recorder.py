@@ -345,6 +345,33 @@ class RecorderTest(unittest.TestCase):
         for topic in PER_TICK:
             self.assertEqual(recorded[topic], dur * 1000, topic)
 
+    def test_killed_recorder_holds_lockstep_back_for_its_lease_only(self):
+        # The KEEP_ALL batch writers wait for the killed recorder's reader until its participant
+        # is declared gone: recorder_loopback.xml's 5 s lease (Fast DDS's default, 20 s, held
+        # the pair for 19 s). Then the pair finishes as if nothing had happened.
+        dur = 60
+        domain = free_domain()
+        out = self.w.file("killed_lockstep.mcap")
+        rec = start_recorder(self.w, domain, out)
+        wait = ["--wait-for-recorder"]
+        slave = self.w.start("slave_node", node_args(domain, "lockstep", dur, extra=wait))
+        master = self.w.start("master_node", node_args(domain, "lockstep", dur, extra=wait))
+        deadline = time.monotonic() + 60
+        while not os.path.exists(out) or os.path.getsize(out) < 2_000_000:
+            self.assertLess(time.monotonic(), deadline, rec.stderr())
+            self.assertIsNone(rec.p.poll(), rec.stderr())
+            time.sleep(0.005)
+        rec.signal(signal.SIGKILL)
+        self.assertEqual(rec.wait(10), -signal.SIGKILL)
+        for p in (master, slave):
+            self.assertEqual(p.wait(60), 0, p.stderr())
+            found = re.search(rf"finished after {dur * 1000} ticks \(\S+ s simulated, (\S+) s wall",
+                              p.stderr())
+            self.assertTrue(found, p.stderr())
+            # About 1 s of work plus the 5 s lease; 19 s or more with a 20 s lease.
+            self.assertLess(float(found.group(1)), 14.0, p.stderr())
+            self.assertIn(" 0 lost, 0 rejected", p.stderr())
+
     # -- 2: real time at 1 kHz, nothing lost --------------------------------------------------
 
     def test_realtime_1khz_recording_loses_nothing(self):
