@@ -60,6 +60,10 @@ if(TELEOP_BUILD_DDS)
   teleop_add_gtest(test_no_alloc SOURCES unit/test_no_alloc.cpp LIBS teleop::hw teleop::dds)
   teleop_add_gtest(test_convert SOURCES unit/test_convert.cpp LIBS teleop::dds)
   target_include_directories(test_delay_injector PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include)
+  teleop_add_gtest(test_shutdown_watchdog SOURCES unit/test_shutdown_watchdog.cpp)
+  target_include_directories(test_shutdown_watchdog PRIVATE
+    ${PROJECT_SOURCE_DIR}/common/dds/include)
+  target_link_libraries(test_shutdown_watchdog PRIVATE Threads::Threads)
 endif()
 
 # The tools as real subprocesses, and the analysis scripts (Debian's python3 with numpy and

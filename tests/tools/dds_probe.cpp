@@ -56,6 +56,7 @@
 #include "teleop.h"
 #include "teleop/dds/convert.hpp"
 #include "teleop/dds/entities.hpp"
+#include "teleop/dds/shutdown_watchdog.hpp"
 #include "teleopPubSubTypes.h"
 
 namespace {
@@ -489,6 +490,7 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(i.second->failed), i.second->matched_max);
   }
   std::fflush(stdout);
+  tdds::armShutdownWatchdog("dds_probe", kExitOk);  // the report is out: that is the result
   // Entities first (the readers' callbacks reference the listeners), then the participant.
   listeners.clear();
   injectors.clear();

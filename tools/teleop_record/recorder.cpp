@@ -27,6 +27,7 @@
 #include "teleop.h"
 #include "teleop/dds/convert.hpp"
 #include "teleop/dds/entities.hpp"
+#include "teleop/dds/shutdown_watchdog.hpp"
 #include "teleop/dds/spsc_queue.hpp"
 #include "teleop/mcap/writer.hpp"
 #include "teleop/runtime/clock.hpp"
@@ -724,6 +725,7 @@ int runRecorder(const RecordOptions& o) {
     return kExitFailure;
   }
   const int rc = recorder->report(fileSize(o.out_path));
+  dds::armShutdownWatchdog("teleop_record", rc);  // the file is closed and the result said
   recorder.reset();
   participant.reset();
   return rc;

@@ -30,6 +30,7 @@
 #include "teleop/dds/delay_injector.hpp"
 #include "teleop/dds/entities.hpp"
 #include "teleop/dds/link_health.hpp"
+#include "teleop/dds/shutdown_watchdog.hpp"
 #include "teleop/dds/spsc_queue.hpp"
 #include "teleop/hw/factory.hpp"
 #include "teleop/hw/plugin_loader.hpp"
@@ -97,6 +98,7 @@ struct MasterTraits {
   static constexpr hw::Side kSide = hw::Side::kMaster;
   static constexpr msg::Role kRole = msg::Role::MASTER;
   static constexpr const char* kName = "master";
+  static constexpr const char* kProcess = "master_node";
   static constexpr const char* kPeer = "slave_node";
   static constexpr const char* kOutTopic = "teleop/master_state";
   static constexpr const char* kInTopic = "teleop/slave_state";
@@ -180,6 +182,7 @@ struct SlaveTraits {
   static constexpr hw::Side kSide = hw::Side::kSlave;
   static constexpr msg::Role kRole = msg::Role::SLAVE;
   static constexpr const char* kName = "slave";
+  static constexpr const char* kProcess = "slave_node";
   static constexpr const char* kPeer = "master_node";
   static constexpr const char* kOutTopic = "teleop/slave_state";
   static constexpr const char* kInTopic = "teleop/master_state";
@@ -621,28 +624,14 @@ class Node {
     // The run's result is known: say it before the middleware's shutdown, which can hang.
     summary(wall_ns, completed);
     const int code = error_.empty() ? kExitOk : fail(error_);
-    armShutdownWatchdog(code);
+    // The acknowledgement waits below take at most 4.5 s.
+    dds::armShutdownWatchdog(Tr::kProcess, code);
     publishStatus(status_writer, msg::Mode::STOPPED, true);
     // Let the peer (and a recorder) acknowledge everything before the writers go away.
     state_writer.waitForAcks(std::chrono::milliseconds(2000));
     telemetry_writer.waitForAcks(std::chrono::milliseconds(2000));
     status_writer.waitForAcks(std::chrono::milliseconds(500));
     return code;  // the DDS entities are deleted on the way out
-  }
-
-  /// Fast DDS 2.9.1 has been seen to deadlock at shutdown: wait_for_acknowledgments() against
-  /// matched_reader_remove() when the peer leaves at the same moment (gdb: the main thread and
-  /// the discovery thread each waiting for a writer mutex the other holds), and, rarely, in
-  /// deleting the entities. A node must never hang: if the process is still here 10 s after
-  /// its summary (the acknowledgement waits take at most 4.5 s), it leaves with its exit code.
-  static void armShutdownWatchdog(int code) {
-    std::thread([code] {
-      std::this_thread::sleep_for(std::chrono::seconds(10));
-      const char msg[] = "node: the DDS middleware's shutdown hung for 10 s; exiting anyway\n";
-      const ssize_t ignored = ::write(2, msg, sizeof msg - 1);
-      static_cast<void>(ignored);
-      _exit(code);
-    }).detach();
   }
 
  private:
