@@ -310,10 +310,11 @@ class RecorderTest(unittest.TestCase):
     def test_paused_recorder_holds_lockstep_back_and_loses_nothing(self):
         # Lock-step publishes in batches through KEEP_ALL writers, and the recorder's batch
         # listeners wait for room: a recorder that stops reading stops the pair, which then
-        # goes on and loses nothing. 60 s simulated runs in about 1.5 s here; the writers and
-        # the socket buffers hold about 33 000 ticks, so a pair that did not wait would be done
-        # long before the recorder is thawed.
-        dur = 60
+        # goes on and loses nothing. 300 s simulated runs in about 3-5 s here; the writers'
+        # and the recorder's histories and queues hold at most about 68 000 ticks (2112
+        # telemetry batches of 32), so a pair that did not wait would be done long before the
+        # recorder is thawed.
+        dur = 300
         domain = free_domain()
         out = self.w.file("paused.mcap")
         rec = start_recorder(self.w, domain, out)
@@ -348,8 +349,9 @@ class RecorderTest(unittest.TestCase):
     def test_killed_recorder_holds_lockstep_back_for_its_lease_only(self):
         # The KEEP_ALL batch writers wait for the killed recorder's reader until its participant
         # is declared gone: recorder_loopback.xml's 5 s lease (Fast DDS's default, 20 s, held
-        # the pair for 19 s). Then the pair finishes as if nothing had happened.
-        dur = 60
+        # the pair for 19 s). Then the pair finishes as if nothing had happened. 200 s simulated
+        # is more than the histories and queues hold (about 68 000 ticks), so the pair must wait.
+        dur = 200
         domain = free_domain()
         out = self.w.file("killed_lockstep.mcap")
         rec = start_recorder(self.w, domain, out)
@@ -368,8 +370,8 @@ class RecorderTest(unittest.TestCase):
             found = re.search(rf"finished after {dur * 1000} ticks \(\S+ s simulated, (\S+) s wall",
                               p.stderr())
             self.assertTrue(found, p.stderr())
-            # About 1 s of work plus the 5 s lease; 19 s or more with a 20 s lease.
-            self.assertLess(float(found.group(1)), 14.0, p.stderr())
+            # 2-4 s of work plus the 5 s lease; 20 s or more with a 20 s lease.
+            self.assertLess(float(found.group(1)), 17.0, p.stderr())
             self.assertIn(" 0 lost, 0 rejected", p.stderr())
 
     # -- 2: real time at 1 kHz, nothing lost --------------------------------------------------
