@@ -97,11 +97,11 @@ class Garbage(unittest.TestCase):
         return report
 
     def test_lockstep_run_is_unaffected_and_every_garbage_sample_is_counted(self):
-        # 150 s of simulated time (about 3 s of wall time here, batched): long enough that the
-        # probe, which starts publishing once both nodes' readers exist (within 0.2 s) and
-        # takes 0.75 s, is done and acknowledged well before the nodes finish even when a
-        # loaded machine slows its pacing down.
-        duration = 150
+        # 400 s of simulated time (2-5 s of wall time here, batched; an unloaded pair has run
+        # 200x real time): long enough that the probe, which starts publishing once both
+        # nodes' readers exist (within 0.2 s) and takes 0.75 s, is done and acknowledged well
+        # before the nodes finish even when a loaded machine slows its pacing down.
+        duration = 400
         domain = free_domain()
         sim = self.w.file("sim.csv")
         r = subprocess.run([nodes.BIN["teleop_sim"], "--config", PAPER, "--duration",
