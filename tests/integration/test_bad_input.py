@@ -40,6 +40,14 @@ def main():
         bad_xml = os.path.join(tmp, "bad.xml")
         with open(bad_xml, "w") as f:
             f.write("<dds><profiles><participant")
+        # A QoS file from before the lock-step batch profiles: fine in real time, an error in
+        # lock-step (the batch writers' KEEP_ALL behaviour must not silently change).
+        qos_text = open(os.path.join(ROOT, "config", "fastdds", "qos.xml")).read()
+        start = qos_text.index('<data_writer profile_name="telemetry_batch_writer">')
+        end = qos_text.index("</data_writer>", start) + len("</data_writer>")
+        old_qos = os.path.join(tmp, "old_qos.xml")
+        with open(old_qos, "w") as f:
+            f.write(qos_text[:start] + qos_text[end:])
         common = ["--domain", "77", "--peer-timeout", "1"]
         cases = [
             # (what, executable, args, a word the message must contain)
@@ -62,6 +70,7 @@ def main():
             ("teleop_sim without --csv", sim, ["--config", PAPER], "--csv"),
             ("DDS profile missing", master, ["--config", PAPER, "--dds-profile", os.path.join(tmp, "no.xml")], "no.xml"),
             ("DDS profile invalid", master, ["--config", PAPER, "--dds-profile", bad_xml], "bad.xml"),
+            ("lock-step without the batch QoS profiles", master, ["--config", PAPER, "--clock", "lockstep", "--dds-qos", old_qos], "no data_writer 'telemetry_batch_writer', which lock-step needs"),
             ("driver library missing", slave, ["--config", PAPER] + dev("libnope.so"), "cannot load device driver"),
             ("driver built for another ABI", slave, ["--config", PAPER] + dev("libteleop_test_plugin_wrong_abi.so"), "ABI version 999"),
             ("driver without the entry point", slave, ["--config", PAPER] + dev("libteleop_test_plugin_no_entry.so"), "entry point"),

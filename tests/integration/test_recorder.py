@@ -374,6 +374,44 @@ class RecorderTest(unittest.TestCase):
             self.assertLess(float(found.group(1)), 17.0, p.stderr())
             self.assertIn(" 0 lost, 0 rejected", p.stderr())
 
+    def test_stuck_recorder_ends_lockstep_with_the_cause_named(self):
+        # A recorder that stays alive but stops taking samples (its file is a FIFO nobody
+        # drains, like a hung disk) never acknowledges, and its lease never runs out: the
+        # KEEP_ALL writers refuse, each node stalls, and after --peer-timeout both end with
+        # exit 1 and a line that names the reader, not just "lost the peer".
+        out = self.w.file("stuck.mcap")
+        os.mkfifo(out)
+        drain = os.open(out, os.O_RDONLY | os.O_NONBLOCK)  # opened, never read
+        try:
+            domain = free_domain()
+            rec = start_recorder(self.w, domain, out)
+            args = ["--wait-for-recorder"]
+            slave = self.w.start("slave_node", node_args(domain, "lockstep", 300, extra=args,
+                                                         peer_timeout=3))
+            master = self.w.start("master_node", node_args(domain, "lockstep", 300, extra=args,
+                                                           peer_timeout=3))
+            deadline = time.monotonic() + 60
+            while not all("aborted after" in p.stderr() for p in (master, slave)):
+                self.assertLess(time.monotonic(), deadline,
+                                master.stderr() + slave.stderr() + rec.stderr())
+                for p in (master, slave):
+                    self.assertIsNone(p.p.poll(), p.stderr())
+                time.sleep(0.05)
+            rec.signal(signal.SIGKILL)  # only now: the nodes' shutdown then has no stuck reader
+            for p in (master, slave):
+                self.assertEqual(p.wait(60), 1, p.stderr())
+            # A node whose own writes were refused names the reader; its peer, starved by it,
+            # may only know that the samples stopped (and says so).
+            cause = (r"teleop/(master|slave)_(state|telemetry)_batch does not acknowledge "
+                     r"\(a stuck recorder or tool\?\)")
+            named = [p for p in (master, slave) if re.search(cause, p.stderr())]
+            self.assertTrue(named, master.stderr() + slave.stderr())
+            for p in (master, slave):
+                if p not in named:
+                    self.assertRegex(p.stderr(), r"lost (master|slave)_node: no sample for its tick")
+        finally:
+            os.close(drain)
+
     # -- 2: real time at 1 kHz, nothing lost --------------------------------------------------
 
     def test_realtime_1khz_recording_loses_nothing(self):

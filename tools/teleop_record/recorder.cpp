@@ -324,8 +324,8 @@ class BatchTopic final : public Topic {
     in_.log_time_ns = receiveTimeNs();
     in_.batch = b;
     while (!queue_.push(in_)) {
-      if (stopping_.load()) {
-        overflow_.fetch_add(1, std::memory_order_relaxed);
+      if (stopping_.load()) {  // the ticks are lost, not the one sample
+        overflow_.fetch_add(dds::validCount(b) ? b.count() : 1U, std::memory_order_relaxed);
         return;
       }
       std::this_thread::sleep_for(std::chrono::microseconds(200));
@@ -386,20 +386,29 @@ class Recorder {
         participant, kMasterStatus, "status_reader", 1024, on_status));
     topics_.push_back(std::make_unique<TypedTopic<msg::StatusPubSubType>>(
         participant, kSlaveStatus, "status_reader", 1024, on_status));
-    // Lock-step's batches of up to 32 ticks, recorded tick by tick on the channels above.
-    topics_.push_back(
-        std::make_unique<BatchTopic<msg::MasterStateBatchPubSubType, msg::MasterStatePubSubType>>(
-            participant, kMasterStateBatch, "state_batch_reader", kBatchQueue, *topics_[0]));
-    topics_.push_back(
-        std::make_unique<BatchTopic<msg::SlaveStateBatchPubSubType, msg::SlaveStatePubSubType>>(
-            participant, kSlaveStateBatch, "state_batch_reader", kBatchQueue, *topics_[1]));
-    topics_.push_back(
-        std::make_unique<BatchTopic<msg::TelemetryBatchPubSubType, msg::TelemetryPubSubType>>(
-            participant, kMasterTelemetryBatch, "telemetry_batch_reader", kBatchQueue,
-            *topics_[2]));
-    topics_.push_back(
-        std::make_unique<BatchTopic<msg::TelemetryBatchPubSubType, msg::TelemetryPubSubType>>(
-            participant, kSlaveTelemetryBatch, "telemetry_batch_reader", kBatchQueue, *topics_[3]));
+    // Lock-step's batches of up to 32 ticks, recorded tick by tick on the channels above. A QoS
+    // file from before the batch profiles (--dds-qos) still records real-time runs.
+    if (batchProfiles(participant)) {
+      topics_.push_back(
+          std::make_unique<BatchTopic<msg::MasterStateBatchPubSubType, msg::MasterStatePubSubType>>(
+              participant, kMasterStateBatch, "state_batch_reader", kBatchQueue, *topics_[0]));
+      topics_.push_back(
+          std::make_unique<BatchTopic<msg::SlaveStateBatchPubSubType, msg::SlaveStatePubSubType>>(
+              participant, kSlaveStateBatch, "state_batch_reader", kBatchQueue, *topics_[1]));
+      topics_.push_back(
+          std::make_unique<BatchTopic<msg::TelemetryBatchPubSubType, msg::TelemetryPubSubType>>(
+              participant, kMasterTelemetryBatch, "telemetry_batch_reader", kBatchQueue,
+              *topics_[2]));
+      topics_.push_back(
+          std::make_unique<BatchTopic<msg::TelemetryBatchPubSubType, msg::TelemetryPubSubType>>(
+              participant, kSlaveTelemetryBatch, "telemetry_batch_reader", kBatchQueue,
+              *topics_[3]));
+    } else {
+      std::fprintf(stderr,
+                   "teleop_record: warning: the QoS profiles have no data_reader "
+                   "'state_batch_reader' or 'telemetry_batch_reader': lock-step runs are not "
+                   "recorded (copy them from config/fastdds/qos.xml)\n");
+    }
 
     // "omgidl" schemas: the fully qualified type name, the whole IDL text as data.
     std::map<std::string, std::uint16_t> schema_ids;
@@ -418,6 +427,8 @@ class Recorder {
       t->setChannel(writer_.addChannel(it->second, t->name(), "cdr", metadata));
     }
   }
+
+  [[nodiscard]] std::size_t topicCount() const { return topics_.size(); }
 
   /// Runs until a stop condition; returns after the last sample is written (file not closed).
   void run() {
@@ -520,6 +531,14 @@ class Recorder {
   }
 
  private:
+  static bool batchProfiles(dds::Participant& participant) {
+    fdds::DataReaderQos qos;
+    const auto ok = eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+    auto* sub = participant.subscriber();
+    return sub->get_datareader_qos_from_profile("state_batch_reader", qos) == ok &&
+           sub->get_datareader_qos_from_profile("telemetry_batch_reader", qos) == ok;
+  }
+
   static std::size_t roleOf(const Topic& t) { return t.name() == kMasterStatus ? 0 : 1; }
 
   /// For each node whose state and telemetry writers our readers have matched (known from its
@@ -533,7 +552,8 @@ class Recorder {
       // A node writes per tick (real time) or in batches (lock-step): either.
       const auto matched = [&](std::size_t i) {
         return topics_[i]->matchedParticipant(key) ||
-               topics_[kFirstBatchTopic + i]->matchedParticipant(key);
+               (topics_.size() > kFirstBatchTopic + i &&
+                topics_[kFirstBatchTopic + i]->matchedParticipant(key));
       };
       if (!matched(role) || !matched(2 + role)) continue;
       msg::Status ready;
@@ -715,8 +735,8 @@ int runRecorder(const RecordOptions& o) {
     return kExitBadInput;
   }
   // Tests and scripts wait for this line before starting the nodes.
-  std::fprintf(stderr, "teleop_record: ready: recording 10 topics on DDS domain %u to %s\n",
-               o.domain, o.out_path.c_str());
+  std::fprintf(stderr, "teleop_record: ready: recording %zu topics on DDS domain %u to %s\n",
+               recorder->topicCount(), o.domain, o.out_path.c_str());
   try {
     recorder->run();
     writer.close();

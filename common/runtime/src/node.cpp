@@ -321,38 +321,49 @@ struct SlaveTraits {
 
 // ------------------------------------------------------------------------------------------
 
-/// Whether a QoS profile exists; a QoS file from before a profile was added (--dds-qos) then
-/// falls back to an older one, with a warning.
-std::string profileOr(dds::Participant& p, const char* node, bool writer, const char* wanted,
-                      const char* fallback) {
+/// Lock-step's batch topics need their own QoS profiles (KEEP_ALL writers: a reader that
+/// falls behind holds the pair back instead of losing samples). A QoS file from before they
+/// existed (--dds-qos) is a configuration error, named here, not a silent change of behaviour.
+void requireProfile(dds::Participant& p, bool writer, const char* name) {
   dds::fdds::DataWriterQos writer_qos;
   dds::fdds::DataReaderQos reader_qos;
   const auto ok = eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
-  if (writer ? p.publisher()->get_datawriter_qos_from_profile(wanted, writer_qos) == ok
-             : p.subscriber()->get_datareader_qos_from_profile(wanted, reader_qos) == ok) {
-    return wanted;
+  if (writer ? p.publisher()->get_datawriter_qos_from_profile(name, writer_qos) == ok
+             : p.subscriber()->get_datareader_qos_from_profile(name, reader_qos) == ok) {
+    return;
   }
-  std::fprintf(stderr, "%s_node: warning: the QoS profiles have no %s '%s'; using '%s'\n", node,
-               writer ? "data_writer" : "data_reader", wanted, fallback);
-  return fallback;
+  throw dds::DdsError(std::string("the QoS profiles have no ") +
+                      (writer ? "data_writer" : "data_reader") + " '" + name +
+                      "', which lock-step needs (copy it from config/fastdds/qos.xml)");
 }
 
-/// A per-tick topic, written one way or the other. Real time: a sample per tick on `topic`
-/// (the latency is the point). Lock-step: up to kMaxBatchTicks ticks per sample on
-/// `topic`_batch; the pipeline is the delay deep, so batching costs no simulated time and
-/// divides Fast DDS's per-sample cost (BENCHMARKS.md section 2). Its writer profile is
-/// KEEP_ALL: a reader that falls behind (a recorder) makes write() wait, and the lock-step run
-/// slows down instead of losing samples. Only the mode's writer exists. I/O thread only.
+/// When the I/O thread stops retrying a lock-step write that a reader holds up: on a stop
+/// signal, when the run failed (`abort`), or once the run is over and `deadline_ns` (on
+/// CLOCK_MONOTONIC; 0 = none yet) has passed, so a reader still catching up at the end gets the
+/// tail too.
+struct GiveUp {
+  const std::atomic<bool>& abort;
+  const std::atomic<std::int64_t>& deadline_ns;
+  [[nodiscard]] bool operator()() const {
+    const std::int64_t d = deadline_ns.load();
+    return g_stop.load() || abort.load() || (d > 0 && monotonicNs() > d);
+  }
+};
+
 template <class TickPubSub, class BatchPubSub>
 class TickWriter {
  public:
   using Tick = typename TickPubSub::type;
 
-  TickWriter(dds::Participant& p, const char* node, const std::string& topic, bool batched,
-             const char* tick_profile, const char* batch_profile) {
+  /// `stuck`: set while a write is refused after the profile's blocking time (a reader not
+  /// acknowledging), for the loop's diagnosis. Lock-step needs the batch profile: without it
+  /// (an old --dds-qos file) this throws, naming it.
+  TickWriter(dds::Participant& p, const std::string& topic, bool batched, const char* tick_profile,
+             const char* batch_profile, std::atomic<bool>& stuck)
+      : stuck_(stuck) {
     if (batched) {
-      batch_writer_.emplace(p, topic + "_batch",
-                            profileOr(p, node, true, batch_profile, tick_profile));
+      requireProfile(p, true, batch_profile);
+      batch_writer_.emplace(p, topic + "_batch", batch_profile);
     } else {
       tick_writer_.emplace(p, topic, tick_profile);
     }
@@ -367,23 +378,30 @@ class TickWriter {
 
   /// Publishes the tick filled in next(): at once, or once the batch is full. Returns the
   /// ticks the middleware took.
-  std::uint64_t commit(const std::atomic<bool>& give_up) {
+  std::uint64_t commit(const GiveUp& give_up) {
     if (tick_writer_) return tick_writer_->write(tick_) ? 1U : 0U;
     return ++staged_ == dds::kMaxBatchTicks ? flush(give_up) : 0U;
   }
 
   /// Lock-step: publishes the partial batch. A write refused after the profile's blocking
-  /// time (a reader far behind) is retried until `give_up`.
-  std::uint64_t flush(const std::atomic<bool>& give_up) {
+  /// time (a reader far behind) is retried until `give_up`; after that this writer drops what
+  /// it is given at once (its ticks are counted as not published), so a stuck reader costs one
+  /// blocking time, not one per batch.
+  std::uint64_t flush(const GiveUp& give_up) {
     if (!batch_writer_ || staged_ == 0) return 0;
     auto& ticks = batch_.ticks();
     for (std::size_t i = static_cast<std::size_t>(staged_); i < batch_.count(); ++i) ticks[i] = {};
     batch_.count(static_cast<std::uint8_t>(staged_));
     const auto n = static_cast<std::uint64_t>(staged_);
     staged_ = 0;
-    do {
-      if (batch_writer_->write(batch_)) return n;
-    } while (!give_up.load() && !g_stop.load());
+    while (!gave_up_) {
+      if (batch_writer_->write(batch_)) {
+        stuck_.store(false);
+        return n;
+      }
+      stuck_.store(true);
+      gave_up_ = give_up();
+    }
     return 0;
   }
 
@@ -393,11 +411,13 @@ class TickWriter {
   }
 
  private:
+  std::atomic<bool>& stuck_;
   std::optional<dds::Writer<TickPubSub>> tick_writer_;
   std::optional<dds::Writer<BatchPubSub>> batch_writer_;
   Tick tick_;
   typename BatchPubSub::type batch_;
   int staged_ = 0;
+  bool gave_up_ = false;
 };
 
 /// The peer's state: per tick in real time, in batches in lock-step (see TickWriter). A batch
@@ -421,9 +441,9 @@ class StateReader {
                            });
       return;
     }
+    requireProfile(p, false, "state_batch_reader");
     batch_reader_.emplace(
-        p, std::string(Tr::kInTopic) + "_batch",
-        profileOr(p, Tr::kName, false, "state_batch_reader", "state_reader"),
+        p, std::string(Tr::kInTopic) + "_batch", "state_batch_reader",
         [this](const typename Tr::InBatchPubSub::type& b, const dds::fdds::SampleInfo&) {
           if (!dds::validCount(b)) {
             on_bad_batch_();
@@ -543,10 +563,10 @@ class Node {
     dds::Participant participant(opt_.domain, opt_.participant_profile,
                                  std::string("teleop_") + Tr::kName);
     const bool batched = opt_.clock == ClockMode::kLockstep;
-    StateWriter state_writer(participant, Tr::kName, Tr::kOutTopic, batched, "state_writer",
-                             "state_batch_writer");
-    TelemetryWriter telemetry_writer(participant, Tr::kName, Tr::kTelemetryTopic, batched,
-                                     "telemetry_writer", "telemetry_batch_writer");
+    StateWriter state_writer(participant, Tr::kOutTopic, batched, "state_writer",
+                             "state_batch_writer", io_stuck_);
+    TelemetryWriter telemetry_writer(participant, Tr::kTelemetryTopic, batched, "telemetry_writer",
+                                     "telemetry_batch_writer", io_stuck_);
     dds::Writer<msg::StatusPubSubType> status_writer(
         participant, std::string("teleop/") + Tr::kName + "_status", "status_writer");
     StateReader<Tr> state_reader(
@@ -618,6 +638,12 @@ class Node {
     const std::int64_t wall_ns = monotonicNs() - wall_start;
     device_->deactivate();
 
+    // Lock-step's tail: a reader still catching up gets --peer-timeout more to take it.
+    if (completed) {
+      io_deadline_ns_.store(monotonicNs() + std::llround(opt_.peer_timeout_s * 1e9));
+    } else {
+      io_abort_.store(true);
+    }
     io_stop_.store(true);
     sem_post(&io_sem_);
     io.join();
@@ -876,7 +902,7 @@ class Node {
     if (read_ok) {
       side_.step(tick, record_.reading.position_m, realtime ? used_ : peer_, result_);
       dds::toWire(Tr::outgoing(result_), stamp_ns, session_, out_wire_);
-      handOver(state_out_, out_wire_, state_out_overflow_);
+      if (!handOver(state_out_, out_wire_, state_out_overflow_, tick)) return false;
     } else {
       result_.command_N.setZero();  // nothing measured: no actuation
       result_.telemetry.command_N.setZero();
@@ -920,7 +946,7 @@ class Node {
     record_.reason = realtime ? safety_.reason : Supervisor::Reason::kNone;
     record_.peer_session = peer_session_now_;
     record_.device_message = device_message_;
-    handOver(records_, record_, records_overflow_);
+    if (!handOver(records_, record_, records_overflow_, tick)) return false;
     // Real time wakes the I/O thread every tick (the peer needs the sample now). Lock-step
     // hands over in batches, and before it blocks for the peer (holdPeerSample), so a small
     // delay never waits for a batch: waking a thread per tick costs more than the tick.
@@ -993,6 +1019,7 @@ class Node {
       if (waited_from == 0) waited_from = now;
       if (now - waited_from > std::llround(opt_.peer_timeout_s * 1e9)) {
         lost_peer_at_ = seq;
+        lost_while_stuck_ = io_stuck_.load();
         return false;
       }
       wakeIo();  // what we owe the peer goes out before we wait for it
@@ -1006,17 +1033,28 @@ class Node {
   /// Queues for the I/O thread. Real time never waits: a full queue drops and counts.
   /// Lock-step waits for room (the I/O thread behind a slow reader, a recorder): the run
   /// slows down and loses nothing.
+  /// A wait longer than --peer-timeout (a reader that stays alive but never acknowledges
+  /// holds the I/O thread's writes) ends the run: returns false, and the summary says why.
   template <class Queue, class Item>
-  void handOver(Queue& queue, const Item& item, std::atomic<std::uint64_t>& overflow) {
+  bool handOver(Queue& queue, const Item& item, std::atomic<std::uint64_t>& overflow,
+                std::uint64_t tick) {
+    std::int64_t waited_from = 0;
     while (!queue.push(item)) {
       if (opt_.clock == ClockMode::kRealtime || g_stop.load(std::memory_order_relaxed)) {
         overflow.fetch_add(1, std::memory_order_relaxed);
-        return;
+        return true;
+      }
+      const std::int64_t now = monotonicNs();
+      if (waited_from == 0) waited_from = now;
+      if (now - waited_from > std::llround(opt_.peer_timeout_s * 1e9)) {
+        io_stuck_at_ = tick;
+        return false;
       }
       unposted_ = 1;
       wakeIo();
       std::this_thread::sleep_for(std::chrono::microseconds(200));
     }
+    return true;
   }
 
   void wakeIo() {
@@ -1040,6 +1078,7 @@ class Node {
     }
     core::TelemetryRow row = core::TelemetryRow::zeros(axes_);
     TickRecord<Tr> rec;
+    const GiveUp give_up{io_abort_, io_deadline_ns_};
     std::int64_t next_status = monotonicNs();
     const bool live = !quiet();
     bool printed = false;
@@ -1055,13 +1094,13 @@ class Node {
       // one partial (the loop wakes us before it waits for the peer).
       while (state_out_.pop(state_writer.next())) {
         any = true;
-        state_published_.fetch_add(state_writer.commit(io_stop_));
+        state_published_.fetch_add(state_writer.commit(give_up));
       }
-      state_published_.fetch_add(state_writer.flush(io_stop_));
+      state_published_.fetch_add(state_writer.flush(give_up));
       while (records_.pop(rec)) {
         any = true;
         toTelemetry(rec, telemetry_writer.next());
-        telemetry_published_.fetch_add(telemetry_writer.commit(io_stop_));
+        telemetry_published_.fetch_add(telemetry_writer.commit(give_up));
         const bool mode_changed = rec.mode != last_mode;
         if (opt_.clock == ClockMode::kRealtime) {
           if (printed && (mode_changed || rec.peer_session != last_peer_session)) {
@@ -1095,7 +1134,7 @@ class Node {
           printed = true;
         }
       }
-      telemetry_published_.fetch_add(telemetry_writer.flush(io_stop_));
+      telemetry_published_.fetch_add(telemetry_writer.flush(give_up));
       if (!any && io_stop_.load()) break;
     }
     if (printed) std::fputc('\n', stderr);
@@ -1155,6 +1194,13 @@ class Node {
 
   // -- exit --------------------------------------------------------------------------------
 
+  /// Lock-step's writers are KEEP_ALL: a reader that is alive but does not acknowledge (a
+  /// recorder whose disk hangs, a tool that stopped taking samples) makes them refuse writes.
+  static std::string stuckReaderText() {
+    return std::string("a reader of teleop/") + Tr::kName + "_state_batch or teleop/" + Tr::kName +
+           "_telemetry_batch does not acknowledge (a stuck recorder or tool?)";
+  }
+
   void summary(std::int64_t wall_ns, bool completed) {
     if (!completed && error_.empty()) {
       if (device_error_ != nullptr && device_deactivated_) {
@@ -1167,10 +1213,17 @@ class Node {
         error_ = std::string("device error: ") + device_error_ + buf;
       } else if (device_error_ != nullptr) {
         error_ = std::string("device error: ") + device_error_;
+      } else if (io_stuck_at_ != UINT64_MAX) {
+        error_ = "tick " + std::to_string(io_stuck_at_) + ": nothing published for " +
+                 std::to_string(static_cast<int>(opt_.peer_timeout_s)) + " s: " + stuckReaderText();
       } else if (lost_peer_at_ != UINT64_MAX) {
-        error_ = "lost " + std::string(Tr::kPeer) + ": no sample for its tick " +
-                 std::to_string(lost_peer_at_) + " within " +
-                 std::to_string(static_cast<int>(opt_.peer_timeout_s)) + " s";
+        error_ =
+            "lost " + std::string(Tr::kPeer) + ": no sample for its tick " +
+            std::to_string(lost_peer_at_) + " within " +
+            std::to_string(static_cast<int>(opt_.peer_timeout_s)) + " s" +
+            (lost_while_stuck_ ? "; meanwhile our own writes were refused: " + stuckReaderText() +
+                                     ", which stalls the peer too"
+                               : std::string());
       }
     }
     const double wall_s = static_cast<double>(wall_ns) * 1e-9;
@@ -1223,6 +1276,16 @@ class Node {
                    " command(s) clipped at %s.command_limit_N, %" PRIu64
                    " at the device's force limit\n",
                    Tr::kName, side_.saturations(), Tr::kName, device_->saturationCount());
+    }
+    if (opt_.clock == ClockMode::kLockstep &&
+        (state_published_.load() < ticks_done_ || telemetry_published_.load() < ticks_done_)) {
+      std::fprintf(stderr,
+                   "%s_node: warning: of %" PRIu64 " ticks, %" PRIu64 " state and %" PRIu64
+                   " telemetry not published: %s\n",
+                   Tr::kName, ticks_done_,
+                   ticks_done_ - std::min(ticks_done_, state_published_.load()),
+                   ticks_done_ - std::min(ticks_done_, telemetry_published_.load()),
+                   stuckReaderText().c_str());
     }
     const std::uint64_t overflow =
         inbox_overflow_.load() + state_out_overflow_.load() + records_overflow_.load();
@@ -1302,6 +1365,11 @@ class Node {
   static constexpr std::int64_t kStartLeadNs = 100000000;  // 100 ms: covers set-up and latency
   std::atomic<std::uint32_t> peer_session_{0};
   std::atomic<bool> io_stop_{false};
+  std::atomic<bool> io_abort_{false};            // the run failed: stop retrying writes
+  std::atomic<std::int64_t> io_deadline_ns_{0};  // the run is over: retry until then
+  std::atomic<bool> io_stuck_{false};            // a lock-step write is being refused
+  std::uint64_t io_stuck_at_ = UINT64_MAX;       // lock-step: the tick the loop gave up at
+  bool lost_while_stuck_ = false;  // lock-step: the peer was lost while our writes were refused
   std::atomic<bool> peer_in_loop_{false};
   std::atomic<std::uint64_t> peer_tick_{0};
   static constexpr std::int64_t kStatusPeriodNs = 100000000;  // 10 Hz status while running
