@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every benchmark figure in BENCHMARKS.md, each beside its baseline measured in the same run.
-# Installs dependencies and builds (Release) first. Takes about 10 minutes (3 with --quick).
+# Installs dependencies and builds (Release) first. Takes about 10 minutes (4 with --quick).
 #   scripts/bench.sh [--quick]      (--quick: 5 s per loop/link run instead of 30/10; the loop
 #                                    runs three times per scheduler)
 set -euo pipefail
@@ -49,6 +49,30 @@ for run in 1 2 3; do
   speeds+=("$(sed -n 's/.*wall, \([0-9.]*\)x real time.*/\1/p' "$tmp/master.log")")
 done
 echo "lock-step pair: speed-up over real time in 3 runs: ${speeds[*]}; median $(printf '%s\n' "${speeds[@]}" | sort -g | sed -n 2p)x"
+# The delay is the pipeline's depth: what batching can do depends on it.
+for delay in 0.001 0.01 0.05; do
+  lockstep_pair "delay ${delay} s each way" "$(( (RANDOM % 200) + 20 ))" \
+    --set link.delay_master_to_slave_s="$delay" --set link.delay_slave_to_master_s="$delay" | sed -n 1p
+done
+# DDS Security (scripts/make_certs.sh identities, also used by section 4).
+certs=$(mktemp -d /tmp/teleop-bench-certs.XXXXXX)
+trap 'rm -rf "$certs"' EXIT
+certs_ok=0
+"$root/scripts/make_certs.sh" "$certs" >/dev/null && certs_ok=1
+if (( certs_ok )); then
+  secure_pair() {  # the master and slave identities' profiles, one per node
+    local domain slave
+    domain=$(( (RANDOM % 200) + 20 ))
+    "$build/slave_node/slave_node" --config "$root/config/paper.yaml" --clock lockstep \
+      --domain "$domain" --quiet --dds-profile "$certs/slave.xml" 2>"$tmp/slave.log" &
+    slave=$!
+    "$build/master_node/master_node" --config "$root/config/paper.yaml" --clock lockstep \
+      --domain "$domain" --quiet --dds-profile "$certs/master.xml" 2>"$tmp/master.log"
+    wait "$slave"
+    grep -h finished "$tmp/master.log" | sed "s/^/secure pair: /"
+  }
+  secure_pair
+fi
 domain=$(( (RANDOM % 200) + 20 ))
 "$build/tools/teleop_record/teleop_record" --out "$tmp/bench.mcap" --domain "$domain" --quiet 2>"$tmp/rec.log" &
 rec=$!
@@ -79,9 +103,7 @@ done
 echo "== 4. one-way latency of the state topic at 1 kHz vs raw UDP ping-pong (plain and DDS Security)"
 # The reliable run carries a third link with the secure profile (scripts/make_certs.sh
 # identities 'master' and 'slave'), so plain and secure figures come from the same run.
-certs=$(mktemp -d /tmp/teleop-bench-certs.XXXXXX)
-trap 'rm -rf "$certs"' EXIT
-if "$root/scripts/make_certs.sh" "$certs" >/dev/null; then
+if (( certs_ok )); then
   "$build/benchmarks/bench_link" --seconds "$link_s" --secure "$certs"
 else
   echo "(no secure link: make_certs.sh failed)"

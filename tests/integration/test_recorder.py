@@ -307,6 +307,23 @@ class RecorderTest(unittest.TestCase):
 
     # -- 1c: lock-step waits for a recorder that falls behind --------------------------------
 
+    def start_recording_lockstep_pair(self, name, dur):
+        """A recorder, then a lock-step pair with --wait-for-recorder; returns (rec, master,
+        slave) once the first chunks are on disk (2 MB): the pair is running."""
+        domain = free_domain()
+        out = self.w.file(name)
+        rec = start_recorder(self.w, domain, out)
+        wait = ["--wait-for-recorder"]
+        slave = self.w.start("slave_node", node_args(domain, "lockstep", dur, extra=wait))
+        master = self.w.start("master_node", node_args(domain, "lockstep", dur, extra=wait))
+        deadline = time.monotonic() + 60
+        while not os.path.exists(out) or os.path.getsize(out) < 2_000_000:
+            self.assertLess(time.monotonic(), deadline, rec.stderr())
+            for p in (master, slave, rec):
+                self.assertIsNone(p.p.poll(), p.stderr())
+            time.sleep(0.005)
+        return rec, master, slave
+
     def test_paused_recorder_holds_lockstep_back_and_loses_nothing(self):
         # Lock-step publishes in batches through KEEP_ALL writers, and the recorder's batch
         # listeners wait for room: a recorder that stops reading stops the pair, which then
@@ -315,19 +332,7 @@ class RecorderTest(unittest.TestCase):
         # telemetry batches of 32), so a pair that did not wait would be done long before the
         # recorder is thawed.
         dur = 300
-        domain = free_domain()
-        out = self.w.file("paused.mcap")
-        rec = start_recorder(self.w, domain, out)
-        wait = ["--wait-for-recorder"]
-        slave = self.w.start("slave_node", node_args(domain, "lockstep", dur, extra=wait))
-        master = self.w.start("master_node", node_args(domain, "lockstep", dur, extra=wait))
-        # The first chunks are on disk: the pair is running. Then the recorder stops.
-        deadline = time.monotonic() + 60
-        while not os.path.exists(out) or os.path.getsize(out) < 2_000_000:
-            self.assertLess(time.monotonic(), deadline, rec.stderr())
-            for p in (master, slave, rec):
-                self.assertIsNone(p.p.poll(), p.stderr())
-            time.sleep(0.005)
+        rec, master, slave = self.start_recording_lockstep_pair("paused.mcap", dur)
         rec.signal(signal.SIGSTOP)
         try:
             time.sleep(3.0)
@@ -352,17 +357,7 @@ class RecorderTest(unittest.TestCase):
         # the pair for 19 s). Then the pair finishes as if nothing had happened. 200 s simulated
         # is more than the histories and queues hold (about 68 000 ticks), so the pair must wait.
         dur = 200
-        domain = free_domain()
-        out = self.w.file("killed_lockstep.mcap")
-        rec = start_recorder(self.w, domain, out)
-        wait = ["--wait-for-recorder"]
-        slave = self.w.start("slave_node", node_args(domain, "lockstep", dur, extra=wait))
-        master = self.w.start("master_node", node_args(domain, "lockstep", dur, extra=wait))
-        deadline = time.monotonic() + 60
-        while not os.path.exists(out) or os.path.getsize(out) < 2_000_000:
-            self.assertLess(time.monotonic(), deadline, rec.stderr())
-            self.assertIsNone(rec.p.poll(), rec.stderr())
-            time.sleep(0.005)
+        rec, master, slave = self.start_recording_lockstep_pair("killed_lockstep.mcap", dur)
         rec.signal(signal.SIGKILL)
         self.assertEqual(rec.wait(10), -signal.SIGKILL)
         for p in (master, slave):

@@ -531,12 +531,9 @@ class Recorder {
   }
 
  private:
-  static bool batchProfiles(dds::Participant& participant) {
-    fdds::DataReaderQos qos;
-    const auto ok = eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
-    auto* sub = participant.subscriber();
-    return sub->get_datareader_qos_from_profile("state_batch_reader", qos) == ok &&
-           sub->get_datareader_qos_from_profile("telemetry_batch_reader", qos) == ok;
+  static bool batchProfiles(const dds::Participant& participant) {
+    return participant.hasReaderProfile("state_batch_reader") &&
+           participant.hasReaderProfile("telemetry_batch_reader");
   }
 
   static std::size_t roleOf(const Topic& t) { return t.name() == kMasterStatus ? 0 : 1; }

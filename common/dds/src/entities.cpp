@@ -66,6 +66,16 @@ Participant::~Participant() {
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
+bool Participant::hasWriterProfile(const std::string& name) const {
+  fdds::DataWriterQos qos;
+  return publisher_->get_datawriter_qos_from_profile(name, qos) == ReturnCode_t::RETCODE_OK;
+}
+
+bool Participant::hasReaderProfile(const std::string& name) const {
+  fdds::DataReaderQos qos;
+  return subscriber_->get_datareader_qos_from_profile(name, qos) == ReturnCode_t::RETCODE_OK;
+}
+
 fdds::Topic* Participant::makeTopic(const std::string& name, fdds::TypeSupport& type) {
   if (participant_->find_type(type.get_type_name()).empty() &&
       type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {

@@ -325,13 +325,7 @@ struct SlaveTraits {
 /// falls behind holds the pair back instead of losing samples). A QoS file from before they
 /// existed (--dds-qos) is a configuration error, named here, not a silent change of behaviour.
 void requireProfile(dds::Participant& p, bool writer, const char* name) {
-  dds::fdds::DataWriterQos writer_qos;
-  dds::fdds::DataReaderQos reader_qos;
-  const auto ok = eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
-  if (writer ? p.publisher()->get_datawriter_qos_from_profile(name, writer_qos) == ok
-             : p.subscriber()->get_datareader_qos_from_profile(name, reader_qos) == ok) {
-    return;
-  }
+  if (writer ? p.hasWriterProfile(name) : p.hasReaderProfile(name)) return;
   throw dds::DdsError(std::string("the QoS profiles have no ") +
                       (writer ? "data_writer" : "data_reader") + " '" + name +
                       "', which lock-step needs (copy it from config/fastdds/qos.xml)");
@@ -570,7 +564,7 @@ class Node {
     dds::Writer<msg::StatusPubSubType> status_writer(
         participant, std::string("teleop/") + Tr::kName + "_status", "status_writer");
     StateReader<Tr> state_reader(
-        participant, batched, stateReaderProfile(participant),
+        participant, batched, batched ? std::string() : stateReaderProfile(participant),
         [this](const typename Tr::InWire& s, bool last) { onPeerSample(s, last); },
         [this] { rejected_.fetch_add(1, std::memory_order_relaxed); });
     const std::string peer_status_topic =
@@ -670,16 +664,11 @@ class Node {
 
   /// Real time reads the peer's state best effort (qos.xml state_reader_realtime): after a
   /// partition the first sample through is fresh, where a reliable reader delivers the whole
-  /// repaired backlog first, in order (seen taking seconds after a 1 s partition). Lock-step
-  /// needs every sample: reliable. A QoS file without the real-time profile falls back to the
-  /// reliable one, with a warning.
+  /// repaired backlog first, in order (seen taking seconds after a 1 s partition). (Lock-step
+  /// reads its reliable batch topic, state_batch_reader.) A QoS file without the real-time
+  /// profile falls back to the reliable one, with a warning.
   std::string stateReaderProfile(dds::Participant& participant) const {
-    if (opt_.clock != ClockMode::kRealtime) return "state_reader";
-    dds::fdds::DataReaderQos qos;
-    if (participant.subscriber()->get_datareader_qos_from_profile("state_reader_realtime", qos) ==
-        eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      return "state_reader_realtime";
-    }
+    if (participant.hasReaderProfile("state_reader_realtime")) return "state_reader_realtime";
     std::fprintf(stderr,
                  "%s_node: warning: the QoS profiles have no data_reader 'state_reader_realtime'; "
                  "using 'state_reader' (reliable: after a partition the link returns only once "
@@ -1341,7 +1330,7 @@ class Node {
   TickRecord<Tr> record_;
   std::uint64_t ticks_done_ = 0;
   int unposted_ = 0;  // lock-step: records queued since the I/O thread was last woken
-  static constexpr int kIoBatch = 32;
+  static constexpr int kIoBatch = dds::kMaxBatchTicks;  // a full batch per wake-up
   std::uint64_t overruns_ = 0;
   std::uint64_t lost_peer_at_ = UINT64_MAX;
   const char* device_error_ = nullptr;

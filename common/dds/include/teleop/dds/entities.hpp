@@ -60,6 +60,11 @@ class Participant {
   [[nodiscard]] fdds::Publisher* publisher() const { return publisher_; }
   [[nodiscard]] fdds::Subscriber* subscriber() const { return subscriber_; }
 
+  /// Whether the loaded XML has a <data_writer> / <data_reader> profile of that name (a
+  /// --dds-qos file may predate one).
+  [[nodiscard]] bool hasWriterProfile(const std::string& name) const;
+  [[nodiscard]] bool hasReaderProfile(const std::string& name) const;
+
   /// The topic `name` of type PubSubType, registering the type on first use.
   template <class PubSubType>
   fdds::Topic* topic(const std::string& name) {
