@@ -9,6 +9,7 @@ target_include_directories(teleop_device_api INTERFACE
 target_link_libraries(teleop_device_api INTERFACE teleop::core)
 install(TARGETS teleop_device_api EXPORT teleopTargets)
 install(FILES include/teleop/hw/device.hpp include/teleop/hw/plugin_api.hpp
+  include/teleop/hw/side.hpp
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/teleop/hw)
 
 # teleop::hw: the simulated device, the plugin loader and the factory the nodes use.

@@ -1372,9 +1372,6 @@ class Node {
 
 }  // namespace
 
-std::string defaultDdsProfile() { return TELEOP_DDS_CONFIG_DIR "/loopback.xml"; }
-std::string defaultDdsQos() { return TELEOP_DDS_CONFIG_DIR "/qos.xml"; }
-
 int runNode(const NodeOptions& options) {
   const char* name = options.side == hw::Side::kMaster ? "master_node" : "slave_node";
   installStopHandlers();

@@ -12,10 +12,9 @@
 #include "teleop/core/sensor.hpp"
 #include "teleop/core/world.hpp"
 #include "teleop/hw/device.hpp"
+#include "teleop/hw/side.hpp"
 
 namespace teleop::hw {
-
-enum class Side { kMaster, kSlave };
 
 class SimulatedDevice final : public Device {
  public:

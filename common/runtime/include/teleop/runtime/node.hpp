@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "teleop/hw/simulated_device.hpp"
+#include "teleop/hw/side.hpp"
 
 namespace teleop::runtime {
 
