@@ -27,6 +27,7 @@ add_subdirectory(common/config)
 add_subdirectory(common/telemetry)
 add_subdirectory(common/mcap)
 add_subdirectory(common/hw)
+add_subdirectory(common/control)
 add_subdirectory(tools/teleop_sim)
 add_subdirectory(examples/drivers/udp_device)
 

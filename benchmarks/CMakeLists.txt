@@ -5,7 +5,7 @@
 find_package(benchmark REQUIRED)
 
 add_executable(bench_core bench_core.cpp)
-target_link_libraries(bench_core PRIVATE teleop::core teleop::config benchmark::benchmark
+target_link_libraries(bench_core PRIVATE teleop::control teleop::core teleop::config benchmark::benchmark
   teleop_warnings)
 target_compile_definitions(bench_core PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -16,7 +16,7 @@ find_package(Threads REQUIRED)
 add_executable(bench_loop bench_loop.cpp)
 target_include_directories(bench_loop PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include
   ${PROJECT_SOURCE_DIR}/common/runtime/include)
-target_link_libraries(bench_loop PRIVATE teleop::core teleop::config Threads::Threads
+target_link_libraries(bench_loop PRIVATE teleop::control teleop::core teleop::config Threads::Threads
   teleop_warnings)
 target_compile_definitions(bench_loop PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

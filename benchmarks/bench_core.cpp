@@ -14,7 +14,7 @@
 //                                        period (100 sub-steps of 10 us) of one axis.
 //   master_period/<mode>/axes:<n>        MasterSide::step (n observers + eq. 18), one period.
 //   slave_period/<mode>/axes:<n>         SlaveSide::step (n observers + eqs. 20-21), one period.
-//   sim_20s/<mode>                       the whole in-process run (core::Simulation from
+//   sim_20s/<mode>                       the whole in-process run (teleop::control::Simulation from
 //                                        cfg.simulation(), constructed and stepped until done(),
 //                                        no CSV): both sides, both RK4 plants, the delay lines.
 // Counters: per_period / per_axis (CPU time of one control period, and that divided by the axis
@@ -53,7 +53,7 @@
 #include "teleop/core/axes.hpp"
 #include "teleop/core/messages.hpp"
 #include "teleop/core/sides.hpp"
-#include "teleop/core/simulation.hpp"
+#include "teleop/control/simulation.hpp"
 #include "teleop/core/sliding_mode_observer.hpp"
 
 namespace teleop_bench {
@@ -108,7 +108,7 @@ struct Recording {
 
 Recording record(ObserverMode mode) {
   const teleop::config::SystemConfig cfg = paperConfig(mode, 1);
-  core::Simulation sim(cfg.simulation());
+  teleop::control::Simulation sim(cfg.simulation());
   Recording r;
   r.master_mass_kg = cfg.master.axis.at(0).observer.mass_kg;
   r.delay_m2s = cfg.delayMasterToSlaveTicks();
@@ -118,7 +118,7 @@ Recording record(ObserverMode mode) {
     v->reserve(n);
   }
   while (!sim.done()) {
-    const core::TelemetryRow& row = sim.step();
+    const teleop::telemetry::TelemetryRow& row = sim.step();
     r.xm.push_back(row.xm[0]);
     r.um.push_back(row.um[0]);
     r.xs.push_back(row.xs[0]);
@@ -264,12 +264,12 @@ void benchSidePeriod(benchmark::State& state, ObserverMode mode, int axes) {
 // 3. The whole 20 s paper run in one process (construction included, no CSV).
 void benchSimulation20s(benchmark::State& state, ObserverMode mode) {
   const teleop::config::SystemConfig cfg = paperConfig(mode, 1);
-  const core::Simulation::Config sim_cfg = cfg.simulation();
+  const core::SimulationConfig sim_cfg = cfg.simulation();
   const double simulated_s = static_cast<double>(sim_cfg.ticks) * sim_cfg.master.control_period_s;
   double checksum = 0.0;
   for (auto _ : state) {
-    core::Simulation sim(sim_cfg);
-    const core::TelemetryRow* row = nullptr;
+    teleop::control::Simulation sim(sim_cfg);
+    const teleop::telemetry::TelemetryRow* row = nullptr;
     while (!sim.done()) {
       row = &sim.step();
       benchmark::DoNotOptimize(row);

@@ -18,10 +18,10 @@ endfunction()
 
 teleop_add_gtest(test_core_blocks SOURCES unit/test_core_blocks.cpp LIBS teleop::core)
 teleop_add_gtest(test_observer SOURCES unit/test_observer.cpp LIBS teleop::core)
-teleop_add_gtest(test_property SOURCES unit/test_property.cpp LIBS teleop::core TIMEOUT 120)
+teleop_add_gtest(test_property SOURCES unit/test_property.cpp LIBS teleop::control TIMEOUT 120)
 teleop_add_gtest(test_scenario SOURCES scenario/test_scenario.cpp
-  LIBS teleop::core teleop::config TIMEOUT 300)
-teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config)
+  LIBS teleop::control teleop::config TIMEOUT 300)
+teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config teleop::control)
 teleop_add_gtest(test_mcap SOURCES unit/test_mcap.cpp LIBS teleop::mcap)
 
 # teleop::mcap files checked by the MCAP reference TypeScript reader (tests/mcap/validate.mjs,
@@ -56,8 +56,8 @@ add_dependencies(test_devices teleop_test_plugin teleop_test_plugin_wrong_abi
 if(TELEOP_BUILD_DDS)
   # Header-only DDS-free parts of teleop::dds: no Fast DDS headers are compiled here.
   teleop_add_gtest(test_delay_injector SOURCES unit/test_delay_injector.cpp)
-  teleop_add_gtest(test_supervisor SOURCES unit/test_supervisor.cpp LIBS teleop::runtime)
-  teleop_add_gtest(test_no_alloc SOURCES unit/test_no_alloc.cpp LIBS teleop::hw teleop::dds)
+  teleop_add_gtest(test_supervisor SOURCES unit/test_supervisor.cpp LIBS teleop::control)
+  teleop_add_gtest(test_no_alloc SOURCES unit/test_no_alloc.cpp LIBS teleop::control teleop::dds)
   teleop_add_gtest(test_convert SOURCES unit/test_convert.cpp LIBS teleop::dds)
   target_include_directories(test_delay_injector PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include)
   teleop_add_gtest(test_shutdown_watchdog SOURCES unit/test_shutdown_watchdog.cpp)

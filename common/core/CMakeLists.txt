@@ -6,7 +6,6 @@ add_library(teleop_core
   src/plant.cpp
   src/sides.cpp
   src/sensor.cpp
-  src/simulation.cpp
   src/sliding_mode_controller.cpp
   src/sliding_mode_observer.cpp
   src/world.cpp

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "teleop/config/config.hpp"
-#include "teleop/core/simulation.hpp"
+#include "teleop/control/simulation.hpp"
 
 namespace tc = teleop::core;
 
@@ -30,12 +30,12 @@ struct Trace {
 Trace simulate(std::vector<std::string> overrides, double duration_s = 20.0) {
   overrides.push_back("timing.duration_s=" + std::to_string(duration_s));
   const auto cfg = teleop::config::loadConfig(TELEOP_SOURCE_DIR "/config/paper.yaml", overrides);
-  tc::Simulation sim(cfg.simulation());
+  teleop::control::Simulation sim(cfg.simulation());
   Trace r;
   r.dt = cfg.control_period_s;
   r.delay_ticks = cfg.delayMasterToSlaveTicks();
   while (!sim.done()) {
-    const tc::TelemetryRow& row = sim.step();
+    const teleop::telemetry::TelemetryRow& row = sim.step();
     r.t.push_back(row.t_s);
     r.xm.push_back(row.xm[0]);
     r.xm_hat.push_back(row.xm_hat[0]);
@@ -311,8 +311,8 @@ TEST(Determinism, TwoRunsAreIdenticalSampleForSample) {
 namespace {
 
 /// Axis `i` of a multi-axis configuration as a 1-axis configuration.
-tc::Simulation::Config sliceAxis(const tc::Simulation::Config& c, std::size_t i) {
-  tc::Simulation::Config s = c;
+tc::SimulationConfig sliceAxis(const tc::SimulationConfig& c, std::size_t i) {
+  tc::SimulationConfig s = c;
   s.master.axes = s.slave.axes = 1;
   s.master.axis = {c.master.axis[i]};
   s.slave.axis = {c.slave.axis[i]};
@@ -343,14 +343,14 @@ TEST(MultiAxis, EachAxisOfAThreeAxisRunIsItsOwnOneAxisRun) {
   // The file gives the axes different plants, targets, operators and environments.
   EXPECT_NE(cfg.slave_plant[0].plant.mass_kg, cfg.slave_plant[1].plant.mass_kg);
   EXPECT_NE(cfg.environment[0].kind, cfg.environment[1].kind);
-  tc::Simulation three(cfg.simulation());
-  std::vector<tc::Simulation> ones;
+  teleop::control::Simulation three(cfg.simulation());
+  std::vector<teleop::control::Simulation> ones;
   for (std::size_t i = 0; i < 3; ++i) ones.emplace_back(sliceAxis(cfg.simulation(), i));
   double max_motion = 0.0;
   while (!three.done()) {
-    const tc::TelemetryRow r3 = three.step();
+    const teleop::telemetry::TelemetryRow r3 = three.step();
     for (std::size_t i = 0; i < 3; ++i) {
-      const tc::TelemetryRow& r1 = ones[i].step();
+      const teleop::telemetry::TelemetryRow& r1 = ones[i].step();
       const int a = static_cast<int>(i);
       ASSERT_EQ(r3.xs[a], r1.xs[0]) << "axis " << i << " t " << r3.t_s;
       ASSERT_EQ(r3.fe_hat[a], r1.fe_hat[0]) << "axis " << i << " t " << r3.t_s;

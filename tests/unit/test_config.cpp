@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "teleop/core/axes.hpp"
-#include "teleop/core/simulation.hpp"
+#include "teleop/control/simulation.hpp"
 
 namespace {
 
@@ -257,7 +257,7 @@ TEST(ConfigPaper, TheLoadedConfigIsAcceptedByTheCore) {
         Overrides{"link.delay_master_to_slave_s=0"}}) {
     SCOPED_TRACE(o.empty() ? std::string("paper.yaml") : o.back());
     const SystemConfig c = loadConfig(kPaper, o);
-    teleop::core::Simulation sim(c.simulation());
+    teleop::control::Simulation sim(c.simulation());
     for (int i = 0; i < 5; ++i) (void)sim.step();
     EXPECT_EQ(sim.tick(), 5U);
   }
@@ -800,7 +800,7 @@ TEST_F(ConfigForceTable, LoadsTheRows) {
   EXPECT_DOUBLE_EQ(f.force_N(0.5), 5.0);
   EXPECT_DOUBLE_EQ(f.force_N(1.75), 2.5);
   // And the core accepts it.
-  teleop::core::Simulation sim(c.simulation());
+  teleop::control::Simulation sim(c.simulation());
   (void)sim.step();
 }
 
@@ -925,7 +925,7 @@ TEST(ConfigWarnings, ZeroDelayIsOnePeriod) {
 TEST(ConfigTicks, DelaysBecomeTicksInTheSimulation) {
   const SystemConfig c =
       loadConfig(kPaper, {"link.delay_master_to_slave_s=0.1", "link.delay_slave_to_master_s=0.3"});
-  const teleop::core::Simulation::Config s = c.simulation();
+  const teleop::core::SimulationConfig s = c.simulation();
   EXPECT_EQ(s.delay_master_to_slave_ticks, 100U);
   EXPECT_EQ(s.delay_slave_to_master_ticks, 300U);
   EXPECT_EQ(s.ticks, 20000U);

@@ -10,7 +10,7 @@
 #include "teleop.h"
 #include "teleop/config/config.hpp"
 #include "teleop/core/sides.hpp"
-#include "teleop/core/simulation.hpp"
+#include "teleop/control/simulation.hpp"
 #include "teleop/dds/convert.hpp"
 #include "teleop/dds/delay_injector.hpp"
 #include "teleop/dds/spsc_queue.hpp"
@@ -111,7 +111,7 @@ TEST_P(NoAllocation, NodeTickWork) {
 }
 
 TEST_P(NoAllocation, InProcessStep) {
-  tc::Simulation sim(paper(GetParam()).simulation());
+  teleop::control::Simulation sim(paper(GetParam()).simulation());
   sim.step();
   Counting counting;
   for (int k = 0; k < 3000; ++k) sim.step();

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-#include "teleop/core/simulation.hpp"
+#include "teleop/control/simulation.hpp"
 #include "teleop/core/sliding_mode_controller.hpp"
 #include "teleop/core/sliding_mode_observer.hpp"
 
@@ -20,9 +20,9 @@ struct Draw {
   }
 };
 
-tc::Simulation::Config randomSystem(std::uint64_t seed, int axes) {
+tc::SimulationConfig randomSystem(std::uint64_t seed, int axes) {
   Draw d{std::mt19937_64(seed)};
-  tc::Simulation::Config s;
+  tc::SimulationConfig s;
   s.master.axes = s.slave.axes = axes;
   s.master.control_period_s = s.slave.control_period_s = 1e-3;
   const auto mode = d(0, 1) < 0.5 ? tc::ObserverMode::kPaper : tc::ObserverMode::kImproved;
@@ -84,14 +84,14 @@ tc::Simulation::Config randomSystem(std::uint64_t seed, int axes) {
 TEST(Property, RandomSystemsStayFiniteAndBounded) {
   for (std::uint64_t seed = 1; seed <= 24; ++seed) {
     const int axes = seed % 4 == 0 ? 3 : 1;
-    const tc::Simulation::Config cfg = randomSystem(seed, axes);
-    tc::Simulation sim(cfg);
+    const tc::SimulationConfig cfg = randomSystem(seed, axes);
+    teleop::control::Simulation sim(cfg);
     double worst_x_err = 0.0;
     double worst_s = 0.0;
     double worst_force_hat = 0.0;
     bool finite = true;
     while (!sim.done()) {
-      const tc::TelemetryRow& r = sim.step();
+      const teleop::telemetry::TelemetryRow& r = sim.step();
       for (const auto* v : {&r.xm, &r.xm_hat, &r.vm_hat, &r.xs, &r.xs_hat, &r.vs_hat, &r.fh_hat,
                             &r.fe_hat, &r.um, &r.us, &r.s_hat}) {
         finite = finite && v->allFinite();
@@ -142,11 +142,11 @@ TEST(Property, ObserverOutputsAreFiniteForArbitraryFiniteInputs) {
 }
 
 TEST(Property, SameSeedSameRun) {
-  tc::Simulation a(randomSystem(5, 1));
-  tc::Simulation b(randomSystem(5, 1));
+  teleop::control::Simulation a(randomSystem(5, 1));
+  teleop::control::Simulation b(randomSystem(5, 1));
   while (!a.done()) {
-    const tc::TelemetryRow ra = a.step();
-    const tc::TelemetryRow& rb = b.step();
+    const teleop::telemetry::TelemetryRow ra = a.step();
+    const teleop::telemetry::TelemetryRow& rb = b.step();
     ASSERT_EQ(ra.us, rb.us);
     ASSERT_EQ(ra.fe_hat, rb.fe_hat);
   }

@@ -3,9 +3,9 @@
 
 #include <cmath>
 
-#include "teleop/runtime/supervisor.hpp"
+#include "teleop/control/supervisor.hpp"
 
-using teleop::runtime::Supervisor;
+using teleop::control::Supervisor;
 using Mode = Supervisor::Mode;
 using Reason = Supervisor::Reason;
 

@@ -17,7 +17,7 @@
 
 #include "record.hpp"
 #include "teleop.h"
-#include "teleop/core/simulation.hpp"
+#include "teleop/telemetry/row.hpp"
 #include "teleop/mcap/reader.hpp"
 #include "teleop/telemetry/csv.hpp"
 #include "teleopPubSubTypes.h"
@@ -163,7 +163,7 @@ Half halfOf(const msg::Telemetry& t, bool master) {
   return h;
 }
 
-void fillRow(const Half& m, const Half& s, int axes, double period_s, core::TelemetryRow& row) {
+void fillRow(const Half& m, const Half& s, int axes, double period_s, teleop::telemetry::TelemetryRow& row) {
   row.t_s = static_cast<double>(m.seq) * period_s;  // as the nodes and teleop_sim compute it
   for (int i = 0; i < axes; ++i) {
     const auto u = static_cast<std::size_t>(i);
@@ -314,7 +314,7 @@ int runExport(const std::string& path, const std::string& csv_path, double perio
     // Pass 2: join the two tick-ordered streams on the tick (rows only one node has are dropped,
     // as scripts/merge_node_csv.py does).
     telemetry::CsvWriter csv(csv_path, axes);
-    core::TelemetryRow row = core::TelemetryRow::zeros(axes);
+    teleop::telemetry::TelemetryRow row = teleop::telemetry::TelemetryRow::zeros(axes);
     std::deque<Half> pending[2];
     std::uint64_t rows = 0, first_tick = 0, last_tick = 0;
     auto join = [&] {

@@ -8,14 +8,14 @@
 #include <vector>
 
 #include "teleop/config/config.hpp"
-#include "teleop/core/simulation.hpp"
+#include "teleop/control/simulation.hpp"
 #include "teleop/telemetry/csv.hpp"
 
 namespace {
 
 constexpr int kExitBadInput = 2;
 
-bool finiteRow(const teleop::core::TelemetryRow& r) {
+bool finiteRow(const teleop::telemetry::TelemetryRow& r) {
   for (const auto* v : {&r.xm, &r.xm_hat, &r.vm, &r.vm_hat, &r.xs, &r.xs_hat, &r.vs, &r.vs_hat,
                         &r.fh, &r.fh_hat, &r.fe, &r.fe_hat, &r.um, &r.us, &r.s_hat}) {
     if (!v->allFinite()) return false;
@@ -65,13 +65,13 @@ int main(int argc, char** argv) {
     const teleop::config::SystemConfig cfg = teleop::config::loadConfig(config_path, overrides);
     for (const std::string& w : cfg.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
 
-    teleop::core::Simulation sim(cfg.simulation());
+    teleop::control::Simulation sim(cfg.simulation());
     teleop::telemetry::CsvWriter csv(csv_path, cfg.axes);
     const std::uint64_t ticks = cfg.durationTicks();
     const std::uint64_t report_every = std::max<std::uint64_t>(1, ticks / 10);
     bool finite = true;
     while (!sim.done()) {
-      const teleop::core::TelemetryRow& row = sim.step();
+      const teleop::telemetry::TelemetryRow& row = sim.step();
       csv.write(row);
       if (finite && !finiteRow(row)) {
         finite = false;

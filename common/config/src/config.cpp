@@ -649,8 +649,8 @@ std::uint64_t SystemConfig::durationTicks() const {
   return static_cast<std::uint64_t>(std::llround(duration_s / control_period_s));
 }
 
-core::Simulation::Config SystemConfig::simulation() const {
-  core::Simulation::Config s;
+core::SimulationConfig SystemConfig::simulation() const {
+  core::SimulationConfig s;
   s.master = master;
   s.slave = slave;
   s.master_plant = master_plant;

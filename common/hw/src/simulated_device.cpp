@@ -6,23 +6,28 @@
 
 namespace teleop::hw {
 
-SimulatedDevice::Config SimulatedDevice::fromSystem(const config::SystemConfig& system, Side side) {
+SimulatedDevice::Config SimulatedDevice::fromSimulation(const core::SimulationConfig& sim,
+                                                        Side side) {
   Config c;
   c.side = side;
-  c.plant = side == Side::kMaster ? system.master_plant : system.slave_plant;
-  if (side == Side::kMaster) {
-    c.human = system.human;
+  const bool master = side == Side::kMaster;
+  c.plant = master ? sim.master_plant : sim.slave_plant;
+  if (master) {
+    c.human = sim.human;
   } else {
-    c.environment = system.environment;
+    c.environment = sim.environment;
   }
-  const config::DeviceConfig& d =
-      side == Side::kMaster ? system.master_device : system.slave_device;
-  c.encoder_resolution_m = d.encoder_resolution_m;
-  c.noise_stddev_m = d.noise_stddev_m;
-  c.noise_seed = d.noise_seed;
-  c.sample_delay_ticks = d.sample_delay_ticks;
-  c.force_limit_N = d.force_limit_N;
+  const core::SensorModel::Config& sensor = master ? sim.master_sensor : sim.slave_sensor;
+  c.encoder_resolution_m = sensor.resolution_m;
+  c.noise_stddev_m = sensor.noise_stddev_m;
+  c.noise_seed = sensor.seed;
+  c.sample_delay_ticks = sensor.delay_ticks;
+  c.force_limit_N = master ? sim.master_force_limit_N : sim.slave_force_limit_N;
   return c;
+}
+
+SimulatedDevice::Config SimulatedDevice::fromSystem(const config::SystemConfig& system, Side side) {
+  return fromSimulation(system.simulation(), side);
 }
 
 SimulatedDevice::SimulatedDevice(Config config)

@@ -75,7 +75,7 @@ CsvWriter::~CsvWriter() {
   if (file_ != nullptr) std::fclose(file_);
 }
 
-void CsvWriter::writeWithLink(const core::TelemetryRow& row, std::uint64_t tick,
+void CsvWriter::writeWithLink(const TelemetryRow& row, std::uint64_t tick,
                               std::int64_t stamp_ns, std::uint64_t peer_seq,
                               std::int64_t peer_stamp_ns, int mode, double engagement) {
   writeFields(row);
@@ -84,12 +84,12 @@ void CsvWriter::writeWithLink(const core::TelemetryRow& row, std::uint64_t tick,
                static_cast<long long>(peer_stamp_ns), mode, engagement);
 }
 
-void CsvWriter::write(const core::TelemetryRow& row) {
+void CsvWriter::write(const TelemetryRow& row) {
   writeFields(row);
   std::fputc('\n', file_);
 }
 
-void CsvWriter::writeFields(const core::TelemetryRow& r) {
+void CsvWriter::writeFields(const TelemetryRow& r) {
   if (!header_done_) finishHeader();
   std::fprintf(file_, "%.17g", r.t_s);
   for (int i = 0; i < axes_; ++i) {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "teleop/core/simulation.hpp"
+#include "teleop/core/simulation_config.hpp"
 
 namespace teleop::config {
 
@@ -75,7 +75,7 @@ struct SystemConfig {
   [[nodiscard]] std::uint64_t durationTicks() const;
 
   /// The in-process run this config describes.
-  [[nodiscard]] core::Simulation::Config simulation() const;
+  [[nodiscard]] core::SimulationConfig simulation() const;
 };
 
 /// Loads and validates `path`, applying `overrides` ("key.path=value", value parsed as YAML)

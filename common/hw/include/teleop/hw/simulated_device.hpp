@@ -35,6 +35,8 @@ class SimulatedDevice final : public Device {
   /// The device a SystemConfig describes for one side (the same plant teleop_sim integrates),
   /// with the realism options of its `device` section.
   static Config fromSystem(const config::SystemConfig& system, Side side);
+  /// The same from the in-process run's description: teleop_sim's plants are these devices.
+  static Config fromSimulation(const core::SimulationConfig& sim, Side side);
 
   /// Throws std::invalid_argument for inconsistent axis counts.
   explicit SimulatedDevice(Config config);

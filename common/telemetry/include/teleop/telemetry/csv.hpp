@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "teleop/core/simulation.hpp"
+#include "teleop/telemetry/row.hpp"
 
 namespace teleop::telemetry {
 
@@ -30,14 +30,14 @@ class CsvWriter {
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
 
-  void write(const core::TelemetryRow& row);
+  void write(const TelemetryRow& row);
 
   /// For a node's own file: the contract columns, then the link columns `tick, stamp_ns,
   /// peer_seq, peer_stamp_ns, mode, engagement` (this tick's clock, the sender's tick and clock
   /// of the peer sample used, from which the one-way delay at use is measured, and the safety
   /// mode: 0 waiting for peer, 2 running, 3 safe; engagement 0..1). Enable with
   /// linkColumns(true) before the first row.
-  void writeWithLink(const core::TelemetryRow& row, std::uint64_t tick, std::int64_t stamp_ns,
+  void writeWithLink(const TelemetryRow& row, std::uint64_t tick, std::int64_t stamp_ns,
                      std::uint64_t peer_seq, std::int64_t peer_stamp_ns, int mode,
                      double engagement);
   /// Appends the link column names to the header (call before any row).
@@ -55,7 +55,7 @@ class CsvWriter {
   std::vector<std::string> header_;
 
   void finishHeader();
-  void writeFields(const core::TelemetryRow& row);
+  void writeFields(const TelemetryRow& row);
 };
 
 }  // namespace teleop::telemetry

@@ -16,7 +16,7 @@
 
 #include <cstdint>
 
-namespace teleop::runtime {
+namespace teleop::control {
 
 class Supervisor {
  public:
@@ -82,4 +82,4 @@ class Supervisor {
 const char* toString(Supervisor::Mode mode);
 const char* toString(Supervisor::Reason reason);
 
-}  // namespace teleop::runtime
+}  // namespace teleop::control

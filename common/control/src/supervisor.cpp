@@ -1,10 +1,10 @@
-#include "teleop/runtime/supervisor.hpp"
+#include "teleop/control/supervisor.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
-namespace teleop::runtime {
+namespace teleop::control {
 
 Supervisor::Supervisor(const Config& config) : config_(config) {
   for (double v : {config.period_s, config.watchdog_s, config.fade_s, config.reengage_s}) {
@@ -122,4 +122,4 @@ const char* toString(Supervisor::Reason reason) {
   return "?";
 }
 
-}  // namespace teleop::runtime
+}  // namespace teleop::control

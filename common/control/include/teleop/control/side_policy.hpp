@@ -1,0 +1,200 @@
+// What differs between the master's and the slave's tick, as pure policies: which side runs, what
+// it receives and sends, what it holds in safe mode and how it comes back. No DDS, no threads, no
+// clocks: ControlTick<Policy> is the whole tick, and these are its two variants.
+#pragma once
+
+#include <algorithm>
+#include <cstdio>
+
+#include "teleop/config/config.hpp"
+#include "teleop/control/supervisor.hpp"
+#include "teleop/core/messages.hpp"
+#include "teleop/core/sides.hpp"
+#include "teleop/hw/device.hpp"
+#include "teleop/hw/side.hpp"
+#include "teleop/telemetry/row.hpp"
+
+namespace teleop::control {
+
+/// Quintic smootherstep 10x^3 - 15x^4 + 6x^5 and its slope: 0 -> 1 with zero first and second
+/// derivatives at both ends.
+inline double smootherstep(double x) { return x * x * x * (10.0 + x * (-15.0 + 6.0 * x)); }
+inline double smootherstepSlope(double x) { return 30.0 * x * x * (1.0 - x) * (1.0 - x); }
+
+struct MasterPolicy {
+  using Side = core::MasterSide;
+  using InCore = core::SlaveToMaster;   ///< what the peer sends
+  using OutCore = core::MasterToSlave;  ///< what this side sends
+  static constexpr hw::Side kSide = hw::Side::kMaster;
+
+  static const Side::Config& sideConfig(const config::SystemConfig& c) { return c.master; }
+  static const Side::Config& sideConfig(const core::SimulationConfig& c) { return c.master; }
+  static const OutCore& outgoing(const Side::Result& r) { return r.to_slave; }
+
+  /// The master holds nothing: safe mode only fades the reflected force.
+  struct Hold {};
+  static void initHold(int /*axes*/, Hold& /*hold*/) {}
+
+  /// Safe mode at the master: the reflected force is faded with the engagement (never cut);
+  /// the impedance controller keeps the device stable on its own.
+  static void applySafety(const Supervisor::Output& o, const InCore& live, double /*period_s*/,
+                          double /*fade_s*/, Hold& /*hold*/, InCore& used) {
+    used = live;
+    if (o.engagement < 1.0) used.env_force_hat_N *= o.engagement;
+  }
+  /// Joining a running slave: the master has no reference to hold (the force ramps in).
+  static void holdAt(const core::AxisVector& /*position_m*/, Hold& /*hold*/) {}
+  static void reseatHold(const core::AxisVector& /*position_m*/,
+                         const core::AxisVector& /*velocity_m_per_s*/, Hold& /*hold*/) {}
+
+  /// Every vector of a step result sized to `axes` (a tick whose read failed is recorded
+  /// before the side ever stepped).
+  static void sizeResult(int axes, Side::Result& r) {
+    r.command_N = core::zeroAxes(axes);
+    r.to_slave = OutCore::zeros(axes);
+    for (core::AxisVector* v : {&r.telemetry.position_hat_m, &r.telemetry.velocity_hat_m_per_s,
+                                &r.telemetry.human_force_hat_N,
+                                &r.telemetry.env_force_hat_delayed_N, &r.telemetry.command_N}) {
+      *v = core::zeroAxes(axes);
+    }
+  }
+
+  /// This side's columns of the analysis row.
+  static void fillRow(const hw::Reading& rd, const Side::Telemetry& t, telemetry::TelemetryRow& row) {
+    row.xm = rd.true_position_m;
+    row.vm = rd.true_velocity_m_per_s;
+    row.fh = rd.true_force_N;
+    row.xm_hat = t.position_hat_m;
+    row.vm_hat = t.velocity_hat_m_per_s;
+    row.fh_hat = t.human_force_hat_N;
+    row.um = t.command_N;
+  }
+
+  /// Live status: the operator force estimate, the reflected force, the command.
+  static void status(const Side::Telemetry& t, char* buf, std::size_t n) {
+    std::snprintf(buf, n, "Fh^ %+7.2f N  Fe^d %+7.2f N  um %+8.2f N", t.human_force_hat_N[0],
+                  t.env_force_hat_delayed_N[0], t.command_N[0]);
+  }
+};
+
+struct SlavePolicy {
+  using Side = core::SlaveSide;
+  using InCore = core::MasterToSlave;
+  using OutCore = core::SlaveToMaster;
+  static constexpr hw::Side kSide = hw::Side::kSlave;
+
+  static const Side::Config& sideConfig(const config::SystemConfig& c) { return c.slave; }
+  static const Side::Config& sideConfig(const core::SimulationConfig& c) { return c.slave; }
+  static const OutCore& outgoing(const Side::Result& r) { return r.to_master; }
+
+  /// What the slave holds when it is not following the master: the reference it was using at
+  /// the fault, coming to rest, then at rest.
+  struct Hold {
+    InCore ref;             ///< the held reference (its position moves on while it stops)
+    InCore at_fault;        ///< the reference in use at the fault: its velocity, its forces
+    double stopping = 0.0;  ///< 1 at the fault .. 0 once at rest, over safety.fade_s
+  };
+  static void initHold(int axes, Hold& hold) {
+    hold.ref = InCore::zeros(axes);  // before the first sample: zeros, as teleop_sim
+    hold.at_fault = InCore::zeros(axes);
+  }
+
+  /// Safe mode at the slave: the reference it was following at the fault (the live one, or a
+  /// blend if the fault came during a re-engagement) is brought to rest: its velocity and the
+  /// master's forces fade out along a smootherstep over safety.fade_s while its position
+  /// follows that velocity, so the slave stops v0 fade_s / 2 further on, with no step in the
+  /// reference (nor in the command). On re-engagement the held reference is blended back to
+  /// the live one.
+  static void applySafety(const Supervisor::Output& o, const InCore& live, double period_s,
+                          double fade_s, Hold& hold, InCore& used) {
+    if (o.fault_edge) {
+      hold.ref = used;  // `used` still holds the previous tick's reference
+      hold.at_fault = used;
+      hold.stopping = 1.0;
+    }
+    if (hold.stopping > 0.0) {
+      hold.stopping = std::max(0.0, hold.stopping - period_s / fade_s);
+      const double g = smootherstep(hold.stopping);
+      hold.ref.velocity_hat_m_per_s = g * hold.at_fault.velocity_hat_m_per_s;
+      hold.ref.position_hat_m += period_s * hold.ref.velocity_hat_m_per_s;
+      hold.ref.human_force_hat_N = g * hold.at_fault.human_force_hat_N;
+      hold.ref.injection_m_per_s2 = g * hold.at_fault.injection_m_per_s2;
+      hold.ref.env_force_hat_echo_N = g * hold.at_fault.env_force_hat_echo_N;
+    }
+    if (o.mode != Supervisor::Mode::kRunning) {
+      used = hold.ref;
+      return;
+    }
+    used = live;
+    if (o.engagement >= 1.0) return;
+    // Blend held -> live with b = smootherstep(engagement): the reference's velocity and
+    // acceleration are continuous at both ends (with a cubic smoothstep the acceleration steps
+    // to 6 gap / reengage_s^2 at the start, and the command with it). position = held +
+    // b (live - held), velocity = (1 - b) v_held + b v_live + b' (live - held), consistent, so
+    // the sliding surface sees no phantom error. Peak reference speed: 1.875 gap / reengage_s
+    // on top of the master's own.
+    const double e = o.engagement;
+    const double b = smootherstep(e);
+    const double b_rate = smootherstepSlope(e) * o.engagement_rate_per_s;
+    const InCore& h = hold.ref;
+    used.valid = live.valid || h.valid;
+    used.position_hat_m = h.position_hat_m + b * (live.position_hat_m - h.position_hat_m);
+    used.velocity_hat_m_per_s = (1.0 - b) * h.velocity_hat_m_per_s + b * live.velocity_hat_m_per_s +
+                                b_rate * (live.position_hat_m - h.position_hat_m);
+    used.human_force_hat_N = (1.0 - b) * h.human_force_hat_N + b * live.human_force_hat_N;
+    used.injection_m_per_s2 = (1.0 - b) * h.injection_m_per_s2 + b * live.injection_m_per_s2;
+    used.env_force_hat_echo_N = (1.0 - b) * h.env_force_hat_echo_N + b * live.env_force_hat_echo_N;
+  }
+  /// Joining a running master: the slave holds where it is (its first measurement, at rest)
+  /// until the master's samples come, then blends to them as on a re-engagement.
+  static void holdAt(const core::AxisVector& position_m, Hold& hold) {
+    hold.ref.valid = true;
+    hold.ref.position_hat_m = position_m;
+    hold.ref.velocity_hat_m_per_s.setZero();
+    hold.ref.human_force_hat_N.setZero();
+    hold.ref.injection_m_per_s2.setZero();
+    hold.ref.env_force_hat_echo_N.setZero();
+    hold.ref.echo_valid = false;
+    hold.stopping = 0.0;
+  }
+  /// Back from a gap in the measurements (device read errors): what was held no longer matches
+  /// where the device is, so the held reference is re-seated at the device, moving as it
+  /// moves, and brought to rest from there as after a fault.
+  static void reseatHold(const core::AxisVector& position_m,
+                         const core::AxisVector& velocity_m_per_s, Hold& hold) {
+    holdAt(position_m, hold);
+    hold.ref.velocity_hat_m_per_s = velocity_m_per_s;
+    hold.at_fault = hold.ref;
+    hold.stopping = 1.0;
+  }
+
+  static void sizeResult(int axes, Side::Result& r) {
+    r.command_N = core::zeroAxes(axes);
+    r.to_master = OutCore::zeros(axes);
+    for (core::AxisVector* v :
+         {&r.telemetry.position_hat_m, &r.telemetry.velocity_hat_m_per_s,
+          &r.telemetry.env_force_hat_N, &r.telemetry.command_N, &r.telemetry.sliding_variable,
+          &r.telemetry.position_error_m, &r.telemetry.master_position_hat_delayed_m}) {
+      *v = core::zeroAxes(axes);
+    }
+  }
+
+  static void fillRow(const hw::Reading& rd, const Side::Telemetry& t, telemetry::TelemetryRow& row) {
+    row.xs = rd.true_position_m;
+    row.vs = rd.true_velocity_m_per_s;
+    row.fe = rd.true_force_N;
+    row.xs_hat = t.position_hat_m;
+    row.vs_hat = t.velocity_hat_m_per_s;
+    row.fe_hat = t.env_force_hat_N;
+    row.us = t.command_N;
+    row.s_hat = t.sliding_variable;
+  }
+
+  /// Live status: tracking error against the delayed master, the environment force estimate.
+  static void status(const Side::Telemetry& t, char* buf, std::size_t n) {
+    std::snprintf(buf, n, "e %+8.4f m  Fe^ %+7.2f N  s^ %+7.4f  us %+8.2f N", t.position_error_m[0],
+                  t.env_force_hat_N[0], t.sliding_variable[0], t.command_N[0]);
+  }
+};
+
+}  // namespace teleop::control

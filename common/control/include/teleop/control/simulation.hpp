@@ -1,0 +1,61 @@
+// The deterministic in-process run: both sides' ControlTicks on their simulated devices, joined by
+// fixed delay lines, in one loop. The reference every distributed run is compared against, and
+// built from the very pieces a node runs (the same tick, the same simulated device), so a
+// lock-step pair over DDS equals it by construction.
+#pragma once
+
+#include <cstdint>
+
+#include "teleop/control/control_tick.hpp"
+#include "teleop/control/side_policy.hpp"
+#include "teleop/core/delay_line.hpp"
+#include "teleop/core/simulation_config.hpp"
+#include "teleop/hw/simulated_device.hpp"
+#include "teleop/telemetry/row.hpp"
+
+namespace teleop::control {
+
+class Simulation {
+ public:
+  using Config = core::SimulationConfig;
+  using MasterTick = ControlTick<MasterPolicy>;
+  using SlaveTick = ControlTick<SlavePolicy>;
+
+  /// Throws std::invalid_argument for inconsistent axis counts or bad blocks.
+  explicit Simulation(const Config& config);
+
+  /// Runs tick `tick()`: both sides read their devices and step on the peer samples the delay
+  /// lines hand over, then each device moves over the period under its new command. Returns the
+  /// row for the tick just run (the state at its start, and the commands computed from it).
+  /// Throws std::runtime_error if a device fails (a simulated one does not).
+  const telemetry::TelemetryRow& step();
+
+  [[nodiscard]] bool done() const { return tick_ >= config_.ticks; }
+  [[nodiscard]] std::uint64_t tick() const { return tick_; }
+  [[nodiscard]] int axes() const { return config_.master.axes; }
+  [[nodiscard]] const Config& config() const { return config_; }
+  /// Commands clipped so far: at the simulated devices' force limits and at the sides'
+  /// command limits.
+  [[nodiscard]] std::uint64_t saturations() const {
+    return master_record_.saturations + slave_record_.saturations;
+  }
+  [[nodiscard]] const MasterTick::Record& masterRecord() const { return master_record_; }
+  [[nodiscard]] const SlaveTick::Record& slaveRecord() const { return slave_record_; }
+
+ private:
+  Config config_;
+  hw::SimulatedDevice master_device_;
+  hw::SimulatedDevice slave_device_;
+  MasterTick master_;
+  SlaveTick slave_;
+  core::DelayLine<core::MasterToSlave> to_slave_;
+  core::DelayLine<core::SlaveToMaster> to_master_;
+  core::MasterToSlave for_slave_;
+  core::SlaveToMaster for_master_;
+  MasterTick::Record master_record_;
+  SlaveTick::Record slave_record_;
+  telemetry::TelemetryRow row_;
+  std::uint64_t tick_ = 0;
+};
+
+}  // namespace teleop::control

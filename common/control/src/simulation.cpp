@@ -1,0 +1,88 @@
+#include "teleop/control/simulation.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace teleop::control {
+namespace {
+
+template <class T>
+const T& requireAxes(const T& v, int axes, const char* what) {
+  if (v.size() != static_cast<std::size_t>(axes)) {
+    throw std::invalid_argument(std::string("Simulation: ") + what + " has " +
+                                std::to_string(v.size()) + " entries, expected " +
+                                std::to_string(axes));
+  }
+  return v;
+}
+
+/// The devices are checked before anything is built from them, so a bad description is one
+/// precise message, not a failure deep inside a plant.
+const core::SimulationConfig& checked(const core::SimulationConfig& c) {
+  const int n = c.master.axes;
+  if (c.slave.axes != n) {
+    throw std::invalid_argument("Simulation: master and slave axis counts differ");
+  }
+  requireAxes(c.master_plant, n, "master_plant");
+  requireAxes(c.slave_plant, n, "slave_plant");
+  requireAxes(c.human, n, "human");
+  requireAxes(c.environment, n, "environment");
+  return c;
+}
+
+/// Unsupervised: the in-process run is exact, like lock-step.
+template <class Tick>
+typename Tick::Config tickConfig(const core::SimulationConfig& c) {
+  typename Tick::Config t;
+  t.axes = c.master.axes;
+  t.period_s = c.master.control_period_s;
+  t.supervised = false;
+  return t;
+}
+
+hw::SimulatedDevice& started(hw::SimulatedDevice& d) {
+  if (!d.configure().ok() || !d.activate().ok()) {
+    throw std::invalid_argument("Simulation: the simulated device did not start");
+  }
+  return d;
+}
+
+}  // namespace
+
+Simulation::Simulation(const Config& config)
+    : config_(checked(config)),
+      master_device_(hw::SimulatedDevice::fromSimulation(config_, hw::Side::kMaster)),
+      slave_device_(hw::SimulatedDevice::fromSimulation(config_, hw::Side::kSlave)),
+      master_(tickConfig<MasterTick>(config_), config_.master, started(master_device_)),
+      slave_(tickConfig<SlaveTick>(config_), config_.slave, started(slave_device_)),
+      to_slave_(config_.delay_master_to_slave_ticks, core::MasterToSlave::zeros(config_.master.axes)),
+      to_master_(config_.delay_slave_to_master_ticks, core::SlaveToMaster::zeros(config_.master.axes)),
+      for_slave_(core::MasterToSlave::zeros(config_.master.axes)),
+      for_master_(core::SlaveToMaster::zeros(config_.master.axes)),
+      row_(telemetry::TelemetryRow::zeros(config_.master.axes)) {
+  master_.prepare(master_record_);
+  slave_.prepare(slave_record_);
+}
+
+const telemetry::TelemetryRow& Simulation::step() {
+  // Both sides run tick k on what the peer sent at k - D: taken from the delay lines before
+  // either pushes this tick's sample.
+  for_slave_ = to_slave_.oldest();
+  for_master_ = to_master_.oldest();
+  auto keep = [](const auto&) { return true; };
+  const auto m = master_.tick(tick_, 0, {for_master_, false, 0}, master_record_, keep);
+  const auto s = slave_.tick(tick_, 0, {for_slave_, false, 0}, slave_record_, keep);
+  if (m != MasterTick::Outcome::kContinue || s != SlaveTick::Outcome::kContinue) {
+    const char* why = m != MasterTick::Outcome::kContinue ? master_.deviceError() : slave_.deviceError();
+    throw std::runtime_error(std::string("Simulation: device error: ") + (why ? why : "unknown"));
+  }
+  to_slave_.push(master_record_.outgoing);
+  to_master_.push(slave_record_.outgoing);
+  row_.t_s = static_cast<double>(tick_) * config_.master.control_period_s;
+  MasterPolicy::fillRow(master_record_.reading, master_record_.side, row_);
+  SlavePolicy::fillRow(slave_record_.reading, slave_record_.side, row_);
+  ++tick_;
+  return row_;
+}
+
+}  // namespace teleop::control
