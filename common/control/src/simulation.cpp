@@ -51,10 +51,12 @@ hw::SimulatedDevice& started(hw::SimulatedDevice& d) {
 
 Simulation::Simulation(const Config& config)
     : config_(checked(config)),
-      master_device_(hw::SimulatedDevice::fromSimulation(config_, hw::Side::kMaster)),
-      slave_device_(hw::SimulatedDevice::fromSimulation(config_, hw::Side::kSlave)),
-      master_(tickConfig<MasterTick>(config_), config_.master, started(master_device_)),
-      slave_(tickConfig<SlaveTick>(config_), config_.slave, started(slave_device_)),
+      master_device_(std::make_unique<hw::SimulatedDevice>(
+          hw::SimulatedDevice::fromSimulation(config_, hw::Side::kMaster))),
+      slave_device_(std::make_unique<hw::SimulatedDevice>(
+          hw::SimulatedDevice::fromSimulation(config_, hw::Side::kSlave))),
+      master_(tickConfig<MasterTick>(config_), config_.master, started(*master_device_)),
+      slave_(tickConfig<SlaveTick>(config_), config_.slave, started(*slave_device_)),
       to_slave_(config_.delay_master_to_slave_ticks, core::MasterToSlave::zeros(config_.master.axes)),
       to_master_(config_.delay_slave_to_master_ticks, core::SlaveToMaster::zeros(config_.master.axes)),
       for_slave_(core::MasterToSlave::zeros(config_.master.axes)),

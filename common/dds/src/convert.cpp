@@ -28,12 +28,6 @@ SampleCheck allValues(int axes, const Arrays&... arrays) {
 }
 
 template <class Array>
-void put(const core::AxisVector& v, Array& a) {
-  a.fill(0.0);
-  for (int i = 0; i < v.size(); ++i) a[static_cast<std::size_t>(i)] = v[i];
-}
-
-template <class Array>
 void get(const Array& a, int axes, core::AxisVector& v) {
   for (int i = 0; i < axes; ++i) v[i] = a[static_cast<std::size_t>(i)];
 }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 
 #include "teleop/control/control_tick.hpp"
 #include "teleop/control/side_policy.hpp"
@@ -44,8 +45,9 @@ class Simulation {
 
  private:
   Config config_;
-  hw::SimulatedDevice master_device_;
-  hw::SimulatedDevice slave_device_;
+  // On the heap: the ticks hold references to them, which must survive a move of the run.
+  std::unique_ptr<hw::SimulatedDevice> master_device_;
+  std::unique_ptr<hw::SimulatedDevice> slave_device_;
   MasterTick master_;
   SlaveTick slave_;
   core::DelayLine<core::MasterToSlave> to_slave_;

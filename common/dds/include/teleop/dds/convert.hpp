@@ -42,6 +42,14 @@ bool validCount(const Batch& b) {
   return b.count() >= 1 && b.count() <= kMaxBatchTicks;
 }
 
+/// An axis vector into a wire array of MAX_AXES: the first axes, zeros after them (so nothing
+/// from a previous sample survives in the unused tail).
+template <class Array>
+void put(const core::AxisVector& v, Array& a) {
+  a.fill(0.0);
+  for (int i = 0; i < v.size(); ++i) a[static_cast<std::size_t>(i)] = v[i];
+}
+
 /// Core -> wire. `stamp_ns` is the sender's clock; `session` identifies the sender's run.
 void toWire(const core::MasterToSlave& in, std::int64_t stamp_ns, std::uint32_t session,
             msg::MasterState& out);

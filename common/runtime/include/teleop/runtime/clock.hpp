@@ -3,6 +3,9 @@
 // allocation.
 #pragma once
 
+#include <semaphore.h>
+
+#include <cerrno>
 #include <cstdint>
 #include <ctime>
 
@@ -21,6 +24,14 @@ inline timespec toTimespec(std::int64_t ns) {
   ts.tv_sec = static_cast<time_t>(ns / 1000000000LL);
   ts.tv_nsec = static_cast<long>(ns % 1000000000LL);
   return ts;
+}
+
+/// Waits on `sem` for at most `ns_from_now` on CLOCK_MONOTONIC (sem_clockwait is glibc 2.30+),
+/// so a wall-clock step never lengthens the wait.
+inline void semWaitFor(sem_t* sem, std::int64_t ns_from_now) {
+  timespec deadline = toTimespec(monotonicNs() + ns_from_now);
+  while (sem_clockwait(sem, CLOCK_MONOTONIC, &deadline) != 0 && errno == EINTR) {
+  }
 }
 
 }  // namespace teleop::runtime

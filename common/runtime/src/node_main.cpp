@@ -1,0 +1,56 @@
+// A node process: the config and the DDS profiles are loaded and checked before anything runs,
+// and every exception becomes one line and an exit code (2: bad input, 1: runtime failure).
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "node.hpp"
+#include "teleop/dds/entities.hpp"
+#include "teleop/hw/plugin_loader.hpp"
+#include "teleop/runtime/stop_signal.hpp"
+
+namespace teleop::runtime {
+
+int runNode(const NodeOptions& options) {
+  const char* name = options.side == hw::Side::kMaster ? "master_node" : "slave_node";
+  installStopHandlers();
+  config::SystemConfig cfg;
+  try {
+    std::vector<std::string> overrides = options.overrides;
+    if (options.duration_s > 0.0) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "timing.duration_s=%.17g", options.duration_s);
+      overrides.emplace_back(buf);
+    }
+    cfg = config::loadConfig(options.config_path, overrides);
+    for (const std::string& w : cfg.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    if (options.clock == ClockMode::kLockstep &&
+        (cfg.link_jitter_s > 0.0 || cfg.link_loss_probability > 0.0)) {
+      std::fprintf(stderr,
+                   "warning: %s: link.jitter_s and link.loss_probability apply to real "
+                   "time only; the lock-step run uses the exact delays\n",
+                   cfg.source.c_str());
+    }
+    dds::configureMiddlewareLog();
+    dds::loadProfiles(options.dds_qos.empty() ? defaultDdsQos() : options.dds_qos);
+    dds::loadProfiles(options.dds_profile.empty() ? defaultDdsProfile() : options.dds_profile);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", name, e.what());
+    return kExitBadInput;
+  }
+  try {
+    return options.side == hw::Side::kMaster ? runMaster(options, cfg) : runSlave(options, cfg);
+  } catch (const dds::DdsError& e) {
+    std::fprintf(stderr, "%s: %s\n", name, e.what());
+    return kExitBadInput;
+  } catch (const hw::PluginError& e) {
+    std::fprintf(stderr, "%s: %s\n", name, e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", name, e.what());
+    return kExitRuntimeError;
+  }
+}
+
+}  // namespace teleop::runtime
