@@ -18,6 +18,7 @@ endfunction()
 
 teleop_add_gtest(test_core_blocks SOURCES unit/test_core_blocks.cpp LIBS teleop::core)
 teleop_add_gtest(test_observer SOURCES unit/test_observer.cpp LIBS teleop::core)
+teleop_add_gtest(test_observer_substep SOURCES unit/test_observer_substep.cpp LIBS teleop::core)
 teleop_add_gtest(test_property SOURCES unit/test_property.cpp LIBS teleop::core TIMEOUT 120)
 teleop_add_gtest(test_scenario SOURCES scenario/test_scenario.cpp
   LIBS teleop::core teleop::config TIMEOUT 300)
