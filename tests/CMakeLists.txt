@@ -22,6 +22,8 @@ teleop_add_gtest(test_observer_substep SOURCES unit/test_observer_substep.cpp LI
 teleop_add_gtest(test_property SOURCES unit/test_property.cpp LIBS teleop::core TIMEOUT 120)
 teleop_add_gtest(test_scenario SOURCES scenario/test_scenario.cpp
   LIBS teleop::core teleop::config TIMEOUT 300)
+teleop_add_gtest(test_reference_trace SOURCES scenario/test_reference_trace.cpp
+  LIBS teleop::core teleop::config TIMEOUT 120)
 teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config)
 teleop_add_gtest(test_mcap SOURCES unit/test_mcap.cpp LIBS teleop::mcap)
 
