@@ -24,6 +24,8 @@ teleop_add_gtest(test_scenario SOURCES scenario/test_scenario.cpp
   LIBS teleop::core teleop::config TIMEOUT 300)
 teleop_add_gtest(test_reference_trace SOURCES scenario/test_reference_trace.cpp
   LIBS teleop::core teleop::config TIMEOUT 120)
+teleop_add_gtest(test_mass_mismatch SOURCES scenario/test_mass_mismatch.cpp
+  LIBS teleop::core teleop::config TIMEOUT 120)
 teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config)
 teleop_add_gtest(test_mcap SOURCES unit/test_mcap.cpp LIBS teleop::mcap)
 

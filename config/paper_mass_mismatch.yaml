@@ -1,0 +1,61 @@
+# config/paper.yaml with a master device lighter than its target impedance: plant m_m = 4 kg,
+# target mbar_m = 5 kg (everything else as paper.yaml). In every other shipped config m_m = mbar_m,
+# so the term -(1/mbar_m - 1/m_m) F^_h^d of the slave law (corrected eq. 21) is zero there; here
+# it is +0.05 F^_h^d m/s^2, up to 1 m/s^2 against the 20 N operator. Eq. (18) still makes the
+# master the 5 kg target, and the slave must track it as in paper.yaml. Used by
+# tests/scenario/test_mass_mismatch.cpp.
+axes: 1
+
+timing:
+  control_period_s: 0.001      # controller and plant sample period To = 1 ms
+  observer_substep_s: 1.0e-5   # observer sample period Ti = 10 us (100 sub-steps per period)
+  plant_substep_s: 1.0e-4      # RK4 step of the simulated plants
+  duration_s: 20.0
+
+link:
+  delay_master_to_slave_s: 0.25   # T = 0.25 s each way, 0.5 s round trip
+  delay_slave_to_master_s: 0.25
+  # Real-time runs only: jitter_s (extra delay in [0, jitter_s]), keep_order, loss_probability
+  # and seed; all default to an ideal link (0, true, 0, 1).
+
+master:
+  plant:       { mass_kg: 4.0, damping_Ns_per_m: 1.5, stiffness_N_per_m: 1.0 }   # m_m = 4 kg
+  impedance:   { mass_kg: 5.0, damping_Ns_per_m: 50.0, stiffness_N_per_m: 125.0 }  # mbar_m = 5 kg
+  observer:
+    mode: paper                # paper | improved (see README "Observer modes")
+    lambda1_m_per_s: 10.0
+    lambda2_m_per_s2: 20.0
+    w1_rad_per_s: 628.0
+    w2_rad_per_s: 30.0
+    initial_position_m: 0.1    # x^ = [0.1, 0] to show convergence
+    initial_velocity_m_per_s: 0.0
+  initial_position_m: 0.0      # the plant starts at rest at 0
+  initial_velocity_m_per_s: 0.0
+  human:                       # 20 N sine, 2/3 rad/s, phase -pi/4
+    profile: sine
+    amplitude_N: 20.0
+    frequency_rad_per_s: 0.6666666666666666
+    phase_rad: -0.7853981633974483
+
+slave:
+  plant:       { mass_kg: 5.0, damping_Ns_per_m: 1.5, stiffness_N_per_m: 1.0 }
+  impedance:   { mass_kg: 5.0, damping_Ns_per_m: 50.0, stiffness_N_per_m: 125.0 }
+  observer:
+    mode: paper
+    lambda1_m_per_s: 10.0
+    lambda2_m_per_s2: 20.0
+    w1_rad_per_s: 628.0
+    w2_rad_per_s: 30.0
+    initial_position_m: 0.1
+    initial_velocity_m_per_s: 0.0
+  initial_position_m: 0.0
+  initial_velocity_m_per_s: 0.0
+  controller:
+    gain_Kg: 50.0
+    boundary_layer_eps: 0.05   # > Kg*Ts/2 = 0.025: smooth inside the layer
+    sigma: 1                   # +1 passive (default); -1 as printed in eq. (20)
+  environment:                 # a spring wall at 0.1 m, Ke = 150 N/m
+    type: spring_wall
+    wall_position_m: 0.1
+    stiffness_N_per_m: 150.0
+    damping_Ns_per_m: 0.0
