@@ -397,3 +397,45 @@ TEST(SensorEffects, QuantisationAndNoiseDegradeTheEstimatesBoundedly) {
     EXPECT_GT(rms(r, r.fe_hat, r.fe), 2.0 * ideal_fe) << c.device << " " << c.mode;
   }
 }
+
+namespace {
+
+/// First row at which `v` is non-zero (the size if none).
+std::size_t firstNonZero(const std::vector<double>& v) {
+  return static_cast<std::size_t>(
+      std::find_if(v.begin(), v.end(), [](double x) { return x != 0.0; }) - v.begin());
+}
+
+// Unequal delays (250 ms forward, 200 ms back), so a swap of the two is seen too.
+const std::vector<std::string> kUnequalDelays = {"link.delay_slave_to_master_s=0.2"};
+
+}  // namespace
+
+TEST(Delays, TheSlaveActsExactlyTheForwardDelayAfterTheMasterMoves) {
+  // Everything starts exactly at rest (observers on the plants, sgn(0) = 0, no force) until a
+  // step of the operator's force: the slave's command stays exactly 0 until the master's first
+  // non-zero estimate (sent in the tick its plant is first seen moved) has crossed the link.
+  // A delay line one tick short passes every bound above; here it is off by one.
+  auto o = kUnequalDelays;
+  o.insert(o.end(), {"master.observer.initial_position_m=0", "slave.observer.initial_position_m=0",
+                     "master.human={profile: step, time_s: 1.0, before_N: 0.0, after_N: 10.0}"});
+  const Trace r = simulate(o, 2.0);
+  ASSERT_EQ(r.delay_ticks, 250U);
+  const std::size_t moved = firstNonZero(r.xm);
+  ASSERT_GT(moved, r.index(0.9));  // at rest before the step
+  ASSERT_LT(moved, r.index(1.1));
+  EXPECT_EQ(firstNonZero(r.um), moved);  // the master reacts in the same tick
+  EXPECT_EQ(firstNonZero(r.us), moved + 250U);
+}
+
+TEST(Delays, TheMasterHearsTheSlaveExactlyTheBackwardDelayLater) {
+  // The master at rest with an exact observer and no operator force; the slave's observer
+  // starts 0.1 m off, so its force estimate is non-zero from tick 0. The master's command,
+  // eq. (18), stays exactly 0 until that estimate arrives 200 ticks later.
+  auto o = kUnequalDelays;
+  o.insert(o.end(), {"master.observer.initial_position_m=0",
+                     "master.human={profile: constant, force_N: 0.0}"});
+  const Trace r = simulate(o, 1.0);
+  ASSERT_NE(r.fe_hat[0], 0.0);
+  EXPECT_EQ(firstNonZero(r.um), 200U);
+}
