@@ -18,9 +18,14 @@ endfunction()
 
 teleop_add_gtest(test_core_blocks SOURCES unit/test_core_blocks.cpp LIBS teleop::core)
 teleop_add_gtest(test_observer SOURCES unit/test_observer.cpp LIBS teleop::core)
+teleop_add_gtest(test_observer_substep SOURCES unit/test_observer_substep.cpp LIBS teleop::core)
 teleop_add_gtest(test_property SOURCES unit/test_property.cpp LIBS teleop::control TIMEOUT 120)
 teleop_add_gtest(test_scenario SOURCES scenario/test_scenario.cpp
   LIBS teleop::control teleop::config TIMEOUT 300)
+teleop_add_gtest(test_reference_trace SOURCES scenario/test_reference_trace.cpp
+  LIBS teleop::control teleop::config TIMEOUT 120)
+teleop_add_gtest(test_mass_mismatch SOURCES scenario/test_mass_mismatch.cpp
+  LIBS teleop::control teleop::config TIMEOUT 120)
 teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config teleop::control)
 teleop_add_gtest(test_mcap SOURCES unit/test_mcap.cpp LIBS teleop::mcap)
 
