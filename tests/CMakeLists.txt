@@ -28,6 +28,11 @@ teleop_add_gtest(test_mass_mismatch SOURCES scenario/test_mass_mismatch.cpp
   LIBS teleop::control teleop::config TIMEOUT 120)
 teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config teleop::control)
 teleop_add_gtest(test_mcap SOURCES unit/test_mcap.cpp LIBS teleop::mcap)
+# The node's tick in one process (no DDS): safe modes, joins, bad measurements, throwing drivers,
+# lock-step's reorder buffer (a header of teleop::runtime that needs no middleware).
+teleop_add_gtest(test_supervisor SOURCES unit/test_supervisor.cpp LIBS teleop::control)
+teleop_add_gtest(test_control_tick SOURCES unit/test_control_tick.cpp LIBS teleop::control)
+target_include_directories(test_control_tick PRIVATE ${PROJECT_SOURCE_DIR}/common/runtime/include)
 
 # teleop::mcap files checked by the MCAP reference TypeScript reader (tests/mcap/validate.mjs,
 # npm packages installed by tests/mcap/install.sh): each compression built, and a truncated copy
@@ -61,7 +66,6 @@ add_dependencies(test_devices teleop_test_plugin teleop_test_plugin_wrong_abi
 if(TELEOP_BUILD_DDS)
   # Header-only DDS-free parts of teleop::dds: no Fast DDS headers are compiled here.
   teleop_add_gtest(test_delay_injector SOURCES unit/test_delay_injector.cpp)
-  teleop_add_gtest(test_supervisor SOURCES unit/test_supervisor.cpp LIBS teleop::control)
   teleop_add_gtest(test_no_alloc SOURCES unit/test_no_alloc.cpp LIBS teleop::control teleop::dds)
   teleop_add_gtest(test_convert SOURCES unit/test_convert.cpp LIBS teleop::dds)
   target_include_directories(test_delay_injector PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include)

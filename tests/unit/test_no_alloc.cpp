@@ -14,6 +14,7 @@
 #include "teleop/dds/convert.hpp"
 #include "teleop/dds/delay_injector.hpp"
 #include "teleop/dds/spsc_queue.hpp"
+#include "teleop/control/control_tick.hpp"
 #include "teleop/hw/simulated_device.hpp"
 
 namespace {
@@ -30,6 +31,7 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace tc = teleop::core;
+namespace tcl = teleop::control;
 namespace th = teleop::hw;
 
 namespace {
@@ -54,22 +56,55 @@ teleop::config::SystemConfig paper(const std::string& mode) {
                                      "master.command_limit_N=10", "slave.command_limit_N=50"});
 }
 
+/// Fails its reads over [fail_from, fail_to) (a read error with a static message), as a
+/// driver whose bus drops out for a moment.
+class FlakyDevice final : public th::Device {
+ public:
+  FlakyDevice(th::Device& inner, std::uint64_t fail_from, std::uint64_t fail_to)
+      : inner_(inner), from_(fail_from), to_(fail_to) {}
+  int axes() const override { return inner_.axes(); }
+  th::Result configure() override { return inner_.configure(); }
+  th::Result activate() override { return inner_.activate(); }
+  th::Result deactivate() override { return inner_.deactivate(); }
+  th::Result read(double t, double dt, th::Reading& out) override {
+    const th::Result r = inner_.read(t, dt, out);
+    const std::uint64_t n = reads_++;
+    return n >= from_ && n < to_ ? th::Result::error("bus dropout") : r;
+  }
+  th::Result write(double t, double dt, const tc::AxisVector& u) override {
+    return inner_.write(t, dt, u);
+  }
+  std::uint64_t saturationCount() const override { return inner_.saturationCount(); }
+
+ private:
+  th::Device& inner_;
+  std::uint64_t from_, to_, reads_ = 0;
+};
+
 }  // namespace
 
 class NoAllocation : public ::testing::TestWithParam<std::string> {};
 
+// The node's tick itself (control::ControlTick, supervised as in real time) on both sides, with
+// what the node does around it: the outgoing state to the wire and into the I/O queue, the
+// peer's sample through the delay injector and back from the wire. The link is cut for 0.3 s
+// and the slave's device fails for 20 ticks, so safe mode, its hold, the re-engagement blend
+// and the gap restart all run under the counter.
 TEST_P(NoAllocation, NodeTickWork) {
   const auto cfg = paper(GetParam());
-  tc::MasterSide master(cfg.master);
-  tc::SlaveSide slave(cfg.slave);
   th::SimulatedDevice md(th::SimulatedDevice::fromSystem(cfg, th::Side::kMaster));
-  th::SimulatedDevice sd(th::SimulatedDevice::fromSystem(cfg, th::Side::kSlave));
+  th::SimulatedDevice sd_inner(th::SimulatedDevice::fromSystem(cfg, th::Side::kSlave));
+  FlakyDevice sd(sd_inner, 2000, 2020);
   ASSERT_TRUE(md.configure().ok() && md.activate().ok());
   ASSERT_TRUE(sd.configure().ok() && sd.activate().ok());
-  th::Reading mr;
-  th::Reading sr;
-  tc::MasterSide::Result mo;
-  tc::SlaveSide::Result so;
+  using MasterTick = tcl::ControlTick<tcl::MasterPolicy>;
+  using SlaveTick = tcl::ControlTick<tcl::SlavePolicy>;
+  MasterTick master(MasterTick::fromSystem(cfg, true, false), cfg.master, md);
+  SlaveTick slave(SlaveTick::fromSystem(cfg, true, false), cfg.slave, sd);
+  MasterTick::Record mr;
+  SlaveTick::Record sr;
+  master.prepare(mr);
+  slave.prepare(sr);
   teleop::msg::MasterState mw;
   teleop::msg::SlaveState sw;
   tc::MasterToSlave m_in = tc::MasterToSlave::zeros(1);
@@ -77,37 +112,42 @@ TEST_P(NoAllocation, NodeTickWork) {
   teleop::dds::SpscQueue<teleop::msg::MasterState> queue(64);
   teleop::dds::DelayInjector<teleop::msg::SlaveState> injector({250000000, 1000000, true, 0.1, 3},
                                                                4096);
-  // Warm up once (first-tick sizing of outputs happens here, outside the measured loop).
-  md.read(0, 1e-3, mr);
-  sd.read(0, 1e-3, sr);
-  master.step(0, mr.position_m, s_in, mo);
-  slave.step(0, sr.position_m, m_in, so);
+  std::uint64_t safe_ticks = 0;
+  auto run = [&](std::uint64_t from, std::uint64_t to) {
+    for (std::uint64_t k = from; k < to; ++k) {
+      const auto stamp = static_cast<std::int64_t>(k) * 1000000;
+      const bool up = k < 1500 || k >= 1800;
+      bool fresh_m = false;
+      injector.release(stamp, [&](const teleop::msg::SlaveState& s, std::int64_t) {
+        teleop::dds::fromWire(s, 1, s_in);
+        fresh_m = up;
+      });
+      const auto mo = master.tick(k, stamp, {s_in, fresh_m, 5U}, mr, [&](const auto& r) {
+        teleop::dds::toWire(r.outgoing, stamp, 1, mw);
+        return queue.push(mw);
+      });
+      const auto so = slave.tick(k, stamp, {m_in, up && k > 0, 3U}, sr, [&](const auto& r) {
+        teleop::dds::toWire(r.outgoing, stamp, 2, sw);
+        return true;
+      });
+      ASSERT_EQ(mo, MasterTick::Outcome::kContinue);
+      ASSERT_EQ(so, SlaveTick::Outcome::kContinue);
+      teleop::msg::MasterState popped;
+      if (queue.pop(popped)) {
+        ASSERT_EQ(teleop::dds::check(popped, 1), teleop::dds::SampleCheck::kOk);
+        teleop::dds::fromWire(popped, 1, m_in);
+      }
+      if (sr.published) injector.arrive(sw, stamp);
+      safe_ticks += sr.mode == tcl::Supervisor::Mode::kSafe ? 1 : 0;
+    }
+  };
+  run(0, 10);  // warm-up: first-tick sizing happens outside the counted ticks
   Counting counting;
-  // A node joining a running peer restarts its observers on its first measurement.
-  master.restartObserversAt(mr.position_m);
-  slave.restartObserversAt(sr.position_m);
-  for (std::uint64_t k = 1; k < 3000; ++k) {
-    const double t = static_cast<double>(k) * 1e-3;
-    md.read(t, 1e-3, mr);
-    sd.read(t, 1e-3, sr);
-    master.step(k, mr.position_m, s_in, mo);
-    slave.step(k, sr.position_m, m_in, so);
-    teleop::dds::toWire(mo.to_slave, static_cast<std::int64_t>(k), 1, mw);
-    teleop::dds::toWire(so.to_master, static_cast<std::int64_t>(k), 2, sw);
-    ASSERT_EQ(teleop::dds::check(mw, 1), teleop::dds::SampleCheck::kOk);
-    queue.push(mw);
-    teleop::msg::MasterState popped;
-    queue.pop(popped);
-    teleop::dds::fromWire(popped, 1, m_in);
-    injector.arrive(sw, static_cast<std::int64_t>(k) * 1000000);
-    injector.release(
-        static_cast<std::int64_t>(k) * 1000000,
-        [&](const teleop::msg::SlaveState& s, std::int64_t) { teleop::dds::fromWire(s, 1, s_in); });
-    md.write(t, 1e-3, mo.command_N);
-    sd.write(t, 1e-3, so.command_N);
-  }
+  run(10, 3000);
   EXPECT_EQ(counting.count(), 0);
-  EXPECT_GT(master.saturations() + slave.saturations(), 0U);  // the limits were exercised
+  EXPECT_GT(safe_ticks, 200U);                                // safe mode ran
+  EXPECT_EQ(slave.deviceErrorTicks(), 20U);                   // and the device-error path
+  EXPECT_GT(master.side().saturations() + slave.side().saturations(), 0U);  // and the limits
 }
 
 TEST_P(NoAllocation, InProcessStep) {
