@@ -17,11 +17,13 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
 include(TeleopWarnings)
+include(TeleopData)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 
+add_subdirectory(common/app)
 add_subdirectory(common/core)
 add_subdirectory(common/config)
 add_subdirectory(common/telemetry)
@@ -50,6 +52,13 @@ endif()
 if(TELEOP_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+
+# Run-time data (teleop::app's dataDir()): the example configs and the Fast DDS profiles, under
+# <prefix>/${CMAKE_INSTALL_DATADIR}/teleop/config (and staged in the build tree the same way).
+file(GLOB _teleop_configs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/*.yaml)
+file(GLOB _teleop_dds_profiles CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/fastdds/*.xml)
+teleop_data(DESTINATION config FILES ${_teleop_configs})
+teleop_data(DESTINATION config/fastdds FILES ${_teleop_dds_profiles})
 
 # Install/export: others link the core library as teleop::core after find_package(teleop).
 include(CMakePackageConfigHelpers)

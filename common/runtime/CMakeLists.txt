@@ -3,7 +3,5 @@ add_library(teleop_runtime src/node.cpp src/cli.cpp src/paths.cpp src/supervisor
 add_library(teleop::runtime ALIAS teleop_runtime)
 target_include_directories(teleop_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(teleop_runtime
-  PUBLIC teleop::hw
+  PUBLIC teleop::hw teleop::app
   PRIVATE teleop::dds teleop::config teleop::telemetry CLI11::CLI11 Threads::Threads teleop_warnings)
-target_compile_definitions(teleop_runtime PRIVATE
-  TELEOP_DDS_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config/fastdds")

@@ -7,13 +7,17 @@
 #include <string>
 #include <vector>
 
+#include "teleop/app/cli.hpp"
+#include "teleop/app/exit_codes.hpp"
 #include "teleop/config/config.hpp"
 #include "teleop/core/simulation.hpp"
 #include "teleop/telemetry/csv.hpp"
 
 namespace {
 
-constexpr int kExitBadInput = 2;
+using teleop::app::kExitBadInput;
+using teleop::app::kExitOk;
+using teleop::app::kExitRuntimeError;
 
 bool finiteRow(const teleop::core::TelemetryRow& r) {
   for (const auto* v : {&r.xm, &r.xm_hat, &r.vm, &r.vm_hat, &r.xs, &r.xs_hat, &r.vs, &r.vs_hat,
@@ -34,33 +38,20 @@ int main(int argc, char** argv) {
   double duration_s = -1.0;
   std::vector<std::string> overrides;
   bool quiet = false;
-  app.add_option("--config", config_path, "YAML configuration (e.g. config/paper.yaml)")
-      ->required();
-  app.add_option("--csv", csv_path, "write one row per control tick to this CSV file")->required();
-  app.add_option("--duration", duration_s, "run length in seconds (default: timing.duration_s)");
-  app.add_option("--set", overrides, "override a config key: key.path=value (repeatable)");
-  app.add_flag("--quiet", quiet, "no progress on stderr");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "teleop_sim: %s (see --help)\n", e.what());
-    return kExitBadInput;
-  }
+  teleop::app::addConfig(app, config_path);
+  teleop::app::addCsv(app, csv_path, "write one row per control tick to this CSV file")->required();
+  teleop::app::addDuration(app, duration_s, "run length in seconds (default: timing.duration_s)");
+  teleop::app::addOverrides(app, overrides);
+  teleop::app::addQuiet(app, quiet, "no progress on stderr");
+  if (const auto rc = teleop::app::parse(app, argc, argv, "teleop_sim")) return *rc;
 
   try {
-    if (duration_s >= 0.0) {
-      if (!std::isfinite(duration_s) || duration_s <= 0.0) {
-        std::fprintf(stderr, "teleop_sim: --duration must be a positive number of seconds\n");
-        return kExitBadInput;
-      }
-      overrides.push_back("timing.duration_s=" + std::to_string(duration_s));
-    } else if (app.count("--duration") != 0) {
-      std::fprintf(stderr, "teleop_sim: --duration must be a positive number of seconds\n");
-      return kExitBadInput;
+    // Validated by addDuration (positive seconds); applied as the config key it overrides,
+    // printed with every digit (std::to_string would round 1e-7 s to zero).
+    if (duration_s > 0.0) {
+      char text[64];
+      std::snprintf(text, sizeof text, "timing.duration_s=%.17g", duration_s);
+      overrides.emplace_back(text);
     }
     const teleop::config::SystemConfig cfg = teleop::config::loadConfig(config_path, overrides);
     for (const std::string& w : cfg.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
@@ -89,7 +80,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "teleop_sim: wrote %llu rows to %s\n",
                    static_cast<unsigned long long>(ticks), csv_path.c_str());
     }
-    return finite ? 0 : 1;
+    return finite ? kExitOk : kExitRuntimeError;
   } catch (const teleop::config::ConfigError& e) {
     std::fprintf(stderr, "teleop_sim: %s\n", e.what());
     return kExitBadInput;

@@ -1,28 +1,13 @@
-// The node command line, shared by master_node and slave_node.
+// The node command line, shared by master_node and slave_node; the options every executable
+// has are teleop::app's (teleop/app/cli.hpp), the node-only ones are here.
 #include <CLI/CLI.hpp>
 
-#include <cstdio>
 #include <string>
 
+#include "teleop/app/cli.hpp"
 #include "teleop/runtime/node.hpp"
 
 namespace teleop::runtime {
-namespace {
-
-/// CLI11's PositiveNumber prints its whole double range in the message; this says what it means.
-const CLI::Validator kPositiveSeconds(
-    [](const std::string& text) -> std::string {
-      try {
-        std::size_t used = 0;
-        const double v = std::stod(text, &used);
-        if (used == text.size() && v > 0.0 && v < 1e9) return {};
-      } catch (const std::exception&) {
-      }
-      return "expected a positive number of seconds, got '" + text + "'";
-    },
-    "SECONDS");
-
-}  // namespace
 
 int nodeMain(hw::Side side, int argc, char** argv) {
   const char* name = side == hw::Side::kMaster ? "master_node" : "slave_node";
@@ -32,43 +17,32 @@ int nodeMain(hw::Side side, int argc, char** argv) {
   NodeOptions o;
   o.side = side;
   std::string clock = "realtime";
-  app.add_option("--config", o.config_path, "YAML configuration (e.g. config/paper.yaml)")
-      ->required();
+  app::addConfig(app, o.config_path);
   app.add_option("--clock", clock,
                  "realtime (1 kHz on CLOCK_MONOTONIC) or lockstep (simulated "
                  "time, deterministic)")
       ->check(CLI::IsMember({"realtime", "lockstep"}));
-  app.add_option("--duration", o.duration_s, "run length in seconds (default: timing.duration_s)")
-      ->check(kPositiveSeconds);
-  app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
-  app.add_option("--dds-profile", o.dds_profile,
-                 "Fast DDS transport/participant XML (default: config/fastdds/loopback.xml; "
-                 "two hosts: a copy of lan.xml)");
-  app.add_option("--dds-qos", o.dds_qos,
-                 "Fast DDS QoS XML, writer/reader profiles (default: config/fastdds/qos.xml)");
-  app.add_option("--participant-profile", o.participant_profile,
-                 "participant profile name in that file");
-  app.add_option("--csv", o.csv_path, "write this node's telemetry (teleop_sim's columns)");
-  app.add_option("--set", o.overrides, "override a config key: key.path=value (repeatable)");
+  app::addDuration(app, o.duration_s, "run length in seconds (default: timing.duration_s)");
+  app::addDomain(app, o.domain);
+  app::addDdsProfile(app, o.dds_profile,
+                     "Fast DDS transport/participant XML (default: loopback.xml in the data "
+                     "directory, share/teleop/config/fastdds; two hosts: a copy of lan.xml)");
+  app::addDdsQos(app, o.dds_qos,
+                 "Fast DDS QoS XML, writer/reader profiles (default: qos.xml beside "
+                 "loopback.xml)");
+  app::addParticipantProfile(app, o.participant_profile, "participant profile name in that file");
+  app::addCsv(app, o.csv_path, "write this node's telemetry (teleop_sim's columns)");
+  app::addOverrides(app, o.overrides);
   app.add_option("--peer-timeout", o.peer_timeout_s, "seconds to wait for the peer")
-      ->check(kPositiveSeconds);
+      ->check(app::positiveSeconds());
   app.add_option("--rt-priority", o.rt_priority,
                  "SCHED_FIFO priority (1-99) and mlockall; a warning if not permitted")
       ->check(CLI::Range(0, 99));
-  app.add_flag("--quiet", o.quiet, "no live status line");
+  app::addQuiet(app, o.quiet);
   app.add_flag("--wait-for-recorder", o.wait_for_recorder,
                "start only once a recorder (teleop_record) also reads this node's state and "
                "telemetry, so the recording holds tick 0 on (bounded by --peer-timeout)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "%s: %s (see --help)\n", name, e.what());
-    return kExitBadInput;
-  }
+  if (const auto rc = app::parse(app, argc, argv, name)) return *rc;
   o.clock = clock == "lockstep" ? ClockMode::kLockstep : ClockMode::kRealtime;
   return runNode(o);
 }

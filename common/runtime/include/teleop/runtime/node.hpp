@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "teleop/app/exit_codes.hpp"
 #include "teleop/hw/side.hpp"
 
 namespace teleop::runtime {
@@ -19,12 +20,11 @@ enum class ClockMode {
   kLockstep,
 };
 
-/// Exit codes of the node executables.
-enum ExitCode : int {
-  kExitOk = 0,
-  kExitRuntimeError = 1,  ///< a failure while running (no peer, lost peer, device error)
-  kExitBadInput = 2,      ///< command line, config or DDS profile problem
-};
+/// Exit codes of the node executables: the project's (teleop/app/exit_codes.hpp). Runtime
+/// error: no peer, lost peer, device error; bad input: command line, config or DDS profile.
+using app::kExitBadInput;
+using app::kExitOk;
+using app::kExitRuntimeError;
 
 struct NodeOptions {
   hw::Side side = hw::Side::kMaster;
@@ -45,13 +45,14 @@ struct NodeOptions {
 };
 
 /// Runs one node to completion (duration reached, or SIGINT/SIGTERM). Prints errors as one
-/// line on stderr and a summary at exit; returns an ExitCode.
+/// line on stderr and a summary at exit; returns an exit code (kExit*).
 int runNode(const NodeOptions& options);
 
 /// Parses the command line (CLI11) and runs the node: the whole of a node's main().
 int nodeMain(hw::Side side, int argc, char** argv);
 
-/// The files used when --dds-profile / --dds-qos are not given.
+/// The files used when --dds-profile / --dds-qos are not given: loopback.xml and qos.xml in the
+/// data directory (teleop::app::dataDir(): <prefix>/share/teleop/config/fastdds when installed).
 std::string defaultDdsProfile();
 std::string defaultDdsQos();
 
