@@ -12,11 +12,11 @@ add_custom_command(
   COMMENT "embedding teleop.idl into teleop_record"
   VERBATIM)
 
-add_executable(teleop_record main.cpp recorder.cpp inspect.cpp ${_idl_header})
+add_executable(teleop_record main.cpp recorder.cpp recorder_topic.hpp inspect.cpp ${_idl_header})
 target_include_directories(teleop_record PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(teleop_record PRIVATE teleop::dds teleop::idl teleop::mcap teleop::telemetry
-  teleop::runtime teleop::core CLI11::CLI11 Threads::Threads teleop_warnings)
-target_compile_definitions(teleop_record PRIVATE
-  TELEOP_DDS_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config/fastdds"
-  TELEOP_RECORD_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  teleop::runtime teleop::core teleop::app Threads::Threads teleop_warnings)
+# Its default participant profile, found at run time in the data directory beside the DDS
+# profiles (teleop::app's dataDir()).
+teleop_data(DESTINATION config/fastdds FILES ${CMAKE_CURRENT_SOURCE_DIR}/recorder_loopback.xml)
 install(TARGETS teleop_record RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

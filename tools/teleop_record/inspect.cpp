@@ -18,6 +18,7 @@
 #include "record.hpp"
 #include "teleop.h"
 #include "teleop/core/simulation.hpp"
+#include "teleop/dds/topics.hpp"
 #include "teleop/mcap/reader.hpp"
 #include "teleop/telemetry/csv.hpp"
 #include "teleopPubSubTypes.h"
@@ -256,9 +257,9 @@ int runExport(const std::string& path, const std::string& csv_path, double perio
   try {
     mcap::Reader r(path);
     Stream streams[2];
-    streams[0].topic = kMasterTelemetry;
+    streams[0].topic = dds::topics::kMasterTelemetry;
     streams[0].node = "master";
-    streams[1].topic = kSlaveTelemetry;
+    streams[1].topic = dds::topics::kSlaveTelemetry;
     streams[1].node = "slave";
     for (Stream& s : streams) s.channel = telemetryChannel(r, s.topic);
 

@@ -7,11 +7,14 @@
 #include <string>
 
 #include "record.hpp"
+#include "teleop/app/cli.hpp"
 #include "teleop/mcap/format.hpp"
 
 namespace {
 
 using teleop::record::kExitBadInput;
+using teleop::record::kExitRuntimeError;
+namespace app = teleop::app;
 
 int run(int argc, char** argv) {
   CLI::App app{
@@ -27,23 +30,24 @@ int run(int argc, char** argv) {
   teleop::record::RecordOptions o;
   std::string compression = "none";
   app.add_option("--out", o.out_path, "MCAP file to write (truncated if it exists)");
-  app.add_option("--duration", o.duration_s, "stop after this many seconds (default: no limit)")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
-  app.add_option("--dds-profile", o.dds_profile,
-                 "Fast DDS transport/participant XML (default: tools/teleop_record/"
-                 "recorder_loopback.xml, loopback.xml's transport with 100 ms announcements)");
-  app.add_option("--dds-qos", o.dds_qos,
-                 "Fast DDS QoS XML with the *_reader profiles (default: config/fastdds/qos.xml)");
-  app.add_option("--participant-profile", o.participant_profile,
-                 "participant profile name in that file (default: teleop_record_participant "
-                 "in the default file, teleop_participant in another)");
+  app::addDuration(app, o.duration_s, "stop after this many seconds (default: no limit)");
+  app::addDomain(app, o.domain);
+  app::addDdsProfile(app, o.dds_profile,
+                     "Fast DDS transport/participant XML (default: recorder_loopback.xml in the "
+                     "data directory, share/teleop/config/fastdds: loopback.xml's transport with "
+                     "100 ms announcements)");
+  app::addDdsQos(app, o.dds_qos,
+                 "Fast DDS QoS XML with the *_reader profiles (default: qos.xml beside it)");
+  app::addParticipantProfile(app, o.participant_profile,
+                             "participant profile name in that file (default: "
+                             "teleop_record_participant in the default file, teleop_participant "
+                             "in another)");
   app.add_option("--compression", compression, "chunk compression")
       ->check(CLI::IsMember({"none", "zstd", "lz4"}));
   app.add_option("--flush-interval", o.flush_interval_s,
                  "write the open chunk out at least this often, in seconds (default 1)")
-      ->check(CLI::PositiveNumber);
-  app.add_flag("--quiet", o.quiet, "no live status line");
+      ->check(app::positiveSeconds());
+  app::addQuiet(app, o.quiet);
 
   std::string in_path;
   std::string csv_path;
@@ -51,23 +55,14 @@ int run(int argc, char** argv) {
   CLI::App* exp = app.add_subcommand(
       "export", "write the merged per-tick CSV (teleop_sim's columns) from the nodes' telemetry");
   exp->add_option("file", in_path, "recording (complete or recovered)")->required();
-  exp->add_option("--csv", csv_path, "CSV file to write")->required();
+  app::addCsv(*exp, csv_path, "CSV file to write")->required();
   exp->add_option("--period", period_s,
                   "control period in seconds (default: from the telemetry stamps)")
-      ->check(CLI::PositiveNumber);
+      ->check(app::positiveSeconds());
   CLI::App* info = app.add_subcommand("info", "topics, counts, time range, complete or recovered");
   info->add_option("file", in_path, "recording")->required();
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "teleop_record: %s (see --help)\n", e.what());
-    return kExitBadInput;
-  }
+  if (const auto rc = app::parse(app, argc, argv, "teleop_record")) return *rc;
 
   if (exp->parsed()) return teleop::record::runExport(in_path, csv_path, period_s);
   if (info->parsed()) return teleop::record::runInfo(in_path);
@@ -91,5 +86,5 @@ int main(int argc, char** argv) {
   } catch (...) {
     std::fprintf(stderr, "teleop_record: unexpected error\n");
   }
-  return teleop::record::kExitFailure;
+  return kExitRuntimeError;
 }

@@ -5,42 +5,29 @@
 #include <cstdint>
 #include <string>
 
+#include "teleop/app/exit_codes.hpp"
 #include "teleop/mcap/format.hpp"
 
 namespace teleop::record {
 
-/// Exit codes of teleop_record.
-enum ExitCode : int {
-  kExitOk = 0,
-  /// Recording: a node-reported count does not match what was recorded (loss), or a runtime
-  /// failure (I/O error while writing).
-  kExitFailure = 1,
-  /// Command line, DDS profile, output file; for info/export: a missing, non-MCAP or unreadable
-  /// recording, or one without what the command needs.
-  kExitBadInput = 2,
-};
-
-/// The per-tick topics and the status topics, in channel order.
-inline constexpr const char* kMasterState = "teleop/master_state";
-inline constexpr const char* kSlaveState = "teleop/slave_state";
-inline constexpr const char* kMasterTelemetry = "teleop/master_telemetry";
-inline constexpr const char* kSlaveTelemetry = "teleop/slave_telemetry";
-inline constexpr const char* kMasterStatus = "teleop/master_status";
-inline constexpr const char* kSlaveStatus = "teleop/slave_status";
-/// Lock-step's topics: batches, recorded tick by tick on the four per-tick topics' channels.
-inline constexpr const char* kMasterStateBatch = "teleop/master_state_batch";
-inline constexpr const char* kSlaveStateBatch = "teleop/slave_state_batch";
-inline constexpr const char* kMasterTelemetryBatch = "teleop/master_telemetry_batch";
-inline constexpr const char* kSlaveTelemetryBatch = "teleop/slave_telemetry_batch";
+/// Exit codes: the project's (teleop/app/exit_codes.hpp). For teleop_record, a runtime error
+/// is also a failed loss check (a node-reported count does not match what was recorded) or an
+/// I/O error while writing; bad input is the command line, a DDS profile, the output file, or
+/// for info/export a missing, non-MCAP or unreadable recording, or one without what the
+/// command needs. The topic and QoS profile names are teleop/dds/topics.hpp's.
+using app::kExitBadInput;
+using app::kExitOk;
+using app::kExitRuntimeError;
 
 struct RecordOptions {
   std::string out_path;
   double duration_s = -1.0;  ///< <= 0: no limit
   std::uint32_t domain = 0;
-  /// Empty: tools/teleop_record/recorder_loopback.xml (loopback.xml's transport, frequent
-  /// discovery announcements, larger socket buffers).
+  /// Empty: recorder_loopback.xml in the data directory (teleop/app/data_dir.hpp; in the
+  /// source tree beside this file): loopback.xml's transport, frequent discovery
+  /// announcements, larger socket buffers.
   std::string dds_profile;
-  std::string dds_qos;  ///< empty: config/fastdds/qos.xml
+  std::string dds_qos;  ///< empty: qos.xml in the data directory
   /// Empty: "teleop_record_participant" with the default profile, else "teleop_participant".
   std::string participant_profile;
   mcap::Compression compression = mcap::Compression::None;
@@ -57,7 +44,7 @@ struct RecordOptions {
 };
 
 /// Records until SIGINT/SIGTERM, --duration, or until both nodes published a finished Status
-/// and every sample they counted has been recorded. Prints the loss check; returns an ExitCode.
+/// and every sample they counted has been recorded. Prints the loss check; returns an exit code.
 int runRecorder(const RecordOptions& options);
 
 /// `teleop_record info FILE`: topics, types, counts, time range, complete or recovered.

@@ -1,34 +1,29 @@
-// The recorder: one DataReader per teleop topic; each listener only stamps the receive time and
-// copies the sample into its topic's SPSC queue. One writer thread pops the queues, serializes
-// each sample with its PubSubType exactly as on the wire (CDR with the encapsulation header) and
-// appends it to the MCAP file, writing a chunk out at least every flush interval.
-#include <fastdds/rtps/common/SerializedPayload.h>
-
+// The recorder: one Topic per teleop topic (recorder_topic.hpp: the listeners and their queues),
+// one writer thread that pops the queues and appends each sample to the MCAP file, writing a
+// chunk out at least every flush interval; then the loss check against the nodes' counts.
 #include <sys/stat.h>
 
 #include <array>
 #include <atomic>
 #include <chrono>
 #include <cinttypes>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
-#include <ctime>
-#include <functional>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <thread>
-#include <type_traits>
 #include <vector>
 
 #include "record.hpp"
+#include "recorder_topic.hpp"
 #include "teleop.h"
-#include "teleop/dds/convert.hpp"
+#include "teleop/app/data_dir.hpp"
 #include "teleop/dds/entities.hpp"
 #include "teleop/dds/shutdown_watchdog.hpp"
-#include "teleop/dds/spsc_queue.hpp"
+#include "teleop/dds/topics.hpp"
 #include "teleop/mcap/writer.hpp"
 #include "teleop/runtime/clock.hpp"
 #include "teleop/runtime/stop_signal.hpp"
@@ -38,49 +33,18 @@
 namespace teleop::record {
 namespace {
 
-namespace fdds = eprosima::fastdds::dds;
-using eprosima::fastrtps::rtps::SerializedPayload_t;
+namespace topics = dds::topics;
+namespace profiles = dds::profiles;
+/// The participant profile of recorder_loopback.xml, the default transport file.
+constexpr const char* kRecorderParticipant = "teleop_record_participant";
 
-/// MCAP log time: the receive time on CLOCK_REALTIME (ns since the Unix epoch).
-std::uint64_t receiveTimeNs() {
-  return static_cast<std::uint64_t>(teleop::runtime::clockNs(CLOCK_REALTIME));
-}
 using teleop::runtime::g_stop;
 using teleop::runtime::installStopHandlers;
 using teleop::runtime::monotonicNs;
 
-std::uint64_t nonNegative(std::int64_t v) { return v < 0 ? 0 : static_cast<std::uint64_t>(v); }
-
 std::string_view idlText() {
   return {reinterpret_cast<const char*>(generated::kIdlBytes), generated::kIdlSize};
 }
-
-const char* reliabilityName(fdds::ReliabilityQosPolicyKind k) {
-  return k == fdds::RELIABLE_RELIABILITY_QOS ? "RELIABLE" : "BEST_EFFORT";
-}
-const char* durabilityName(fdds::DurabilityQosPolicyKind k) {
-  switch (k) {
-    case fdds::VOLATILE_DURABILITY_QOS:
-      return "VOLATILE";
-    case fdds::TRANSIENT_LOCAL_DURABILITY_QOS:
-      return "TRANSIENT_LOCAL";
-    case fdds::TRANSIENT_DURABILITY_QOS:
-      return "TRANSIENT";
-    case fdds::PERSISTENT_DURABILITY_QOS:
-      return "PERSISTENT";
-  }
-  return "UNKNOWN";
-}
-const char* historyName(fdds::HistoryQosPolicyKind k) {
-  return k == fdds::KEEP_ALL_HISTORY_QOS ? "KEEP_ALL" : "KEEP_LAST";
-}
-
-/// What the writer thread keeps per topic (its thread only).
-struct Counts {
-  std::uint64_t messages = 0;
-  std::uint64_t bytes = 0;                            ///< CDR payload bytes
-  std::map<std::uint32_t, std::uint64_t> by_session;  ///< messages per sender session
-};
 
 /// A node's last finished Status (mode STOPPED, finished = true).
 struct NodeFinal {
@@ -88,260 +52,6 @@ struct NodeFinal {
   std::uint32_t session = 0;
   std::uint64_t state_published = 0;
   std::uint64_t telemetry_published = 0;
-};
-
-/// One recorded topic, type-erased for the writer thread.
-class Topic {
- public:
-  Topic(std::string name, std::string profile)
-      : name_(std::move(name)), profile_(std::move(profile)) {}
-  virtual ~Topic() = default;
-  Topic(const Topic&) = delete;
-  Topic& operator=(const Topic&) = delete;
-
-  /// Writer thread: pops, serializes and writes at most `max` samples; returns how many.
-  virtual std::size_t drain(mcap::Writer& writer, std::size_t max) = 0;
-  /// Deletes the DataReader: no callback runs after this returns.
-  virtual void stopReading() = 0;
-  /// The reader's actual QoS, as channel metadata.
-  [[nodiscard]] virtual std::map<std::string, std::string> qosMetadata() const = 0;
-  [[nodiscard]] virtual const char* typeName() const = 0;
-  /// Whether this topic's reader has matched a writer of the participant `peer`.
-  [[nodiscard]] virtual bool matchedParticipant(const dds::ParticipantKey& peer) const = 0;
-  /// Status topics: the participant and session of the last Status received.
-  [[nodiscard]] virtual bool lastSender(dds::ParticipantKey& /*key*/,
-                                        std::uint32_t& /*session*/) const {
-    return false;
-  }
-
-  /// False for a batch topic: its ticks go to the per-tick topic's channel and counts.
-  [[nodiscard]] virtual bool ownChannel() const { return true; }
-  /// Samples dropped as malformed (batch topics: a bad tick count).
-  [[nodiscard]] virtual std::uint64_t malformed() const { return 0; }
-
-  [[nodiscard]] const std::string& name() const { return name_; }
-  [[nodiscard]] const Counts& counts() const { return counts_; }
-  [[nodiscard]] std::uint64_t overflow() const { return overflow_.load(); }
-  void setChannel(std::uint16_t id) { channel_ = id; }
-  [[nodiscard]] std::uint16_t channel() const { return channel_; }
-  /// Writer thread: one message of `session` written on this topic's channel.
-  void noteWritten(std::uint64_t bytes, std::uint32_t session) {
-    ++counts_.messages;
-    counts_.bytes += bytes;
-    ++counts_.by_session[session];
-  }
-
- protected:
-  std::string name_;
-  std::string profile_;
-  std::uint16_t channel_ = 0;
-  Counts counts_;
-  std::atomic<std::uint64_t> overflow_{0};
-};
-
-template <class PubSub>
-class TypedTopic final : public Topic {
- public:
-  using Sample = typename PubSub::type;
-  using OnStatus = std::function<void(const Topic&, const Sample&)>;
-
-  TypedTopic(dds::Participant& participant, const std::string& name, const std::string& profile,
-             std::size_t capacity, OnStatus on_written = {})
-      : Topic(name, profile),
-        queue_(capacity),
-        payload_(type_.m_typeSize),
-        on_written_(std::move(on_written)) {
-    reader_ = std::make_unique<dds::Reader<PubSub>>(
-        participant, name, profile,
-        [this](const Sample& s, const fdds::SampleInfo& info) { onSample(s, info); });
-    // dds::Reader keeps its DataReader to itself; the subscriber finds it by topic name.
-    data_reader_ = participant.subscriber()->lookup_datareader(name);
-    if (data_reader_ == nullptr) throw dds::DdsError("cannot find the reader of '" + name + "'");
-  }
-  ~TypedTopic() override { TypedTopic::stopReading(); }
-  TypedTopic(const TypedTopic&) = delete;
-  TypedTopic& operator=(const TypedTopic&) = delete;
-
-  std::size_t drain(mcap::Writer& writer, std::size_t max) override {
-    std::size_t n = 0;
-    while (n < max && queue_.pop(out_)) {
-      payload_.length = 0;
-      payload_.pos = 0;
-      if (!type_.serialize(&out_.sample, &payload_)) {
-        throw std::runtime_error("cannot serialize a sample of " + name_);
-      }
-      writer.write(channel_, out_.sequence, out_.log_time_ns, out_.publish_time_ns, payload_.data,
-                   payload_.length);
-      noteWritten(payload_.length, out_.sample.session());
-      if (on_written_) on_written_(*this, out_.sample);
-      ++n;
-    }
-    return n;
-  }
-
-  void stopReading() override {
-    reader_.reset();
-    data_reader_ = nullptr;
-  }
-
-  [[nodiscard]] std::map<std::string, std::string> qosMetadata() const override {
-    const fdds::DataReaderQos qos = data_reader_->get_qos();
-    return {
-        {"dds_type", type_.getName()},
-        {"qos_profile", profile_},
-        {"reliability", reliabilityName(qos.reliability().kind)},
-        {"durability", durabilityName(qos.durability().kind)},
-        {"history", historyName(qos.history().kind)},
-        {"history_depth", std::to_string(qos.history().depth)},
-        {"max_samples", std::to_string(qos.resource_limits().max_samples)},
-    };
-  }
-  [[nodiscard]] const char* typeName() const override { return type_.getName(); }
-  [[nodiscard]] bool matchedParticipant(const dds::ParticipantKey& peer) const override {
-    return reader_ != nullptr && reader_->matchedParticipant(peer);
-  }
-  [[nodiscard]] bool lastSender(dds::ParticipantKey& key, std::uint32_t& session) const override {
-    const std::lock_guard<std::mutex> lock(sender_mutex_);
-    key = sender_key_;
-    session = sender_session_;
-    return sender_known_;
-  }
-
- private:
-  struct Item {
-    Sample sample;
-    std::uint64_t log_time_ns = 0;
-    std::uint64_t publish_time_ns = 0;
-    std::uint32_t sequence = 0;
-  };
-
-  // Middleware thread: stamp, copy, hand over. Nothing else.
-  void onSample(const Sample& s, const fdds::SampleInfo& info) {
-    in_.log_time_ns = receiveTimeNs();
-    if constexpr (std::is_same_v<Sample, msg::Status>) {
-      in_.publish_time_ns = nonNegative(info.source_timestamp.to_ns());  // Status has no stamp
-    } else {
-      in_.publish_time_ns = nonNegative(s.stamp_ns());
-    }
-    in_.sequence = info.sample_identity.sequence_number().low;  // the DDS writer's counter
-    if constexpr (std::is_same_v<Sample, msg::Status>) {
-      const std::lock_guard<std::mutex> lock(sender_mutex_);  // status rate: a few per second
-      sender_key_ = dds::participantOf(info.publication_handle);
-      sender_session_ = s.session();
-      sender_known_ = true;
-    }
-    in_.sample = s;
-    if (!queue_.push(in_)) overflow_.fetch_add(1, std::memory_order_relaxed);
-  }
-
-  PubSub type_;  // serialization on the writer thread (not the instance the participant holds)
-  dds::SpscQueue<Item> queue_;
-  Item in_;   // listener scratch
-  Item out_;  // writer scratch
-  SerializedPayload_t payload_;
-  OnStatus on_written_;
-  std::unique_ptr<dds::Reader<PubSub>> reader_;
-  fdds::DataReader* data_reader_ = nullptr;
-  mutable std::mutex sender_mutex_;
-  dds::ParticipantKey sender_key_{};
-  std::uint32_t sender_session_ = 0;
-  bool sender_known_ = false;
-};
-
-/// A lock-step batch topic (teleop/<side>_state_batch, _telemetry_batch; idl/teleop.idl): each
-/// batch is unpacked and its ticks recorded as MasterState/SlaveState/Telemetry messages on the
-/// per-tick topic's channel, so a recording reads the same whichever clock the nodes ran on.
-/// Per tick: log_time = the batch's receive time, publish_time = the tick's stamp_ns, sequence
-/// = its seq + 1 (low 32 bits; a per-tick writer's first sample is 1 too). A batch with a bad
-/// tick count is dropped and counted (`malformed`).
-/// Unlike the per-tick topics, a full queue makes the listener wait: the reader then stops
-/// acknowledging, the nodes' KEEP_ALL writers wait, and lock-step slows down to what the
-/// recorder can write instead of losing samples (real time cannot wait, lock-step can).
-template <class BatchPubSub, class TickPubSub>
-class BatchTopic final : public Topic {
- public:
-  using Batch = typename BatchPubSub::type;
-
-  BatchTopic(dds::Participant& participant, const std::string& name, const std::string& profile,
-             std::size_t capacity, Topic& ticks_topic)
-      : Topic(name, profile),
-        ticks_topic_(ticks_topic),
-        queue_(capacity),
-        payload_(tick_type_.m_typeSize) {
-    reader_ = std::make_unique<dds::Reader<BatchPubSub>>(
-        participant, name, profile,
-        [this](const Batch& b, const fdds::SampleInfo&) { onBatch(b); });
-  }
-  ~BatchTopic() override { BatchTopic::stopReading(); }
-  BatchTopic(const BatchTopic&) = delete;
-  BatchTopic& operator=(const BatchTopic&) = delete;
-
-  [[nodiscard]] bool ownChannel() const override { return false; }
-
-  std::size_t drain(mcap::Writer& writer, std::size_t max) override {
-    std::size_t n = 0;
-    while (n < max && queue_.pop(out_)) {
-      if (!dds::validCount(out_.batch)) {
-        ++malformed_;
-        continue;
-      }
-      for (std::size_t i = 0; i < out_.batch.count(); ++i) {
-        auto& tick = out_.batch.ticks()[i];
-        payload_.length = 0;
-        payload_.pos = 0;
-        if (!tick_type_.serialize(&tick, &payload_)) {
-          throw std::runtime_error("cannot serialize a tick of " + name_);
-        }
-        writer.write(ticks_topic_.channel(), static_cast<std::uint32_t>(tick.seq() + 1),
-                     out_.log_time_ns, nonNegative(tick.stamp_ns()), payload_.data,
-                     payload_.length);
-        ticks_topic_.noteWritten(payload_.length, tick.session());
-      }
-      ++n;
-    }
-    return n;
-  }
-
-  void stopReading() override {
-    stopping_.store(true);
-    reader_.reset();
-  }
-  [[nodiscard]] std::map<std::string, std::string> qosMetadata() const override { return {}; }
-  [[nodiscard]] const char* typeName() const override { return batch_type_.getName(); }
-  [[nodiscard]] bool matchedParticipant(const dds::ParticipantKey& peer) const override {
-    return reader_ != nullptr && reader_->matchedParticipant(peer);
-  }
-  [[nodiscard]] std::uint64_t malformed() const override { return malformed_; }
-
- private:
-  struct Item {
-    Batch batch;
-    std::uint64_t log_time_ns = 0;
-  };
-
-  // Middleware thread: stamp, copy, hand over; wait while the writer thread catches up.
-  void onBatch(const Batch& b) {
-    in_.log_time_ns = receiveTimeNs();
-    in_.batch = b;
-    while (!queue_.push(in_)) {
-      if (stopping_.load()) {  // the ticks are lost, not the one sample
-        overflow_.fetch_add(dds::validCount(b) ? b.count() : 1U, std::memory_order_relaxed);
-        return;
-      }
-      std::this_thread::sleep_for(std::chrono::microseconds(200));
-    }
-  }
-
-  Topic& ticks_topic_;
-  BatchPubSub batch_type_;
-  TickPubSub tick_type_;
-  dds::SpscQueue<Item> queue_;
-  Item in_;
-  Item out_;
-  SerializedPayload_t payload_;
-  std::uint64_t malformed_ = 0;
-  std::atomic<bool> stopping_{false};
-  std::unique_ptr<dds::Reader<BatchPubSub>> reader_;
 };
 
 const char* modeName(msg::Mode m) {
@@ -371,38 +81,40 @@ class Recorder {
   Recorder(const RecordOptions& o, dds::Participant& participant, mcap::Writer& writer)
       : opt_(o),
         writer_(writer),
-        ready_writer_(participant, "teleop/recorder_status", "status_writer") {
+        ready_writer_(participant, topics::kRecorderStatus, profiles::kStatusWriter) {
     const std::size_t cap = o.queue_capacity;
     auto on_status = [this](const Topic& t, const msg::Status& s) { onStatus(t, s); };
     topics_.push_back(std::make_unique<TypedTopic<msg::MasterStatePubSubType>>(
-        participant, kMasterState, "state_reader", cap));
+        participant, topics::kMasterState, profiles::kStateReader, cap));
     topics_.push_back(std::make_unique<TypedTopic<msg::SlaveStatePubSubType>>(
-        participant, kSlaveState, "state_reader", cap));
+        participant, topics::kSlaveState, profiles::kStateReader, cap));
     topics_.push_back(std::make_unique<TypedTopic<msg::TelemetryPubSubType>>(
-        participant, kMasterTelemetry, "telemetry_reader", cap));
+        participant, topics::kMasterTelemetry, profiles::kTelemetryReader, cap));
     topics_.push_back(std::make_unique<TypedTopic<msg::TelemetryPubSubType>>(
-        participant, kSlaveTelemetry, "telemetry_reader", cap));
+        participant, topics::kSlaveTelemetry, profiles::kTelemetryReader, cap));
     topics_.push_back(std::make_unique<TypedTopic<msg::StatusPubSubType>>(
-        participant, kMasterStatus, "status_reader", 1024, on_status));
+        participant, topics::kMasterStatus, profiles::kStatusReader, 1024, on_status));
     topics_.push_back(std::make_unique<TypedTopic<msg::StatusPubSubType>>(
-        participant, kSlaveStatus, "status_reader", 1024, on_status));
+        participant, topics::kSlaveStatus, profiles::kStatusReader, 1024, on_status));
     // Lock-step's batches of up to 32 ticks, recorded tick by tick on the channels above. A QoS
     // file from before the batch profiles (--dds-qos) still records real-time runs.
     if (batchProfiles(participant)) {
       topics_.push_back(
           std::make_unique<BatchTopic<msg::MasterStateBatchPubSubType, msg::MasterStatePubSubType>>(
-              participant, kMasterStateBatch, "state_batch_reader", kBatchQueue, *topics_[0]));
+              participant, topics::kMasterStateBatch, profiles::kStateBatchReader, kBatchQueue,
+              *topics_[0]));
       topics_.push_back(
           std::make_unique<BatchTopic<msg::SlaveStateBatchPubSubType, msg::SlaveStatePubSubType>>(
-              participant, kSlaveStateBatch, "state_batch_reader", kBatchQueue, *topics_[1]));
+              participant, topics::kSlaveStateBatch, profiles::kStateBatchReader, kBatchQueue,
+              *topics_[1]));
       topics_.push_back(
           std::make_unique<BatchTopic<msg::TelemetryBatchPubSubType, msg::TelemetryPubSubType>>(
-              participant, kMasterTelemetryBatch, "telemetry_batch_reader", kBatchQueue,
-              *topics_[2]));
+              participant, topics::kMasterTelemetryBatch, profiles::kTelemetryBatchReader,
+              kBatchQueue, *topics_[2]));
       topics_.push_back(
           std::make_unique<BatchTopic<msg::TelemetryBatchPubSubType, msg::TelemetryPubSubType>>(
-              participant, kSlaveTelemetryBatch, "telemetry_batch_reader", kBatchQueue,
-              *topics_[3]));
+              participant, topics::kSlaveTelemetryBatch, profiles::kTelemetryBatchReader,
+              kBatchQueue, *topics_[3]));
     } else {
       std::fprintf(stderr,
                    "teleop_record: warning: the QoS profiles have no data_reader "
@@ -421,8 +133,9 @@ class Recorder {
                 .first;
       }
       std::map<std::string, std::string> metadata = t->qosMetadata();
-      if (t->name().find("_status") == std::string::npos) {
-        metadata["lockstep_topic"] = t->name() + "_batch";  // lock-step's ticks come from there
+      if (t->name() != topics::kMasterStatus && t->name() != topics::kSlaveStatus) {
+        // lock-step's ticks come from there
+        metadata["lockstep_topic"] = t->name() + topics::kBatchSuffix;
       }
       t->setChannel(writer_.addChannel(it->second, t->name(), "cdr", metadata));
     }
@@ -500,30 +213,30 @@ class Recorder {
     for (std::size_t role = 0; role < 2; ++role) {
       const NodeFinal& f = finals_[role];
       const char* node = role == 0 ? "master_node" : "slave_node";
-      const char* topics[2] = {role == 0 ? kMasterState : kSlaveState,
-                               role == 0 ? kMasterTelemetry : kSlaveTelemetry};
+      const char* names[2] = {role == 0 ? topics::kMasterState : topics::kSlaveState,
+                              role == 0 ? topics::kMasterTelemetry : topics::kSlaveTelemetry};
       if (!f.seen) {
         std::fprintf(stderr, "teleop_record:   %-24s not checked: no finished Status from %s\n",
-                     topics[0], node);
+                     names[0], node);
         std::fprintf(stderr, "teleop_record:   %-24s not checked: no finished Status from %s\n",
-                     topics[1], node);
+                     names[1], node);
         continue;
       }
       const std::uint64_t expected[2] = {f.state_published, f.telemetry_published};
       for (int k = 0; k < 2; ++k) {
-        const std::uint64_t got = recorded(topics[k], f.session);
+        const std::uint64_t got = recorded(names[k], f.session);
         const bool ok = got == expected[k];
         loss = loss || !ok;
         checked = true;
         std::fprintf(stderr,
                      "teleop_record:   %-24s expected %8" PRIu64 " recorded %8" PRIu64
                      " (session %08x)  %s\n",
-                     topics[k], expected[k], got, f.session, ok ? "ok" : "LOSS");
+                     names[k], expected[k], got, f.session, ok ? "ok" : "LOSS");
       }
     }
     if (loss) {
       std::fprintf(stderr, "teleop_record: loss check FAILED\n");
-      return kExitFailure;
+      return kExitRuntimeError;
     }
     std::fprintf(stderr, checked ? "teleop_record: loss check passed: nothing lost\n"
                                  : "teleop_record: loss check not possible (no finished Status)\n");
@@ -532,11 +245,11 @@ class Recorder {
 
  private:
   static bool batchProfiles(const dds::Participant& participant) {
-    return participant.hasReaderProfile("state_batch_reader") &&
-           participant.hasReaderProfile("telemetry_batch_reader");
+    return participant.hasReaderProfile(profiles::kStateBatchReader) &&
+           participant.hasReaderProfile(profiles::kTelemetryBatchReader);
   }
 
-  static std::size_t roleOf(const Topic& t) { return t.name() == kMasterStatus ? 0 : 1; }
+  static std::size_t roleOf(const Topic& t) { return t.name() == topics::kMasterStatus ? 0 : 1; }
 
   /// For each node whose state and telemetry writers our readers have matched (known from its
   /// Status's sender), says READY for its session on teleop/recorder_status: a node started
@@ -594,8 +307,9 @@ class Recorder {
     if (!finals_[0].seen || !finals_[1].seen) return false;
     for (std::size_t role = 0; role < 2; ++role) {
       const NodeFinal& f = finals_[role];
-      if (recorded(role == 0 ? kMasterState : kSlaveState, f.session) != f.state_published ||
-          recorded(role == 0 ? kMasterTelemetry : kSlaveTelemetry, f.session) !=
+      if (recorded(role == 0 ? topics::kMasterState : topics::kSlaveState, f.session) !=
+              f.state_published ||
+          recorded(role == 0 ? topics::kMasterTelemetry : topics::kSlaveTelemetry, f.session) !=
               f.telemetry_published) {
         return false;
       }
@@ -691,9 +405,9 @@ int runRecorder(const RecordOptions& o) {
   installStopHandlers();
   try {
     dds::configureMiddlewareLog();
-    dds::loadProfiles(o.dds_qos.empty() ? TELEOP_DDS_CONFIG_DIR "/qos.xml" : o.dds_qos);
+    dds::loadProfiles(o.dds_qos.empty() ? app::dataFile(app::kQosProfileFile) : o.dds_qos);
     // Default: loopback.xml's transport, announced every 100 ms (recorder_loopback.xml).
-    dds::loadProfiles(o.dds_profile.empty() ? TELEOP_RECORD_DIR "/recorder_loopback.xml"
+    dds::loadProfiles(o.dds_profile.empty() ? app::dataFile(app::kRecorderProfileFile)
                                             : o.dds_profile);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "teleop_record: %s\n", e.what());
@@ -716,8 +430,8 @@ int runRecorder(const RecordOptions& o) {
   std::unique_ptr<dds::Participant> participant;
   try {
     const std::string profile = !o.participant_profile.empty() ? o.participant_profile
-                                : o.dds_profile.empty()        ? "teleop_record_participant"
-                                                               : "teleop_participant";
+                                : o.dds_profile.empty()        ? kRecorderParticipant
+                                                               : profiles::kParticipant;
     participant = std::make_unique<dds::Participant>(o.domain, profile, "teleop_record");
     recorder = std::make_unique<Recorder>(o, *participant, writer);
   } catch (const std::exception& e) {
@@ -739,7 +453,7 @@ int runRecorder(const RecordOptions& o) {
     writer.close();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "teleop_record: %s\n", e.what());
-    return kExitFailure;
+    return kExitRuntimeError;
   }
   const int rc = recorder->report(fileSize(o.out_path));
   dds::armShutdownWatchdog("teleop_record", rc);  // the file is closed and the result said
