@@ -1,13 +1,13 @@
 # Google Benchmark for the math (teleop::core), with the paper's parameters read from
-# config/paper.yaml through teleop::config. Not a ctest test: run it by hand, e.g.
+# config/paper.yaml (the build tree's staged copy, teleop::app's dataFile()) through
+# teleop::config. Every bench takes its options through teleop::app's CLI and exit codes. Not a ctest test: run it by hand, e.g.
 #   build/benchmarks/bench_core --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 # (see the comment at the top of bench_core.cpp for the callgrind instruction-count mode).
 find_package(benchmark REQUIRED)
 
 add_executable(bench_core bench_core.cpp)
-target_link_libraries(bench_core PRIVATE teleop::core teleop::config benchmark::benchmark
-  teleop_warnings)
-target_compile_definitions(bench_core PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bench_core PRIVATE teleop::core teleop::config teleop::app
+  benchmark::benchmark teleop_warnings)
 
 # bench_loop: wake-up lateness and period jitter of the node's periodic loop, bare and with the
 # node's per-tick work, side by side (see the comment at the top of bench_loop.cpp). Needs only
@@ -16,19 +16,16 @@ find_package(Threads REQUIRED)
 add_executable(bench_loop bench_loop.cpp)
 target_include_directories(bench_loop PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include
   ${PROJECT_SOURCE_DIR}/common/runtime/include)
-target_link_libraries(bench_loop PRIVATE teleop::core teleop::config Threads::Threads
+target_link_libraries(bench_loop PRIVATE teleop::core teleop::config teleop::app Threads::Threads
   teleop_warnings)
-target_compile_definitions(bench_loop PRIVATE TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # bench_link: one-way latency and RTT of the state topic over Fast DDS beside a raw UDP
 # ping-pong in the same run (see the comment at the top of bench_link.cpp).
 if(TELEOP_BUILD_DDS)
   add_executable(bench_link bench_link.cpp)
-  target_link_libraries(bench_link PRIVATE teleop::dds teleop::idl Threads::Threads
+  target_link_libraries(bench_link PRIVATE teleop::dds teleop::idl teleop::app Threads::Threads
     teleop_warnings)
   target_include_directories(bench_link PRIVATE ${PROJECT_SOURCE_DIR}/common/runtime/include)
-  target_compile_definitions(bench_link PRIVATE
-    TELEOP_DDS_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config/fastdds")
 endif()
 
 # bench_record: the messages per second a real teleop_record process sustains without loss
@@ -36,9 +33,7 @@ endif()
 if(TELEOP_BUILD_DDS)
   add_executable(bench_record bench_record.cpp)
   target_link_libraries(bench_record PRIVATE teleop::dds teleop::idl teleop::mcap teleop::runtime
-    Threads::Threads teleop_warnings)
-  target_compile_definitions(bench_record PRIVATE
-    TELEOP_DDS_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config/fastdds"
-    TELEOP_RECORD_BIN="$<TARGET_FILE:teleop_record>")
+    teleop::app Threads::Threads teleop_warnings)
+  target_compile_definitions(bench_record PRIVATE TELEOP_RECORD_BIN="$<TARGET_FILE:teleop_record>")
   add_dependencies(bench_record teleop_record)
 endif()

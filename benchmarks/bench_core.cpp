@@ -49,6 +49,9 @@
 #include <string>
 #include <vector>
 
+#include "teleop/app/cli.hpp"
+#include "teleop/app/data_dir.hpp"
+#include "teleop/app/exit_codes.hpp"
 #include "teleop/config/config.hpp"
 #include "teleop/core/axes.hpp"
 #include "teleop/core/messages.hpp"
@@ -61,8 +64,6 @@ namespace {
 
 namespace core = teleop::core;
 using core::ObserverMode;
-
-constexpr const char* kPaperYaml = TELEOP_SOURCE_DIR "/config/paper.yaml";
 
 /// Untimed periods before measuring (the observers start 0.1 m off and converge well within).
 constexpr std::uint64_t kWarmupPeriods = 2000;
@@ -86,7 +87,8 @@ teleop::config::SystemConfig paperConfig(ObserverMode mode, int axes) {
     overrides.emplace_back("master.observer.mode=improved");
     overrides.emplace_back("slave.observer.mode=improved");
   }
-  return teleop::config::loadConfig(kPaperYaml, overrides);
+  return teleop::config::loadConfig(teleop::app::dataFile(teleop::app::kPaperConfigFile),
+                                    overrides);
 }
 
 /// One axis of the paper run, tick by tick: what each side measured, commanded and sent.
@@ -129,7 +131,7 @@ Recording record(ObserverMode mode) {
   }
   if (r.ticks() <= kReplayStart + kAxisPhaseTicks || kReplayStart < r.delay_m2s + r.delay_s2m) {
     std::fprintf(stderr, "bench_core: the paper run is too short to replay\n");
-    std::exit(EXIT_FAILURE);
+    std::exit(teleop::app::kExitRuntimeError);
   }
   return r;
 }
@@ -320,23 +322,22 @@ __attribute__((noinline)) void countedPeriods(MasterReplay& master, SlaveReplay&
   benchmark::ClobberMemory();
 }
 
+/// `bench_core --count-period paper|improved N [axes]`: parsed with the shared CLI (one line
+/// and exit 2 on a mistake), apart from Google Benchmark's own flags, which it never sees.
 int countPeriods(int argc, char** argv) {
-  if (argc < 4 || argc > 5) {
-    std::fprintf(stderr, "usage: %s --count-period paper|improved N [axes]\n", argv[0]);
-    return EXIT_FAILURE;
-  }
-  const std::string mode_arg = argv[2];
-  if (mode_arg != "paper" && mode_arg != "improved") {
-    std::fprintf(stderr, "bench_core: mode must be paper or improved, got '%s'\n", argv[2]);
-    return EXIT_FAILURE;
-  }
+  CLI::App app{"bench_core --count-period: N master + slave control periods for callgrind"};
+  std::string mode_arg;
+  std::uint64_t n = 0;
+  int axes = 1;
+  app.add_option("--count-period", mode_arg, "observer mode")
+      ->required()
+      ->check(CLI::IsMember({"paper", "improved"}));
+  app.add_option("periods", n, "control periods to count")
+      ->required()
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1000000000}));
+  app.add_option("axes", axes, "axes (default 1)")->check(CLI::Range(1, core::kMaxAxes));
+  if (const auto rc = teleop::app::parse(app, argc, argv, "bench_core")) return *rc;
   const ObserverMode mode = mode_arg == "improved" ? ObserverMode::kImproved : ObserverMode::kPaper;
-  const unsigned long long n = std::strtoull(argv[3], nullptr, 10);
-  const int axes = argc == 5 ? std::atoi(argv[4]) : 1;
-  if (n == 0 || axes < 1 || axes > core::kMaxAxes) {
-    std::fprintf(stderr, "bench_core: N must be >= 1 and axes in [1, %d]\n", core::kMaxAxes);
-    return EXIT_FAILURE;
-  }
   MasterReplay master(mode, axes);
   SlaveReplay slave(mode, axes);
   for (std::uint64_t k = 0; k < kWarmupPeriods; ++k) {
@@ -347,8 +348,9 @@ int countPeriods(int argc, char** argv) {
   std::printf(
       "bench_core: %llu master + slave periods, %s observer, %d axis(es); "
       "Ir per period per axis = total Ir / %llu\n",
-      n, modeName(mode), axes, n * static_cast<unsigned long long>(axes));
-  return EXIT_SUCCESS;
+      static_cast<unsigned long long>(n), modeName(mode), axes,
+      static_cast<unsigned long long>(n) * static_cast<unsigned long long>(axes));
+  return teleop::app::kExitOk;
 }
 
 }  // namespace
@@ -361,12 +363,12 @@ int main(int argc, char** argv) {
     }
     teleop_bench::registerBenchmarks();
     benchmark::Initialize(&argc, argv);
-    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return EXIT_FAILURE;
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return teleop::app::kExitBadInput;
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_core: %s\n", e.what());
-    return EXIT_FAILURE;
+    return teleop::app::kExitRuntimeError;
   }
-  return EXIT_SUCCESS;
+  return teleop::app::kExitOk;
 }

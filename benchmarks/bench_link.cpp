@@ -85,7 +85,11 @@
 
 #include "bench_common.hpp"
 #include "teleop.h"
+#include "teleop/app/cli.hpp"
+#include "teleop/app/data_dir.hpp"
+#include "teleop/app/exit_codes.hpp"
 #include "teleop/dds/entities.hpp"
+#include "teleop/dds/topics.hpp"
 #include "teleop/runtime/clock.hpp"
 #include "teleopPubSubTypes.h"
 
@@ -100,11 +104,13 @@ using teleop::runtime::monotonicNs;
 using teleop::runtime::toTimespec;
 
 namespace msg = teleop::msg;
+namespace app = teleop::app;
+namespace profiles = teleop::dds::profiles;
 namespace fdds = teleop::dds::fdds;
 
-constexpr int kExitOk = 0;
-constexpr int kExitRuntime = 1;
-constexpr int kExitUsage = 2;
+using teleop::app::kExitBadInput;
+using teleop::app::kExitOk;
+using teleop::app::kExitRuntimeError;
 constexpr std::size_t kWarmup = 200;
 constexpr int kMatchTimeoutMs = 10000;
 constexpr std::uint64_t kPreBase = 1ULL << 62;  // seq of the samples sent before measuring
@@ -155,7 +161,7 @@ extern "C" void onWatchdog(int /*signal*/) {
   const char text[] = "bench_link: watchdog: the run took far longer than planned, aborting\n";
   ssize_t ignored = write(STDERR_FILENO, text, sizeof text - 1);
   (void)ignored;
-  _exit(kExitRuntime);
+  _exit(kExitRuntimeError);
 }
 
 std::set<std::string> listDevShm() {
@@ -226,7 +232,7 @@ class Child {
     if (pid_ < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
     if (pid_ == 0) {
       prctl(PR_SET_PDEATHSIG, SIGKILL);
-      if (getppid() != parent) _exit(kExitRuntime);
+      if (getppid() != parent) _exit(kExitRuntimeError);
       close(ctl[1]);
       close(status[0]);
       for (const int fd : parentPipeEnds()) close(fd);
@@ -467,7 +473,7 @@ class UdpLink {
         if (got < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR &&
             errno != ECONNREFUSED) {
           writeLine(status, std::string("E recv: ") + std::strerror(errno));
-          return kExitRuntime;
+          return kExitRuntimeError;
         }
         if (eofNow(ctl)) return kExitOk;
       }
@@ -587,7 +593,7 @@ int ddsEcho(const DdsSetup& setup, int ctl, int status) {
     echoed = count.load();
   } catch (const std::exception& e) {
     writeLine(status, std::string("E ") + e.what());
-    return kExitUsage;
+    return kExitBadInput;
   }
   // Entities are deleted here (RAII), before the line that says so.
   writeLine(status, "D echoed " + std::to_string(echoed) + " write failures " +
@@ -812,21 +818,6 @@ std::string renamedParticipantProfile(const std::string& path, const std::string
   return text;
 }
 
-void usage() {
-  std::fprintf(stderr,
-               "usage: bench_link [--seconds S (10)] [--rate HZ (1000)] [--profile FILE]\n"
-               "                  [--participant-profile NAME (teleop_participant)] [--qos FILE]\n"
-               "                  [--best-effort | --realtime-reader] [--shm] [--secure CERT_DIR]\n"
-               "                  [--domain N (13)]\n");
-}
-
-bool parseDouble(const char* text, double& out) {
-  char* end = nullptr;
-  errno = 0;
-  out = std::strtod(text, &end);
-  return errno == 0 && end != text && *end == '\0' && std::isfinite(out);
-}
-
 void printRow(const char* name, const Figures& f) {
   std::printf("  %-26s %7zu %6zu | %8.1f %8.1f %9.1f | %8.1f %8.1f %9.1f\n", name, f.measured,
               f.lost, f.one_way.p50, f.one_way.p99, f.one_way.max, f.half_rtt.p50, f.half_rtt.p99,
@@ -839,89 +830,48 @@ int main(int argc, char** argv) {
   double seconds = 10.0;
   double rate = 1000.0;
   std::string profile_file;
-  std::string participant_profile = "teleop_participant";
-  std::string qos_file = TELEOP_DDS_CONFIG_DIR "/qos.xml";
+  std::string participant_profile = profiles::kParticipant;
+  std::string qos_file = app::dataFile(app::kQosProfileFile);
   bool best_effort = false;
   bool realtime_reader = false;
   bool shm = false;
-  bool profile_given = false;
   std::string secure_dir;
   std::uint32_t domain = 13;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    const bool valued = arg == "--seconds" || arg == "--rate" || arg == "--profile" ||
-                        arg == "--qos" || arg == "--domain" || arg == "--participant-profile" ||
-                        arg == "--secure";
-    if (valued && i + 1 >= argc) {
-      std::fprintf(stderr, "bench_link: %s needs a value\n", arg.c_str());
-      return kExitUsage;
-    }
-    double v = 0.0;
-    if (arg == "--help" || arg == "-h") {
-      usage();
-      return kExitOk;
-    } else if (arg == "--seconds") {
-      if (!parseDouble(argv[++i], v) || v < 0.5 || v > 3600.0) {
-        std::fprintf(stderr, "bench_link: --seconds must be in [0.5, 3600], got '%s'\n", argv[i]);
-        return kExitUsage;
-      }
-      seconds = v;
-    } else if (arg == "--rate") {
-      if (!parseDouble(argv[++i], v) || v < 1.0 || v > 10000.0) {
-        std::fprintf(stderr, "bench_link: --rate must be in [1, 10000] Hz, got '%s'\n", argv[i]);
-        return kExitUsage;
-      }
-      rate = v;
-    } else if (arg == "--domain") {
-      if (!parseDouble(argv[++i], v) || v < 0.0 || v > 232.0 || v != std::floor(v)) {
-        std::fprintf(stderr, "bench_link: --domain must be an integer in [0, 232], got '%s'\n",
-                     argv[i]);
-        return kExitUsage;
-      }
-      domain = static_cast<std::uint32_t>(v);
-    } else if (arg == "--profile") {
-      profile_file = argv[++i];
-      profile_given = true;
-    } else if (arg == "--participant-profile") {
-      participant_profile = argv[++i];
-    } else if (arg == "--qos") {
-      qos_file = argv[++i];
-    } else if (arg == "--best-effort") {
-      best_effort = true;
-    } else if (arg == "--realtime-reader") {
-      realtime_reader = true;
-    } else if (arg == "--shm") {
-      shm = true;
-    } else if (arg == "--secure") {
-      secure_dir = argv[++i];
-    } else {
-      std::fprintf(stderr, "bench_link: unknown argument '%s' (see --help)\n", arg.c_str());
-      return kExitUsage;
-    }
-  }
-  if (best_effort && realtime_reader) {
-    std::fprintf(stderr, "bench_link: --best-effort and --realtime-reader are exclusive\n");
-    return kExitUsage;
-  }
-  if (shm && profile_given) {
-    std::fprintf(stderr, "bench_link: --shm and --profile are exclusive\n");
-    return kExitUsage;
-  }
+  CLI::App app{
+      "bench_link: one-way latency and RTT of the state topic over Fast DDS beside a raw "
+      "UDP ping-pong in the same run"};
+  app.add_option("--seconds", seconds, "run length per link (default 10)")
+      ->check(CLI::Range(0.5, 3600.0));
+  app.add_option("--rate", rate, "samples per second (default 1000)")
+      ->check(CLI::Range(1.0, 10000.0));
+  CLI::Option* profile_opt =
+      app.add_option("--profile", profile_file, "transport XML (default: loopback.xml)");
+  app::addParticipantProfile(app, participant_profile,
+                             "participant profile in that file (default teleop_participant)");
+  app.add_option("--qos", qos_file, "QoS XML (default: qos.xml)");
+  CLI::Option* best_effort_opt =
+      app.add_flag("--best-effort", best_effort, "the same QoS with BEST_EFFORT");
+  app.add_flag("--realtime-reader", realtime_reader,
+               "the real-time nodes' pairing: the reliable writer, state_reader_realtime")
+      ->excludes(best_effort_opt);
+  CLI::Option* shm_opt =
+      app.add_flag("--shm", shm, "shared-memory transport only")->excludes(profile_opt);
+  app.add_option("--secure", secure_dir,
+                 "a third link with DDS Security (scripts/make_certs.sh's directory)")
+      ->excludes(shm_opt);
+  app::addDomain(app, domain)->description("DDS domain id (default 13; --secure also uses N + 1)");
+  if (const auto rc = app::parse(app, argc, argv, "bench_link")) return *rc;
+  const bool profile_given = profile_opt->count() > 0;
   const bool secure = !secure_dir.empty();
-  if (shm && secure) {
-    std::fprintf(stderr,
-                 "bench_link: --shm and --secure are exclusive (the secure profile is UDP)\n");
-    return kExitUsage;
-  }
   if (secure && domain >= 232) {
     std::fprintf(stderr, "bench_link: --secure runs on domain N + 1: N must be below 232\n");
-    return kExitUsage;
+    return kExitBadInput;
   }
   const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / rate));
   const auto n = static_cast<std::size_t>(std::llround(seconds * rate));
   if (n <= kWarmup + 100) {
     std::fprintf(stderr, "bench_link: --seconds x --rate must exceed %zu samples\n", kWarmup + 100);
-    return kExitUsage;
+    return kExitBadInput;
   }
 
   signal(SIGALRM, onWatchdog);
@@ -938,8 +888,9 @@ int main(int argc, char** argv) {
     DdsSetup setup;
     setup.domain = domain;
     setup.files.push_back(qos_file);
-    setup.writer_profile = "state_writer";
-    setup.reader_profile = realtime_reader ? "state_reader_realtime" : "state_reader";
+    setup.writer_profile = profiles::kStateWriter;
+    setup.reader_profile =
+        realtime_reader ? profiles::kStateReaderRealtime : profiles::kStateReader;
     std::unique_ptr<TempFile> be_xml;
     std::unique_ptr<TempFile> shm_xml;
     std::string transport = "UDPv4 on 127.0.0.1 (" +
@@ -958,7 +909,7 @@ int main(int argc, char** argv) {
       transport = "SHM only (" + shm_xml->path() + ")";
     } else {
       setup.files.push_back(profile_given ? profile_file
-                                          : std::string(TELEOP_DDS_CONFIG_DIR "/loopback.xml"));
+                                          : app::dataFile(app::kLoopbackProfileFile));
       setup.participant_profile = participant_profile;
     }
     // --secure: the same QoS files, make_certs.sh's 'master' for the sender (its profile
@@ -986,7 +937,7 @@ int main(int argc, char** argv) {
       for (const std::string& f : *files) {
         if (!std::ifstream(f)) {
           std::fprintf(stderr, "bench_link: %s: cannot open DDS profile file\n", f.c_str());
-          return kExitUsage;
+          return kExitBadInput;
         }
       }
     }
@@ -1103,10 +1054,10 @@ int main(int argc, char** argv) {
     }
   } catch (const teleop::dds::DdsError& e) {  // a profile problem
     std::fprintf(stderr, "bench_link: %s\n", e.what());
-    return kExitUsage;
+    return kExitBadInput;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_link: %s\n", e.what());
-    return kExitRuntime;
+    return kExitRuntimeError;
   }
 
   // What this run left in /dev/shm (Fast DDS's SHM transport names start with fastrtps_ or

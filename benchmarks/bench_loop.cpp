@@ -59,6 +59,9 @@
 #include <vector>
 
 #include "bench_common.hpp"
+#include "teleop/app/cli.hpp"
+#include "teleop/app/data_dir.hpp"
+#include "teleop/app/exit_codes.hpp"
 #include "teleop/config/config.hpp"
 #include "teleop/core/axes.hpp"
 #include "teleop/core/messages.hpp"
@@ -79,17 +82,16 @@ using teleop::runtime::toTimespec;
 
 namespace core = teleop::core;
 
-constexpr const char* kPaperYaml = TELEOP_SOURCE_DIR "/config/paper.yaml";
-constexpr int kExitOk = 0;
-constexpr int kExitRuntime = 1;
-constexpr int kExitUsage = 2;
+using teleop::app::kExitBadInput;
+using teleop::app::kExitOk;
+using teleop::app::kExitRuntimeError;
 constexpr std::int64_t kWarmupTicks = 200;
 
 extern "C" void onWatchdog(int /*signal*/) {
   const char msg[] = "bench_loop: watchdog: the run took far longer than planned, aborting\n";
   ssize_t ignored = write(STDERR_FILENO, msg, sizeof msg - 1);
   (void)ignored;
-  _exit(kExitRuntime);
+  _exit(kExitRuntimeError);
 }
 
 std::string firstLine(const char* path) {
@@ -305,19 +307,6 @@ BlockRatios blockRatios(const std::vector<std::int64_t>& a, const std::vector<st
   return r;
 }
 
-void usage(const char* argv0) {
-  std::fprintf(stderr,
-               "usage: %s [--seconds S (30)] [--rate HZ (1000)] [--fifo PRIO (1-99) [--no-pin]]\n",
-               argv0);
-}
-
-bool parseDouble(const char* s, double& out) {
-  char* end = nullptr;
-  errno = 0;
-  out = std::strtod(s, &end);
-  return errno == 0 && end != s && *end == '\0' && std::isfinite(out);
-}
-
 void printRow(const char* name, const Quantiles& q) {
   std::printf("  %-22s %9.1f %9.1f %9.1f %9.1f   (n = %zu)\n", name, q.p50, q.p99, q.p999, q.max,
               q.n);
@@ -329,52 +318,26 @@ int main(int argc, char** argv) {
   double seconds = 30.0;
   double rate = 1000.0;
   int fifo = 0;
-  bool pin = true;  // with --fifo, as the node: the consumer on the loop's CPU
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    const bool has_value = i + 1 < argc;
-    double v = 0.0;
-    if (arg == "--help" || arg == "-h") {
-      usage(argv[0]);
-      return kExitOk;
-    }
-    if ((arg == "--seconds" || arg == "--rate" || arg == "--fifo") && !has_value) {
-      std::fprintf(stderr, "bench_loop: %s needs a value\n", arg.c_str());
-      return kExitUsage;
-    }
-    if (arg == "--no-pin") {
-      pin = false;
-    } else if (arg == "--seconds") {
-      if (!parseDouble(argv[++i], v) || v <= 0.0 || v > 3600.0) {
-        std::fprintf(stderr, "bench_loop: --seconds must be in (0, 3600], got '%s'\n", argv[i]);
-        return kExitUsage;
-      }
-      seconds = v;
-    } else if (arg == "--rate") {
-      if (!parseDouble(argv[++i], v) || v < 1.0 || v > 20000.0) {
-        std::fprintf(stderr, "bench_loop: --rate must be in [1, 20000] Hz, got '%s'\n", argv[i]);
-        return kExitUsage;
-      }
-      rate = v;
-    } else if (arg == "--fifo") {
-      if (!parseDouble(argv[++i], v) || v < 1.0 || v > 99.0 || v != std::floor(v)) {
-        std::fprintf(stderr, "bench_loop: --fifo must be an integer in [1, 99], got '%s'\n",
-                     argv[i]);
-        return kExitUsage;
-      }
-      fifo = static_cast<int>(v);
-    } else {
-      std::fprintf(stderr, "bench_loop: unknown argument '%s' (see --help)\n", arg.c_str());
-      return kExitUsage;
-    }
-  }
+  bool no_pin = false;
+  CLI::App app{
+      "bench_loop: wake-up lateness and period jitter of the node's periodic loop, bare "
+      "(a) and with the node's per-tick work (b), interleaved in 1 s blocks"};
+  app.add_option("--seconds", seconds, "run length per variant (default 30)")
+      ->check(teleop::app::positiveSeconds())
+      ->check(CLI::Range(0.0, 3600.0));
+  app.add_option("--rate", rate, "loop rate in Hz (default 1000)")->check(CLI::Range(1.0, 20000.0));
+  app.add_option("--fifo", fifo, "SCHED_FIFO priority (1-99) and mlockall for the loop thread")
+      ->check(CLI::Range(1, 99));
+  app.add_flag("--no-pin", no_pin, "with --fifo: leave the consumer thread unpinned");
+  if (const auto rc = teleop::app::parse(app, argc, argv, "bench_loop")) return *rc;
+  const bool pin = !no_pin;  // with --fifo, as the node: the consumer on the loop's CPU
 
   const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / rate));
   const auto ticks_per_variant = static_cast<std::int64_t>(std::llround(seconds * rate));
   const auto block_ticks = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(rate)));
   if (ticks_per_variant < 2) {
     std::fprintf(stderr, "bench_loop: --seconds x --rate gives fewer than 2 ticks\n");
-    return kExitUsage;
+    return kExitBadInput;
   }
 
   // Never hang: the run is bounded by design, this catches the impossible.
@@ -382,7 +345,8 @@ int main(int argc, char** argv) {
   alarm(static_cast<unsigned>(2.0 * seconds * 2.0 + 60.0));
 
   try {
-    const teleop::config::SystemConfig cfg = teleop::config::loadConfig(kPaperYaml);
+    const teleop::config::SystemConfig cfg =
+        teleop::config::loadConfig(teleop::app::dataFile(teleop::app::kPaperConfigFile));
     NodeWork node_work(cfg);  // starts the consumer thread before any RT setting, as the node
 
     // Timer slack and scheduling of this (the loop) thread, as prepareRealtime() in the node.
@@ -431,7 +395,7 @@ int main(int argc, char** argv) {
     if (!runBlock(kWarmupTicks, period_ns, tick_a, nullptr, nothing, error) ||
         !runBlock(kWarmupTicks, period_ns, tick_b, nullptr, node, error)) {
       std::fprintf(stderr, "bench_loop: %s\n", error.c_str());
-      return kExitRuntime;
+      return kExitRuntimeError;
     }
     const std::int64_t wall_start = monotonicNs();
     for (std::int64_t done = 0; done < ticks_per_variant; done += block_ticks) {
@@ -439,7 +403,7 @@ int main(int argc, char** argv) {
       if (!runBlock(len, period_ns, tick_a, &bare, nothing, error) ||
           !runBlock(len, period_ns, tick_b, &busy, node, error)) {
         std::fprintf(stderr, "bench_loop: %s\n", error.c_str());
-        return kExitRuntime;
+        return kExitRuntimeError;
       }
     }
     const double wall_s = static_cast<double>(monotonicNs() - wall_start) * 1e-9;
@@ -497,7 +461,7 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_loop: %s\n", e.what());
-    return kExitRuntime;
+    return kExitRuntimeError;
   }
   return kExitOk;
 }

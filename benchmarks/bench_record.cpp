@@ -37,7 +37,11 @@
 #include <vector>
 
 #include "teleop.h"
+#include "teleop/app/cli.hpp"
+#include "teleop/app/data_dir.hpp"
+#include "teleop/app/exit_codes.hpp"
 #include "teleop/dds/entities.hpp"
+#include "teleop/dds/topics.hpp"
 #include "teleop/mcap/writer.hpp"
 #include "teleop/runtime/clock.hpp"
 #include "teleopPubSubTypes.h"
@@ -47,6 +51,9 @@ extern char** environ;
 namespace {
 
 namespace msg = teleop::msg;
+namespace app = teleop::app;
+namespace topics = teleop::dds::topics;
+namespace profiles = teleop::dds::profiles;
 using teleop::runtime::monotonicNs;
 using teleop::runtime::toTimespec;
 
@@ -98,7 +105,7 @@ Baseline writerOnly(const std::string& path, teleop::mcap::Compression compressi
   teleop::mcap::Writer w;
   w.open(path, options);
   const std::uint16_t schema = w.addSchema("teleop::msg::Telemetry", "omgidl", "struct T {};");
-  const std::uint16_t channel = w.addChannel(schema, "teleop/master_telemetry", "cdr", {});
+  const std::uint16_t channel = w.addChannel(schema, topics::kMasterTelemetry, "cdr", {});
   const std::int64_t t0 = monotonicNs();
   for (std::uint64_t k = 0; k < count; ++k) {
     t.seq(k);
@@ -205,25 +212,25 @@ void waitMatched(const W& w, const char* what) {
 }
 
 RateResult publish(std::uint32_t domain, int per_tick, double seconds, std::uint32_t sessions[2]) {
-  teleop::dds::Participant participant(domain, "teleop_participant", "bench_record");
-  teleop::dds::Writer<msg::MasterStatePubSubType> ms(participant, "teleop/master_state",
-                                                     "state_writer");
-  teleop::dds::Writer<msg::SlaveStatePubSubType> ss(participant, "teleop/slave_state",
-                                                    "state_writer");
-  teleop::dds::Writer<msg::TelemetryPubSubType> mt(participant, "teleop/master_telemetry",
-                                                   "telemetry_writer");
-  teleop::dds::Writer<msg::TelemetryPubSubType> st(participant, "teleop/slave_telemetry",
-                                                   "telemetry_writer");
-  teleop::dds::Writer<msg::StatusPubSubType> mstat(participant, "teleop/master_status",
-                                                   "status_writer");
-  teleop::dds::Writer<msg::StatusPubSubType> sstat(participant, "teleop/slave_status",
-                                                   "status_writer");
-  waitMatched(ms, "teleop/master_state");
-  waitMatched(ss, "teleop/slave_state");
-  waitMatched(mt, "teleop/master_telemetry");
-  waitMatched(st, "teleop/slave_telemetry");
-  waitMatched(mstat, "teleop/master_status");
-  waitMatched(sstat, "teleop/slave_status");
+  teleop::dds::Participant participant(domain, profiles::kParticipant, "bench_record");
+  teleop::dds::Writer<msg::MasterStatePubSubType> ms(participant, topics::kMasterState,
+                                                     profiles::kStateWriter);
+  teleop::dds::Writer<msg::SlaveStatePubSubType> ss(participant, topics::kSlaveState,
+                                                    profiles::kStateWriter);
+  teleop::dds::Writer<msg::TelemetryPubSubType> mt(participant, topics::kMasterTelemetry,
+                                                   profiles::kTelemetryWriter);
+  teleop::dds::Writer<msg::TelemetryPubSubType> st(participant, topics::kSlaveTelemetry,
+                                                   profiles::kTelemetryWriter);
+  teleop::dds::Writer<msg::StatusPubSubType> mstat(participant, topics::kMasterStatus,
+                                                   profiles::kStatusWriter);
+  teleop::dds::Writer<msg::StatusPubSubType> sstat(participant, topics::kSlaveStatus,
+                                                   profiles::kStatusWriter);
+  waitMatched(ms, topics::kMasterState);
+  waitMatched(ss, topics::kSlaveState);
+  waitMatched(mt, topics::kMasterTelemetry);
+  waitMatched(st, topics::kSlaveTelemetry);
+  waitMatched(mstat, topics::kMasterStatus);
+  waitMatched(sstat, topics::kSlaveStatus);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // discovery both ways settles
 
   msg::MasterState m;
@@ -302,41 +309,34 @@ int main(int argc, char** argv) {
   std::string rates_text = "1000,4000,10000,20000";
   std::string compression = "none";
   std::string recorder_bin = TELEOP_RECORD_BIN;
+  CLI::App app{
+      "bench_record: the messages per second a real teleop_record keeps without loss, "
+      "beside the MCAP writer alone"};
+  app.add_option("--seconds", seconds, "publishing time per rate (default 5)")
+      ->check(CLI::Range(1.0, 600.0));
+  app.add_option("--rates", rates_text,
+                 "messages per second on each per-tick topic, multiples of 1000 (default "
+                 "1000,4000,10000,20000)");
+  app.add_option("--compression", compression, "the recorder's chunk compression")
+      ->check(CLI::IsMember({"none", "zstd", "lz4"}));
+  app.add_option("--recorder", recorder_bin, "the teleop_record binary (default: the build's)");
+  if (const auto rc = app::parse(app, argc, argv, "bench_record")) return *rc;
+  std::vector<int> rates;
   try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string a = argv[i];
-      auto value = [&]() -> std::string {
-        if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
-        return argv[++i];
-      };
-      if (a == "--seconds") {
-        seconds = std::stod(value());
-        if (!(seconds >= 1.0 && seconds <= 600.0)) {
-          throw std::invalid_argument("--seconds must be within 1..600");
-        }
-      } else if (a == "--rates") {
-        rates_text = value();
-      } else if (a == "--compression") {
-        compression = value();
-      } else if (a == "--recorder") {
-        recorder_bin = value();
-      } else {
-        throw std::invalid_argument("unknown argument '" + a + "'");
-      }
-    }
-    const std::vector<int> rates = parseRates(rates_text);
-    teleop::mcap::Compression codec = teleop::mcap::Compression::None;
-    if (compression == "zstd") {
-      codec = teleop::mcap::Compression::Zstd;
-    } else if (compression == "lz4") {
-      codec = teleop::mcap::Compression::Lz4;
-    } else if (compression != "none") {
-      throw std::invalid_argument("--compression: '" + compression + "' is not none|zstd|lz4");
-    }
+    rates = parseRates(rates_text);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "bench_record: %s (see --help)\n", e.what());
+    return app::kExitBadInput;
+  }
+  try {
+    const teleop::mcap::Compression codec = compression == "zstd" ? teleop::mcap::Compression::Zstd
+                                            : compression == "lz4"
+                                                ? teleop::mcap::Compression::Lz4
+                                                : teleop::mcap::Compression::None;
 
     teleop::dds::configureMiddlewareLog();
-    teleop::dds::loadProfiles(TELEOP_DDS_CONFIG_DIR "/qos.xml");
-    teleop::dds::loadProfiles(TELEOP_DDS_CONFIG_DIR "/loopback.xml");
+    teleop::dds::loadProfiles(app::dataFile(app::kQosProfileFile));
+    teleop::dds::loadProfiles(app::dataFile(app::kLoopbackProfileFile));
     char dir_template[] = "/tmp/bench_record.XXXXXX";
     const char* dir = mkdtemp(dir_template);
     if (dir == nullptr) throw std::runtime_error("mkdtemp failed");
@@ -374,8 +374,8 @@ int main(int argc, char** argv) {
       const std::string text = rec.log();
       const bool passed = text.find("loss check passed") != std::string::npos;
       std::uint64_t recorded = 0;
-      for (const char* topic : {"teleop/master_state", "teleop/slave_state",
-                                "teleop/master_telemetry", "teleop/slave_telemetry"}) {
+      for (const char* topic : {topics::kMasterState, topics::kSlaveState, topics::kMasterTelemetry,
+                                topics::kSlaveTelemetry}) {
         const std::string key = std::string("teleop_record:   ") + topic;
         const auto at = text.find(key);
         if (at == std::string::npos) continue;
@@ -401,9 +401,9 @@ int main(int argc, char** argv) {
     std::printf(
         "offered/published: messages per second on all four per-tick topics; recorded "
         "and verdict: the recorder's own loss check against the finished Statuses\n");
-    return failures == 0 ? 0 : 1;
+    return failures == 0 ? app::kExitOk : app::kExitRuntimeError;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_record: %s\n", e.what());
-    return 2;
+    return app::kExitRuntimeError;
   }
 }

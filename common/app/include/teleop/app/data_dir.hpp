@@ -11,6 +11,8 @@ namespace teleop::app {
 inline constexpr const char* kLoopbackProfileFile = "config/fastdds/loopback.xml";
 inline constexpr const char* kQosProfileFile = "config/fastdds/qos.xml";
 inline constexpr const char* kRecorderProfileFile = "config/fastdds/recorder_loopback.xml";
+/// The paper's parameters (Section IV), the example configuration.
+inline constexpr const char* kPaperConfigFile = "config/paper.yaml";
 
 /// The data directory, found from the running binary (/proc/self/exe), computed once:
 ///  * installed: <binary's dir>/../share/teleop (the relative path from CMAKE_INSTALL_BINDIR
