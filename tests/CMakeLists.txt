@@ -86,6 +86,14 @@ add_test(NAME install.find_package
           -DDRIVER_DIR=${PROJECT_SOURCE_DIR}/examples/drivers/udp_device
           -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run.cmake)
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 300)
+if(TELEOP_BUILD_DDS)
+  # The installed binaries, copied to another prefix and run from outside both trees with their
+  # default profiles: a recorded lock-step pair, teleop_sim, --help; nothing read but the prefix.
+  add_test(NAME install.relocated_binaries
+    COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/install/test_relocated.py
+            --build-dir ${PROJECT_BINARY_DIR} --source-dir ${PROJECT_SOURCE_DIR})
+  set_tests_properties(install.relocated_binaries PROPERTIES TIMEOUT 300)
+endif()
 
 if(TELEOP_BUILD_DDS)
   # Real master_node/slave_node processes over Fast DDS on the loopback profile; each test on its
@@ -126,7 +134,7 @@ if(TELEOP_BUILD_DDS)
   add_executable(dds_probe tools/dds_probe.cpp)
   target_link_libraries(dds_probe PRIVATE teleop::dds teleop::idl CLI11::CLI11 teleop_warnings)
   target_compile_definitions(dds_probe PRIVATE
-    TELEOP_DDS_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config/fastdds")
+    TELEOP_DDS_CONFIG_DIR="${TELEOP_BUILD_DATA_DIR}/config/fastdds")
   add_test(NAME integration.security
     COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_security.py
             --bin-dir ${PROJECT_BINARY_DIR})
