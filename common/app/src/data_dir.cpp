@@ -32,7 +32,7 @@ std::string executableDir() {
 
 std::string findDataDir() {
   const std::string bin = executableDir();
-  const std::string installed = bin + "/" TELEOP_DATA_FROM_BIN;
+  std::string installed = bin + "/" TELEOP_DATA_FROM_BIN;
   if (isDirectory(installed)) return canonical(installed);
   const std::string build = canonical(TELEOP_BUILD_DIR);
   if (bin.size() > build.size() && bin.compare(0, build.size(), build) == 0 &&
