@@ -4,7 +4,5 @@ add_library(teleop_runtime src/node.cpp src/node_main.cpp src/run_report.cpp src
 add_library(teleop::runtime ALIAS teleop_runtime)
 target_include_directories(teleop_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(teleop_runtime
-  PUBLIC teleop::hw teleop::control
+  PUBLIC teleop::hw teleop::control teleop::app
   PRIVATE teleop::dds teleop::config teleop::telemetry CLI11::CLI11 Threads::Threads teleop_warnings)
-target_compile_definitions(teleop_runtime PRIVATE
-  TELEOP_DDS_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config/fastdds")
