@@ -23,6 +23,10 @@ teleop_add_gtest(test_scenario SOURCES scenario/test_scenario.cpp
   LIBS teleop::core teleop::config TIMEOUT 300)
 teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config)
 teleop_add_gtest(test_mcap SOURCES unit/test_mcap.cpp LIBS teleop::mcap)
+# Hostile files (a 4 GB claim in 97 bytes, zstd bombs, huge records, a FIFO) read in forked
+# children under a 1 GiB address-space limit; peak RSS asserted.
+teleop_add_gtest(test_mcap_hostile SOURCES unit/test_mcap_hostile.cpp LIBS teleop::mcap
+  TIMEOUT 120)
 
 # teleop::mcap files checked by the MCAP reference TypeScript reader (tests/mcap/validate.mjs,
 # npm packages installed by tests/mcap/install.sh): each compression built, and a truncated copy

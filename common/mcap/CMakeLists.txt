@@ -5,7 +5,7 @@
 option(TELEOP_MCAP_ZSTD "Build teleop_mcap with zstd chunk compression (if libzstd is found)" ON)
 option(TELEOP_MCAP_LZ4 "Build teleop_mcap with lz4 chunk compression (if liblz4 is found)" ON)
 
-add_library(teleop_mcap src/format.cpp src/writer.cpp src/reader.cpp)
+add_library(teleop_mcap src/format.cpp src/writer.cpp src/reader.cpp src/records.cpp)
 add_library(teleop::mcap ALIAS teleop_mcap)
 set_target_properties(teleop_mcap PROPERTIES EXPORT_NAME mcap)
 target_include_directories(teleop_mcap PUBLIC

@@ -543,10 +543,18 @@ class RecorderTest(unittest.TestCase):
             g.write(f.read(12))  # the magic and 4 bytes of the Header record
         empty = self.w.file("empty.mcap")
         open(empty, "w").close()
+        claim = self.w.file("claim.mcap")  # 97 bytes: a chunk claiming 4.2 GB for 23 bytes
+        with open(claim, "wb") as f:
+            f.write(b"\x89MCAP0\r\n" + struct.pack("<BQII", 1, 8, 0, 0)
+                    + struct.pack("<BQQQQIIQ", 6, 63, 0, 0, 4200000000, 0, 0, 23) + bytes(23))
+        fifo = self.w.file("fifo.mcap")
+        os.mkfifo(fifo)
         cases = {"missing file": (self.w.file("none.mcap"), "cannot open"),
                  "text file": (text, "not an MCAP file"),
                  "truncated header": (header, "truncated inside the Header"),
                  "empty file": (empty, "empty file"),
+                 "4.2 GB claim in 97 bytes": (claim, "claims 4200000000 uncompressed bytes"),
+                 "FIFO": (fifo, "is a FIFO, not a regular file"),
                  "no telemetry": (good, "no teleop/master_telemetry messages")}
         for name, (path, word) in cases.items():
             for cmd in (["info", path], ["export", path, "--csv", self.w.file("x.csv")]):

@@ -573,6 +573,9 @@ TEST_P(McapCompression, RecoversTruncatedFileAtSeveralPoints) {
     mcap::Reader r(copy.string());
     EXPECT_FALSE(r.complete());
     EXPECT_FALSE(r.indexed());
+    EXPECT_FALSE(r.scanned());  // nothing decoded at open: scan() is the one pass
+    r.scan();
+    EXPECT_TRUE(r.scanned());
     EXPECT_EQ(r.truncated(), cut <= summary_start - 2);
     EXPECT_EQ(r.statistics().message_count, expected);
     EXPECT_EQ(r.chunkIndexes().size(), static_cast<std::size_t>(std::count_if(
@@ -634,6 +637,7 @@ TEST_F(McapTest, RecoversAfterSigkill) {
 
   mcap::Reader r(path.string());
   EXPECT_FALSE(r.complete());
+  r.scan();
   EXPECT_EQ(r.statistics().message_count, 3000u);
   EXPECT_GT(r.statistics().chunk_count, 5u);
   std::vector<Sent> want;
@@ -646,6 +650,8 @@ TEST_P(McapCompression, RecoveryModeOnACompleteFileIgnoresTheSummary) {
   const auto sent = writeFile(path, options(8192), 3000);
   mcap::Reader indexed(path.string());
   mcap::Reader r(path.string(), mcap::ReadMode::Recovery);
+  EXPECT_TRUE(indexed.scanned());  // from the summary
+  r.scan();
   EXPECT_TRUE(r.complete());
   EXPECT_FALSE(r.indexed());
   EXPECT_FALSE(r.truncated());
@@ -715,10 +721,19 @@ TEST_F(McapTest, FlippedByteInAChunkIsACrcError) {
   spit(path, file);
   mcap::Reader r(path.string());  // the summary is intact
   expectError([&] { readAll(r); }, path, "CRC mismatch");
-  // The same corruption in a truncated copy fails at open (recovery scans everything then).
+  // The same corruption in a truncated copy fails when the scan reaches that chunk (recovery
+  // decodes each chunk once, as next() goes), after the messages before it.
   const fs::path cut = dir_ / "flip_cut.mcap";
   spit(cut, slice(file, 0, file.size() - 100));
-  expectError([&] { mcap::Reader c(cut.string()); }, cut, "CRC mismatch");
+  mcap::Reader c(cut.string());
+  std::size_t delivered = 0;
+  expectError(
+      [&] {
+        mcap::Message m;
+        while (c.next(m)) ++delivered;
+      },
+      cut, "CRC mismatch");
+  EXPECT_GT(delivered, 0u);  // the first two chunks' messages came first
 }
 
 TEST_F(McapTest, CorruptCompressedChunkIsRejected) {

@@ -260,19 +260,33 @@ int runExport(const std::string& path, const std::string& csv_path, double perio
     streams[0].node = "master";
     streams[1].topic = kSlaveTelemetry;
     streams[1].node = "slave";
-    for (Stream& s : streams) s.channel = telemetryChannel(r, s.topic);
 
     // Pass 1: one session per node, in tick order, the axis count and the clock of the stamps.
+    // A recovered file's channels are found as the scan reaches them (it decodes each chunk
+    // once), so each message's channel is classified when first seen: 0 other, 1 master, 2
+    // slave.
     TelemetryDecoder decoder;
     msg::Telemetry t;
     mcap::Message m;
+    std::map<std::uint16_t, int> role;
     while (r.next(m)) {
-      for (Stream& s : streams) {
-        if (m.channel_id != s.channel) continue;
-        decoder.decode(m, s.topic, t);
-        s.add(t);
+      auto it = role.find(m.channel_id);
+      if (it == role.end()) {
+        const std::string& topic = r.channels().at(m.channel_id).topic;
+        int k = 0;
+        for (int i = 0; i < 2; ++i) {
+          if (topic != streams[i].topic) continue;
+          streams[i].channel = telemetryChannel(r, streams[i].topic);
+          if (streams[i].channel == m.channel_id) k = i + 1;
+        }
+        it = role.emplace(m.channel_id, k).first;
       }
+      if (it->second == 0) continue;
+      Stream& s = streams[it->second - 1];
+      decoder.decode(m, s.topic, t);
+      s.add(t);
     }
+    for (Stream& s : streams) s.channel = telemetryChannel(r, s.topic);
     for (const Stream& s : streams) {
       if (s.count == 0) throw BadRecording(std::string("no ") + s.topic + " messages");
       if (s.sessions.size() > 1) {

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -81,6 +82,14 @@ class Cursor {
   std::size_t pos_ = 0;
   const char* what_;
 };
+
+// Record parsers (records.cpp); `what` names the record in a truncation error.
+Schema parseSchema(Cursor& c);
+Channel parseChannel(Cursor& c, const char* what);
+std::map<std::uint16_t, std::uint64_t> parseIdMap(Cursor& c, const char* what);
+ChunkIndex parseChunkIndex(Cursor& c, const char* what);
+Statistics parseStatistics(Cursor& c, const char* what);
+SummaryOffset parseSummaryOffset(Cursor& c);
 
 /// Compresses whole chunks with a context kept across chunks (no per-chunk setup allocation).
 class Compressor {

@@ -20,14 +20,49 @@ namespace teleop::mcap {
 
 using detail::Cursor;
 using detail::getLe;
+using detail::parseChannel;
+using detail::parseChunkIndex;
+using detail::parseSchema;
+using detail::parseStatistics;
+using detail::parseSummaryOffset;
 
 namespace {
 
 constexpr std::size_t kFooterRecordSize = kRecordPrefixSize + 8 + 8 + 4;
 constexpr std::size_t kDataEndRecordSize = kRecordPrefixSize + 4;
 constexpr std::size_t kMessageFixed = 2 + 4 + 8 + 8;
-// A chunk claiming more than this once decompressed is taken as corrupt rather than allocated.
-constexpr std::uint64_t kMaxChunkRecords = std::uint64_t{4} << 30;
+// Streamed (unbuffered) records go through the CRC in pieces of this size.
+constexpr std::size_t kStreamBlock = 64 * 1024;
+
+std::uint64_t saturatingMulAdd(std::uint64_t a, std::uint64_t b, std::uint64_t c) {
+  if (b != 0 && a > (UINT64_MAX - c) / b) return UINT64_MAX;
+  return a * b + c;
+}
+
+const char* fileKind(mode_t mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+// Records the scan needs the content of; every other record is only streamed through the CRC.
+bool buffered(std::uint8_t op) {
+  switch (static_cast<Opcode>(op)) {
+    case Opcode::Schema:
+    case Opcode::Channel:
+    case Opcode::Message:
+    case Opcode::Chunk:
+    case Opcode::MessageIndex:
+    case Opcode::DataEnd:
+    case Opcode::Footer:
+      return true;
+    default:
+      return false;
+  }
+}
 
 std::string hex(std::uint64_t v, int digits) {
   char buf[24];
@@ -47,86 +82,10 @@ std::string recordName(std::uint8_t op) {
   return "opcode " + hex(op, 2);
 }
 
-// "Schema (op=0x03)": id, name, encoding, uint32-length-prefixed data.
-Schema parseSchema(Cursor& c) {
-  Schema s;
-  s.id = c.u16();
-  s.name = c.string();
-  s.encoding = c.string();
-  s.data = c.string();
-  return s;
-}
-
-// "Channel (op=0x04)": id, schema_id, topic, message_encoding, Map<string, string> metadata.
-Channel parseChannel(Cursor& c, const char* what) {
-  Channel ch;
-  ch.id = c.u16();
-  ch.schema_id = c.u16();
-  ch.topic = c.string();
-  ch.message_encoding = c.string();
-  const std::uint32_t n = c.u32();
-  Cursor map(c.take(n), n, what);
-  while (map.remaining() > 0) {
-    std::string key = map.string();
-    ch.metadata[std::move(key)] = map.string();
-  }
-  return ch;
-}
-
-// Map<uint16, uint64> ("Chunk Index" message_index_offsets, "Statistics" channel_message_counts).
-std::map<std::uint16_t, std::uint64_t> parseIdMap(Cursor& c, const char* what) {
-  const std::uint32_t n = c.u32();
-  Cursor map(c.take(n), n, what);
-  std::map<std::uint16_t, std::uint64_t> out;
-  while (map.remaining() > 0) {
-    const std::uint16_t id = map.u16();
-    out[id] = map.u64();
-  }
-  return out;
-}
-
-// "Chunk Index (op=0x08)".
-ChunkIndex parseChunkIndex(Cursor& c, const char* what) {
-  ChunkIndex ci;
-  ci.message_start_time = c.u64();
-  ci.message_end_time = c.u64();
-  ci.chunk_start_offset = c.u64();
-  ci.chunk_length = c.u64();
-  ci.message_index_offsets = parseIdMap(c, what);
-  ci.message_index_length = c.u64();
-  ci.compression = c.string();
-  ci.compressed_size = c.u64();
-  ci.uncompressed_size = c.u64();
-  return ci;
-}
-
-// "Statistics (op=0x0B)".
-Statistics parseStatistics(Cursor& c, const char* what) {
-  Statistics s;
-  s.message_count = c.u64();
-  s.schema_count = c.u16();
-  s.channel_count = c.u32();
-  s.attachment_count = c.u32();
-  s.metadata_count = c.u32();
-  s.chunk_count = c.u32();
-  s.message_start_time = c.u64();
-  s.message_end_time = c.u64();
-  s.channel_message_counts = parseIdMap(c, what);
-  return s;
-}
-
-// "Summary Offset (op=0x0E)": group_opcode, group_start, group_length.
-SummaryOffset parseSummaryOffset(Cursor& c) {
-  SummaryOffset so;
-  so.group_opcode = c.u8();
-  so.group_start = c.u64();
-  so.group_length = c.u64();
-  return so;
-}
-
 }  // namespace
 
-Reader::Reader(const std::string& path, ReadMode mode) : path_(path) {
+Reader::Reader(const std::string& path, ReadMode mode, const ReadLimits& limits)
+    : path_(path), limits_(limits) {
   try {
     open(mode);
   } catch (const std::runtime_error& e) {
@@ -156,11 +115,19 @@ void Reader::readAt(std::uint64_t offset, void* dst, std::size_t size) const {
 }
 
 void Reader::open(ReadMode mode) {
-  fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
+  // O_NONBLOCK: opening a FIFO without a writer would otherwise block before fstat can say
+  // what it is. A regular file ignores the flag.
+  fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd_ < 0) fail(std::string("cannot open: ") + std::strerror(errno));
   struct stat st {};
   if (::fstat(fd_, &st) != 0) fail(std::string("cannot stat: ") + std::strerror(errno));
+  if (!S_ISREG(st.st_mode)) {
+    fail(std::string("is ") + fileKind(st.st_mode) + ", not a regular file (MCAP files are read " +
+         "from regular files only)");
+  }
   file_size_ = static_cast<std::uint64_t>(st.st_size);
+  decode_budget_ =
+      saturatingMulAdd(file_size_, limits_.decode_budget_ratio, limits_.decode_budget_bytes);
 
   // "Magic".
   if (file_size_ == 0) fail("empty file (0 bytes), not an MCAP file");
@@ -188,6 +155,7 @@ void Reader::open(ReadMode mode) {
     fail("truncated inside the Header record (or corrupt Header length " +
          std::to_string(header_len) + ")");
   }
+  checkRecordSize(prefix[0], header_len, sizeof kMagic);
   record_.resize(header_len);
   readAt(sizeof kMagic + kRecordPrefixSize, record_.data(), record_.size());
   Cursor c(record_.data(), record_.size(), "Header record");
@@ -222,19 +190,25 @@ void Reader::open(ReadMode mode) {
     data_end_ = footer_.summary_start;
   }
 
+  // Recovery mode (or a summary without Statistics): the first pass of next() rebuilds what the
+  // summary would have said (scan()), so each chunk is decoded once, not once more here.
   rewind();
-  if (!stats_from_summary_) {
-    // Recovery mode (or a summary without Statistics): one pass now rebuilds what the summary
-    // would have said, so the accessors are complete before iteration.
-    prescan_ = true;
-    Message m;
-    while (nextImpl(m)) {
-    }
-    prescan_ = false;
-    stats_ = scan_;
-    stats_.schema_count = static_cast<std::uint16_t>(schemas_.size());
-    stats_.channel_count = static_cast<std::uint32_t>(channels_.size());
-    rewind();
+}
+
+void Reader::scan() {
+  if (scanned()) return;
+  rewind();
+  Message m;
+  while (next(m)) {
+  }
+  rewind();
+}
+
+void Reader::checkRecordSize(std::uint8_t op, std::uint64_t len, std::uint64_t offset) const {
+  if (len > limits_.max_record_bytes) {
+    fail("the " + recordName(op) + " record" + at(offset) + " is " + std::to_string(len) +
+         " bytes long, more than this reader holds in memory (" +
+         std::to_string(limits_.max_record_bytes) + " bytes; corrupt or hostile file)");
   }
 }
 
@@ -257,6 +231,11 @@ void Reader::readSummary() {
   }
 
   // "Footer" summary_crc: CRC32 from summary_start through the Footer's summary_offset_start.
+  if (footer_start - start > limits_.max_summary_bytes) {
+    fail("the summary section" + at(start) + " is " + std::to_string(footer_start - start) +
+         " bytes long, more than this reader holds in memory (" +
+         std::to_string(limits_.max_summary_bytes) + " bytes; corrupt or hostile file)");
+  }
   std::vector<std::uint8_t> summary(footer_start + kRecordPrefixSize + 8 + 8 - start);
   readAt(start, summary.data(), summary.size());
   if (footer_.summary_crc != 0) {
@@ -317,6 +296,11 @@ void Reader::rewind() {
   chunk_.clear();
   chunk_pos_ = 0;
   scan_ = Statistics{};
+  decoded_bytes_ = 0;
+  if (!scanned()) {
+    truncated_ = false;
+    if (!indexed_) chunk_indexes_.clear();  // rebuilt by this pass
+  }
 }
 
 bool Reader::next(Message& out) {
@@ -354,16 +338,42 @@ bool Reader::nextRecord() {
     truncated_ = true;  // the writer was stopped while writing this record
     return false;
   }
-  record_.resize(static_cast<std::size_t>(len));
-  readAt(pos_ + kRecordPrefixSize, record_.data(), record_.size());
-  if (op != static_cast<std::uint8_t>(Opcode::DataEnd)) {  // the CRC covers bytes before Data End
+  if (buffered(op)) {
+    checkRecordSize(op, len, pos_);
+    record_.resize(static_cast<std::size_t>(len));
+    readAt(pos_ + kRecordPrefixSize, record_.data(), record_.size());
+    if (op != static_cast<std::uint8_t>(Opcode::DataEnd)) {  // the CRC covers bytes before it
+      crc_.update(prefix, sizeof prefix);
+      crc_.update(record_.data(), record_.size());
+    }
+  } else {  // attachments, metadata, unknown records: skipped, but the CRC covers them
+    record_.clear();
     crc_.update(prefix, sizeof prefix);
-    crc_.update(record_.data(), record_.size());
+    streamRecord(pos_ + kRecordPrefixSize, len);
   }
   record_op_ = op;
   record_offset_ = pos_;
   pos_ += kRecordPrefixSize + len;
   return true;
+}
+
+void Reader::streamRecord(std::uint64_t content_offset, std::uint64_t size) {
+  std::uint8_t block[kStreamBlock];
+  while (size > 0) {
+    const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(size, sizeof block));
+    readAt(content_offset, block, n);
+    crc_.update(block, n);
+    content_offset += n;
+    size -= n;
+  }
+}
+
+void Reader::finishPass() {
+  if (scanned()) return;
+  scanned_ = true;
+  stats_ = scan_;
+  stats_.schema_count = static_cast<std::uint16_t>(std::min<std::size_t>(schemas_.size(), 0xFFFF));
+  stats_.channel_count = static_cast<std::uint32_t>(channels_.size());
 }
 
 bool Reader::nextImpl(Message& out) {
@@ -393,6 +403,7 @@ bool Reader::nextImpl(Message& out) {
     if (done_) return false;
     if (!nextRecord()) {
       done_ = true;
+      finishPass();
       return false;
     }
     switch (static_cast<Opcode>(record_op_)) {
@@ -414,7 +425,7 @@ bool Reader::nextImpl(Message& out) {
             fail("Message Index record for channel " + std::to_string(channel) +
                  at(record_offset_) + " is not where the Chunk Index says");
           }
-        } else if (prescan_) {
+        } else if (!indexed_ && !scanned_) {
           ci.message_index_offsets[channel] = record_offset_;
           ci.message_index_length += kRecordPrefixSize + record_.size();
         }
@@ -423,9 +434,11 @@ bool Reader::nextImpl(Message& out) {
       case Opcode::DataEnd:
         onDataEnd(record_.data(), record_.size(), record_offset_);
         done_ = true;
+        finishPass();
         return false;
       case Opcode::Footer:  // a file without Data End (tolerated in recovery mode)
         done_ = true;
+        finishPass();
         return false;
       default:
         if (handleRecord(record_op_, record_.data(), record_.size(), record_offset_, out)) {
@@ -485,7 +498,7 @@ bool Reader::handleRecord(std::uint8_t op, const std::uint8_t* content, std::siz
 // "Chunk (op=0x06)": message_start_time, message_end_time, uncompressed_size, uncompressed_crc,
 // compression, uint64-length-prefixed records. Decompresses and checks the CRC.
 void Reader::decodeChunk(const std::uint8_t* content, std::size_t size, std::uint64_t offset,
-                         std::vector<std::uint8_t>& records, ChunkIndex& info) const {
+                         std::vector<std::uint8_t>& records, ChunkIndex& info) {
   const std::string what = "Chunk record" + at(offset);
   Cursor c(content, size, what.c_str());
   info = ChunkIndex{};
@@ -498,10 +511,30 @@ void Reader::decodeChunk(const std::uint8_t* content, std::size_t size, std::uin
   const std::uint8_t* data = c.take(info.compressed_size);
   info.chunk_start_offset = offset;
   info.chunk_length = kRecordPrefixSize + size;
-  if (info.uncompressed_size > kMaxChunkRecords) {
-    fail("chunk" + at(offset) + " claims " + std::to_string(info.uncompressed_size) +
-         " uncompressed bytes (corrupt)");
+  // Every claim is checked before anything is allocated from it (ReadLimits).
+  const std::uint64_t claimed = info.uncompressed_size;
+  const std::string claims =
+      "chunk" + at(offset) + " claims " + std::to_string(claimed) + " uncompressed bytes";
+  if (claimed > limits_.max_chunk_bytes) {
+    fail(claims + ", more than this reader decodes per chunk (" +
+         std::to_string(limits_.max_chunk_bytes) + " bytes; corrupt or hostile file)");
   }
+  if (info.compression.empty() && claimed != info.compressed_size) {
+    fail(claims + " but holds " + std::to_string(info.compressed_size) +
+         " uncompressed record bytes (corrupt)");
+  }
+  const std::uint64_t ratio = std::max<std::uint64_t>(1, limits_.max_compression_ratio);
+  if (!info.compression.empty() && (claimed + ratio - 1) / ratio > info.compressed_size) {
+    fail(claims + " from " + std::to_string(info.compressed_size) + " compressed bytes, a ratio " +
+         "above this reader's ceiling of " + std::to_string(ratio) + " (corrupt, or a " +
+         "decompression bomb)");
+  }
+  if (claimed > decode_budget_ - std::min(decoded_bytes_, decode_budget_)) {
+    fail(claims + ", which would take this pass past its budget of " +
+         std::to_string(decode_budget_) + " decoded bytes for a file of " +
+         std::to_string(file_size_) + " bytes (decompression bomb?)");
+  }
+  decoded_bytes_ += claimed;
   records.resize(static_cast<std::size_t>(info.uncompressed_size));
   try {
     detail::decompress(info.compression, data, static_cast<std::size_t>(info.compressed_size),
@@ -531,7 +564,7 @@ void Reader::onChunk(std::uint64_t offset) {
       fail("chunk" + at(offset) + " does not match Chunk Index #" + std::to_string(i) +
            " (which points" + at(ci.chunk_start_offset) + ")");
     }
-  } else if (prescan_) {
+  } else if (!scanned_) {
     chunk_indexes_.push_back(chunk_info_);
   }
   ++scan_.chunk_count;
@@ -589,6 +622,8 @@ std::vector<std::uint8_t> Reader::chunkRecords(const ChunkIndex& index) {
       fail("Chunk Index points" + at(offset) + " (length " + std::to_string(index.chunk_length) +
            "), outside the file");
     }
+    checkRecordSize(static_cast<std::uint8_t>(Opcode::Chunk),
+                    index.chunk_length - kRecordPrefixSize, offset);
     std::vector<std::uint8_t> buf(static_cast<std::size_t>(index.chunk_length));
     readAt(offset, buf.data(), buf.size());
     if (buf[0] != static_cast<std::uint8_t>(Opcode::Chunk)) {
