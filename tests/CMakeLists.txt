@@ -22,6 +22,9 @@ teleop_add_gtest(test_property SOURCES unit/test_property.cpp LIBS teleop::core 
 teleop_add_gtest(test_scenario SOURCES scenario/test_scenario.cpp
   LIBS teleop::core teleop::config TIMEOUT 300)
 teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config)
+# Bounds on every config time, tick count, size and count (a FIFO or /dev/zero loaded in a
+# forked child under a 1 GiB address-space limit).
+teleop_add_gtest(test_config_bounds SOURCES unit/test_config_bounds.cpp LIBS teleop::config)
 teleop_add_gtest(test_mcap SOURCES unit/test_mcap.cpp LIBS teleop::mcap)
 # Hostile files (a 4 GB claim in 97 bytes, zstd bombs, huge records, a FIFO) read in forked
 # children under a 1 GiB address-space limit; peak RSS asserted.

@@ -1,206 +1,28 @@
+// SystemConfig assembly: each section of the YAML read with the helpers of yaml_reader.hpp,
+// checked against the bounds there, and converted to the core's configs.
 #include "teleop/config/config.hpp"
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <set>
-#include <sstream>
+#include <string>
+
+#include "yaml_reader.hpp"
 
 namespace teleop::config {
 namespace {
 
-enum class Constraint { kAny, kPositive, kNonNegative };
-
-// Sanity bounds that keep tick counts and buffers in range.
-constexpr double kMaxDelayS = 60.0;
-constexpr double kMaxDurationS = 1e6;  // 11.5 days
-constexpr double kMaxSubsteps = 100000.0;
-
-std::string join(const std::string& path, const std::string& key) {
-  return path.empty() ? key : path + "." + key;
-}
-
-std::string fmt(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
-
-/// Shared by every reader of one file.
-struct Context {
-  std::string file;
-  std::string base_dir;
-  int axes = 1;
-  std::set<std::string> overridden;  ///< key paths given with --set, for messages
-
-  [[noreturn]] void fail(const std::string& path, const std::string& problem) const {
-    std::string where = path.empty() ? "" : path + ": ";
-    const bool from_cli = overridden.count(path) != 0;
-    throw ConfigError(file + ": " + where + problem + (from_cli ? " (set with --set)" : ""));
-  }
-};
-
-/// Reads one YAML map, tracks which keys were used and rejects the rest.
-class MapReader {
- public:
-  MapReader(YAML::Node node, std::string path, const Context& ctx)
-      : node_(std::move(node)), path_(std::move(path)), ctx_(ctx) {
-    if (!node_.IsMap()) ctx_.fail(path_, "expected a map of keys");
-    // YAML parsers keep the first of two equal keys; a silently ignored value is worse.
-    std::set<std::string> seen;
-    for (const auto& kv : node_) {
-      if (!kv.first.IsScalar()) ctx_.fail(path_, "map keys must be plain names");
-      if (!seen.insert(kv.first.Scalar()).second) {
-        ctx_.fail(pathOf(kv.first.Scalar()), "duplicate key");
-      }
-    }
-  }
-
-  [[nodiscard]] bool has(const std::string& key) const {
-    const YAML::Node n = node_[key];
-    return n.IsDefined() && !n.IsNull();
-  }
-
-  [[nodiscard]] std::string pathOf(const std::string& key) const { return join(path_, key); }
-  [[nodiscard]] const Context& context() const { return ctx_; }
-
-  YAML::Node get(const std::string& key) {
-    used_.insert(key);
-    const YAML::Node n = node_[key];
-    if (!n.IsDefined() || n.IsNull()) ctx_.fail(pathOf(key), "missing required key");
-    return n;
-  }
-
-  MapReader child(const std::string& key) { return MapReader(get(key), pathOf(key), ctx_); }
-
-  /// Marks an optional key as known when it is absent (so finish() does not need it).
-  void allow(const std::string& key) { used_.insert(key); }
-
-  double number(const std::string& key, Constraint c = Constraint::kAny) {
-    return toNumber(get(key), pathOf(key), c);
-  }
-  double number(const std::string& key, double fallback, Constraint c = Constraint::kAny) {
-    used_.insert(key);
-    return has(key) ? number(key, c) : fallback;
-  }
-
-  int integer(const std::string& key) {
-    const YAML::Node n = get(key);
-    const double v = toNumber(n, pathOf(key), Constraint::kAny);
-    if (v != std::floor(v) || std::abs(v) > 1e9) {
-      ctx_.fail(pathOf(key), "expected an integer, got " + fmt(v));
-    }
-    return static_cast<int>(v);
-  }
-
-  bool boolean(const std::string& key, bool fallback) {
-    used_.insert(key);
-    if (!has(key)) return fallback;
-    const YAML::Node n = node_[key];
-    bool value = false;
-    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, value)) {
-      ctx_.fail(pathOf(key), "expected true or false, got '" + scalarText(n) + "'");
-    }
-    return value;
-  }
-
-  std::string choice(const std::string& key, const std::vector<std::string>& allowed,
-                     const std::string& fallback) {
-    used_.insert(key);
-    if (!has(key)) return fallback;
-    const YAML::Node n = node_[key];
-    const std::string v = n.IsScalar() ? n.Scalar() : std::string();
-    for (const std::string& a : allowed) {
-      if (v == a) return v;
-    }
-    std::string list;
-    for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-    ctx_.fail(pathOf(key), "expected one of " + list + ", got '" + scalarText(n) + "'");
-  }
-
-  /// A scalar (the same for every axis) or a list of exactly `axes` numbers.
-  std::vector<double> perAxis(const std::string& key, Constraint c = Constraint::kAny) {
-    return perAxisOf(get(key), pathOf(key), c);
-  }
-  std::vector<double> perAxis(const std::string& key, double fallback,
-                              Constraint c = Constraint::kAny) {
-    used_.insert(key);
-    if (!has(key)) return std::vector<double>(static_cast<std::size_t>(ctx_.axes), fallback);
-    return perAxis(key, c);
-  }
-
-  /// Rejects keys nobody asked for (typos would otherwise be silently ignored).
-  void finish() const {
-    for (const auto& kv : node_) {
-      const std::string& key = kv.first.Scalar();
-      if (used_.count(key) == 0) ctx_.fail(pathOf(key), "unknown key");
-    }
-  }
-
-  static std::string scalarText(const YAML::Node& n) {
-    if (n.IsScalar()) return n.Scalar();
-    if (n.IsSequence()) return "a list";
-    if (n.IsMap()) return "a map";
-    return "nothing";
-  }
-
-  [[noreturn]] void fail(const std::string& key, const std::string& problem) const {
-    ctx_.fail(pathOf(key), problem);
-  }
-
- private:
-  double toNumber(const YAML::Node& n, const std::string& path, Constraint c) const {
-    double v = 0.0;
-    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v)) {
-      ctx_.fail(path, "expected a number, got '" + scalarText(n) + "'");
-    }
-    if (!std::isfinite(v)) ctx_.fail(path, "must be finite, got " + n.Scalar());
-    if (c == Constraint::kPositive && !(v > 0.0)) ctx_.fail(path, "must be > 0, got " + fmt(v));
-    if (c == Constraint::kNonNegative && !(v >= 0.0)) {
-      ctx_.fail(path, "must be >= 0, got " + fmt(v));
-    }
-    return v;
-  }
-
-  std::vector<double> perAxisOf(const YAML::Node& n, const std::string& path, Constraint c) const {
-    const auto axes = static_cast<std::size_t>(ctx_.axes);
-    if (n.IsSequence()) {
-      if (n.size() != axes) {
-        ctx_.fail(path, "expected a number or a list of " + std::to_string(axes) +
-                            " numbers (one per axis), got a list of " + std::to_string(n.size()));
-      }
-      std::vector<double> out;
-      for (std::size_t i = 0; i < axes; ++i) {
-        out.push_back(toNumber(n[i], path + "[" + std::to_string(i) + "]", c));
-      }
-      return out;
-    }
-    return std::vector<double>(axes, toNumber(n, path, c));
-  }
-
-  YAML::Node node_;
-  std::string path_;
-  const Context& ctx_;
-  std::set<std::string> used_;
-};
-
-/// A per-axis block: one map for every axis, or a list of one map per axis.
-std::vector<YAML::Node> perAxisMaps(MapReader& parent, const std::string& key) {
-  const YAML::Node n = parent.get(key);
-  const auto axes = static_cast<std::size_t>(parent.context().axes);
-  if (n.IsSequence()) {
-    if (n.size() != axes) {
-      parent.fail(key, "expected a map or a list of " + std::to_string(axes) +
-                           " maps (one per axis), got a list of " + std::to_string(n.size()));
-    }
-    std::vector<YAML::Node> out;
-    for (std::size_t i = 0; i < axes; ++i) out.push_back(n[i]);
-    return out;
-  }
-  return std::vector<YAML::Node>(axes, n);
-}
+using detail::Constraint;
+using detail::Context;
+using detail::fmt;
+using detail::isMultiple;
+using detail::kMaxDelayS;
+using detail::kMaxDelayTicks;
+using detail::kMaxDurationS;
+using detail::kMaxSafetyS;
+using detail::kMaxSubsteps;
+using detail::MapReader;
 
 core::Impedance readImpedance(MapReader r, std::size_t axis) {
   core::Impedance imp;
@@ -209,11 +31,6 @@ core::Impedance readImpedance(MapReader r, std::size_t axis) {
   imp.stiffness_N_per_m = r.perAxis("stiffness_N_per_m", Constraint::kNonNegative)[axis];
   r.finish();
   return imp;
-}
-
-bool isMultiple(double value, double unit) {
-  const double ratio = value / unit;
-  return std::abs(ratio - std::round(ratio)) <= 1e-9 * std::max(1.0, ratio);
 }
 
 struct Timing {
@@ -238,48 +55,6 @@ core::SlidingModeObserver::Config readObserver(MapReader r, const Timing& t, std
   o.substep_s = t.observer_h_s;
   o.substeps_per_period = static_cast<int>(std::lround(t.period_s / t.observer_h_s));
   return o;
-}
-
-std::vector<std::pair<double, double>> readForceTable(const std::string& file,
-                                                      const std::string& key_path,
-                                                      const Context& ctx) {
-  const std::string path =
-      (!file.empty() && file.front() == '/') ? file : ctx.base_dir + "/" + file;
-  std::ifstream in(path);
-  if (!in) ctx.fail(key_path, "cannot open force table '" + path + "'");
-  std::vector<std::pair<double, double>> rows;
-  std::string line;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    const auto comma = line.find(',');
-    const std::string a = line.substr(0, comma);
-    const std::string b = comma == std::string::npos ? "" : line.substr(comma + 1);
-    char* end_a = nullptr;
-    char* end_b = nullptr;
-    const double t = std::strtod(a.c_str(), &end_a);
-    const double f = std::strtod(b.c_str(), &end_b);
-    const bool ok = comma != std::string::npos && end_a != a.c_str() && *end_a == '\0' &&
-                    end_b != b.c_str() && *end_b == '\0';
-    if (!ok) {
-      if (rows.empty() && line_no == 1) continue;  // a header line such as "t,F"
-      ctx.fail(key_path, "force table '" + path + "' line " + std::to_string(line_no) +
-                             ": expected 'time_s,force_N'");
-    }
-    if (!std::isfinite(t) || !std::isfinite(f)) {
-      ctx.fail(key_path,
-               "force table '" + path + "' line " + std::to_string(line_no) + ": non-finite value");
-    }
-    if (!rows.empty() && !(t > rows.back().first)) {
-      ctx.fail(key_path, "force table '" + path + "' line " + std::to_string(line_no) +
-                             ": times must be strictly increasing");
-    }
-    rows.emplace_back(t, f);
-  }
-  if (rows.empty()) ctx.fail(key_path, "force table '" + path + "' has no rows");
-  return rows;
 }
 
 core::HumanForce::Config readHuman(MapReader r, std::size_t axis) {
@@ -315,7 +90,8 @@ core::HumanForce::Config readHuman(MapReader r, std::size_t axis) {
     h.profile = P::kTable;
     const YAML::Node f = r.get("file");
     if (!f.IsScalar()) r.fail("file", "expected a file name");
-    for (const auto& [t, force] : readForceTable(f.Scalar(), r.pathOf("file"), r.context())) {
+    for (const auto& [t, force] :
+         detail::readForceTable(f.Scalar(), r.pathOf("file"), r.context())) {
       h.table_time_s.push_back(t);
       h.table_force_N.push_back(force);
     }
@@ -358,9 +134,18 @@ DeviceConfig readDevice(MapReader& side, const Context& ctx) {
     if (r.has("params")) {
       const YAML::Node params = r.get("params");
       if (!params.IsMap()) r.fail("params", "expected a map of names to values");
+      std::size_t text_bytes = 0;
       for (const auto& kv : params) {
         if (!kv.first.IsScalar() || !kv.second.IsScalar()) {
           r.fail("params", "names and values must be plain scalars");
+        }
+        text_bytes += kv.first.Scalar().size() + kv.second.Scalar().size();
+        if (d.params.size() >= detail::kMaxPluginParams ||
+            text_bytes > detail::kMaxPluginParamsBytes) {
+          r.fail("params", "at most " + std::to_string(detail::kMaxPluginParams) +
+                               " entries of at most " +
+                               std::to_string(detail::kMaxPluginParamsBytes) +
+                               " bytes of names and values in total");
         }
         d.params.emplace_back(kv.first.Scalar(), kv.second.Scalar());
       }
@@ -370,11 +155,7 @@ DeviceConfig readDevice(MapReader& side, const Context& ctx) {
   } else {
     d.encoder_resolution_m = r.perAxis("encoder_resolution_m", 0.0, Constraint::kNonNegative);
     d.noise_stddev_m = r.perAxis("noise_stddev_m", 0.0, Constraint::kNonNegative);
-    const double seed = r.number("noise_seed", 1.0, Constraint::kNonNegative);
-    if (seed != std::floor(seed) || seed > 9.007199254740992e15) {
-      r.fail("noise_seed", "expected a non-negative integer, got " + fmt(seed));
-    }
-    d.noise_seed = static_cast<std::uint64_t>(seed);
+    d.noise_seed = r.unsignedInteger("noise_seed", 1);
     const double delay = r.number("sample_delay_ticks", 0.0, Constraint::kNonNegative);
     if (delay != std::floor(delay) || delay > 10000.0) {
       r.fail("sample_delay_ticks",
@@ -397,40 +178,6 @@ core::PlantSimulator::Config plantSim(const core::Impedance& plant, const Timing
   return p;
 }
 
-/// Applies one "a.b.c=value" to the document, creating maps on the way.
-void applyOverride(YAML::Node& root, const std::string& text, Context& ctx) {
-  const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0) {
-    throw ConfigError(ctx.file + ": --set: expected key.path=value, got '" + text + "'");
-  }
-  const std::string key_path = text.substr(0, eq);
-  YAML::Node value;
-  try {
-    value = YAML::Load(text.substr(eq + 1));
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(ctx.file + ": --set " + key_path + ": cannot parse value: " + e.msg);
-  }
-  std::vector<std::string> parts;
-  std::stringstream ss(key_path);
-  for (std::string part; std::getline(ss, part, '.');) {
-    if (part.empty()) {
-      throw ConfigError(ctx.file + ": --set: empty key in '" + key_path + "'");
-    }
-    parts.push_back(part);
-  }
-  // Walk with fresh handles (yaml-cpp's Node assignment writes through, so never reassign).
-  std::vector<YAML::Node> chain{root};
-  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-    YAML::Node next = chain.back()[parts[i]];
-    if (next.IsDefined() && !next.IsNull() && !next.IsMap()) {
-      throw ConfigError(ctx.file + ": --set " + key_path + ": '" + parts[i] + "' is not a map");
-    }
-    chain.push_back(next);
-  }
-  chain.back()[parts.back()] = value;
-  ctx.overridden.insert(key_path);
-}
-
 SystemConfig build(YAML::Node root, Context& ctx) {
   SystemConfig cfg;
   cfg.source = ctx.file;
@@ -448,6 +195,12 @@ SystemConfig build(YAML::Node root, Context& ctx) {
   {
     MapReader t = top.child("timing");
     cfg.control_period_s = t.number("control_period_s", Constraint::kPositive);
+    if (cfg.control_period_s < detail::kMinControlPeriodS ||
+        cfg.control_period_s > detail::kMaxControlPeriodS) {
+      t.fail("control_period_s", "must be between " + fmt(detail::kMinControlPeriodS) +
+                                     " s (10 kHz) and " + fmt(detail::kMaxControlPeriodS) +
+                                     " s, got " + fmt(cfg.control_period_s));
+    }
     cfg.observer_substep_s = t.number("observer_substep_s", 1e-5, Constraint::kPositive);
     cfg.plant_substep_s = t.number("plant_substep_s", 1e-4, Constraint::kPositive);
     cfg.duration_s = t.number("duration_s", 20.0, Constraint::kPositive);
@@ -459,7 +212,7 @@ SystemConfig build(YAML::Node root, Context& ctx) {
       const double h =
           std::string(key) == "observer_substep_s" ? cfg.observer_substep_s : cfg.plant_substep_s;
       if (h > cfg.control_period_s || !isMultiple(cfg.control_period_s, h) ||
-          cfg.control_period_s / h > kMaxSubsteps) {
+          cfg.control_period_s / h > kMaxSubsteps + 0.5) {
         t.fail(key, "must divide timing.control_period_s (" + fmt(cfg.control_period_s) +
                         ") into a whole number of sub-steps (at most " + fmt(kMaxSubsteps) +
                         "), got " + fmt(h));
@@ -483,6 +236,13 @@ SystemConfig build(YAML::Node root, Context& ctx) {
         l.fail(key, "must be a whole multiple of timing.control_period_s (" +
                         fmt(cfg.control_period_s) + "), got " + fmt(d));
       }
+      // The node's buffers are sized by the delays in ticks (kMaxDelayTicks).
+      if (d / cfg.control_period_s > kMaxDelayTicks + 0.5) {
+        l.fail(key, "must be at most " + fmt(kMaxDelayTicks) + " control periods (" +
+                        fmt(kMaxDelayTicks * cfg.control_period_s) + " s at " +
+                        fmt(cfg.control_period_s) + " s), got " + fmt(d) + " s (" +
+                        fmt(std::round(d / cfg.control_period_s)) + " periods)");
+      }
       if (d < cfg.control_period_s) {
         cfg.warnings.push_back(ctx.file + ": link." + key + " = " + fmt(d) +
                                " is below one control period; the run uses one period (" +
@@ -499,11 +259,7 @@ SystemConfig build(YAML::Node root, Context& ctx) {
     if (cfg.link_loss_probability >= 1.0) {
       l.fail("loss_probability", "must be in [0, 1), got " + fmt(cfg.link_loss_probability));
     }
-    const double seed = l.number("seed", 1.0, Constraint::kNonNegative);
-    if (seed != std::floor(seed) || seed > 9.007199254740992e15) {
-      l.fail("seed", "expected a non-negative integer, got " + fmt(seed));
-    }
-    cfg.link_seed = static_cast<std::uint64_t>(seed);
+    cfg.link_seed = l.unsignedInteger("seed", 1);
     l.finish();
   }
 
@@ -513,15 +269,23 @@ SystemConfig build(YAML::Node root, Context& ctx) {
     cfg.safety_fade_s = sf.number("fade_s", 0.2, Constraint::kPositive);
     cfg.safety_reengage_s = sf.number("reengage_s", 0.5, Constraint::kPositive);
     cfg.safety_device_error_s = sf.number("device_error_s", 0.5, Constraint::kPositive);
-    if (cfg.safety_device_error_s < cfg.control_period_s) {
-      sf.fail("device_error_s", "must be at least one control period (" +
-                                    fmt(cfg.control_period_s) + " s), got " +
-                                    fmt(cfg.safety_device_error_s));
-    }
-    if (cfg.safety_watchdog_s < 2.0 * cfg.control_period_s) {
-      sf.fail("watchdog_s", "must be at least two control periods (" +
-                                fmt(2.0 * cfg.control_period_s) + " s), got " +
-                                fmt(cfg.safety_watchdog_s));
+    // Each time in [min periods, kMaxSafetyS]: shorter is below what a tick can resolve,
+    // longer overflows nothing but disables the safety it stands for (1e300 s watchdog).
+    const struct {
+      const char* key;
+      double value;
+      double min_periods;
+      const char* periods;
+    } times[] = {{"watchdog_s", cfg.safety_watchdog_s, 2.0, "two control periods"},
+                 {"fade_s", cfg.safety_fade_s, 1.0, "one control period"},
+                 {"reengage_s", cfg.safety_reengage_s, 1.0, "one control period"},
+                 {"device_error_s", cfg.safety_device_error_s, 1.0, "one control period"}};
+    for (const auto& tm : times) {
+      const double min_s = tm.min_periods * cfg.control_period_s;
+      if (tm.value < min_s || tm.value > kMaxSafetyS) {
+        sf.fail(tm.key, "must be at least " + std::string(tm.periods) + " (" + fmt(min_s) +
+                            " s) and at most " + fmt(kMaxSafetyS) + " s, got " + fmt(tm.value));
+      }
     }
     sf.finish();
   } else {
@@ -558,13 +322,13 @@ SystemConfig build(YAML::Node root, Context& ctx) {
 
   std::vector<YAML::Node> human_nodes;
   if (master.has("human")) {
-    human_nodes = perAxisMaps(master, "human");
+    human_nodes = detail::perAxisMaps(master, "human");
   } else {
     master.get("human");
   }
   std::vector<YAML::Node> env_nodes;
   if (slave.has("environment")) {
-    env_nodes = perAxisMaps(slave, "environment");
+    env_nodes = detail::perAxisMaps(slave, "environment");
   } else {
     slave.get("environment");
   }
@@ -629,7 +393,11 @@ SystemConfig loadFromNode(YAML::Node root, Context& ctx,
     if (overrides.empty()) ctx.fail("", "the file is empty");
     root = YAML::Node(YAML::NodeType::Map);
   }
-  for (const std::string& o : overrides) applyOverride(root, o, ctx);
+  if (overrides.size() > detail::kMaxOverrides) {
+    throw ConfigError(ctx.file + ": --set: at most " + std::to_string(detail::kMaxOverrides) +
+                      " overrides, got " + std::to_string(overrides.size()));
+  }
+  for (const std::string& o : overrides) detail::applyOverride(root, o, ctx);
   return build(root, ctx);
 }
 
@@ -679,6 +447,11 @@ core::Simulation::Config SystemConfig::simulation() const {
 SystemConfig loadConfigFromString(const std::string& yaml_text, const std::string& name,
                                   const std::vector<std::string>& overrides,
                                   const std::string& base_dir) {
+  if (yaml_text.size() > detail::kMaxConfigBytes) {
+    throw ConfigError(name + ": the config is " + std::to_string(yaml_text.size()) +
+                      " bytes, more than the " + std::to_string(detail::kMaxConfigBytes) +
+                      " a config may have");
+  }
   Context ctx;
   ctx.file = name;
   ctx.base_dir = base_dir;
@@ -697,13 +470,10 @@ SystemConfig loadConfigFromString(const std::string& yaml_text, const std::strin
 }
 
 SystemConfig loadConfig(const std::string& path, const std::vector<std::string>& overrides) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open config file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
+  const std::string text = detail::readConfigText(path);
   const auto slash = path.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash);
-  return loadConfigFromString(buffer.str(), path, overrides, dir.empty() ? "/" : dir);
+  return loadConfigFromString(text, path, overrides, dir.empty() ? "/" : dir);
 }
 
 }  // namespace teleop::config
