@@ -27,7 +27,14 @@ teleop_add_gtest(test_reference_trace SOURCES scenario/test_reference_trace.cpp
 teleop_add_gtest(test_mass_mismatch SOURCES scenario/test_mass_mismatch.cpp
   LIBS teleop::control teleop::config TIMEOUT 120)
 teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config teleop::control)
+# Bounds on every config time, tick count, size and count (a FIFO or /dev/zero loaded in a
+# forked child under a 1 GiB address-space limit).
+teleop_add_gtest(test_config_bounds SOURCES unit/test_config_bounds.cpp LIBS teleop::config)
 teleop_add_gtest(test_mcap SOURCES unit/test_mcap.cpp LIBS teleop::mcap)
+# Hostile files (a 4 GB claim in 97 bytes, zstd bombs, huge records, a FIFO) read in forked
+# children under a 1 GiB address-space limit; peak RSS asserted.
+teleop_add_gtest(test_mcap_hostile SOURCES unit/test_mcap_hostile.cpp LIBS teleop::mcap
+  TIMEOUT 120)
 # The node's tick in one process (no DDS): safe modes, joins, bad measurements, throwing drivers,
 # lock-step's reorder buffer (a header of teleop::runtime that needs no middleware).
 teleop_add_gtest(test_supervisor SOURCES unit/test_supervisor.cpp LIBS teleop::control)
