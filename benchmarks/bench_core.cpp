@@ -53,10 +53,10 @@
 #include "teleop/app/data_dir.hpp"
 #include "teleop/app/exit_codes.hpp"
 #include "teleop/config/config.hpp"
+#include "teleop/control/simulation.hpp"
 #include "teleop/core/axes.hpp"
 #include "teleop/core/messages.hpp"
 #include "teleop/core/sides.hpp"
-#include "teleop/control/simulation.hpp"
 #include "teleop/core/sliding_mode_observer.hpp"
 
 namespace teleop_bench {

@@ -17,8 +17,8 @@
 #include <utility>
 #include <vector>
 
-#include "teleop/core/axes.hpp"
 #include "teleop/control/simulation.hpp"
+#include "teleop/core/axes.hpp"
 
 namespace {
 

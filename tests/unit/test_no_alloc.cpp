@@ -9,12 +9,12 @@
 
 #include "teleop.h"
 #include "teleop/config/config.hpp"
-#include "teleop/core/sides.hpp"
+#include "teleop/control/control_tick.hpp"
 #include "teleop/control/simulation.hpp"
+#include "teleop/core/sides.hpp"
 #include "teleop/dds/convert.hpp"
 #include "teleop/dds/delay_injector.hpp"
 #include "teleop/dds/spsc_queue.hpp"
-#include "teleop/control/control_tick.hpp"
 #include "teleop/hw/simulated_device.hpp"
 
 namespace {
@@ -145,8 +145,8 @@ TEST_P(NoAllocation, NodeTickWork) {
   Counting counting;
   run(10, 3000);
   EXPECT_EQ(counting.count(), 0);
-  EXPECT_GT(safe_ticks, 200U);                                // safe mode ran
-  EXPECT_EQ(slave.deviceErrorTicks(), 20U);                   // and the device-error path
+  EXPECT_GT(safe_ticks, 200U);               // safe mode ran
+  EXPECT_EQ(slave.deviceErrorTicks(), 20U);  // and the device-error path
   EXPECT_GT(master.side().saturations() + slave.side().saturations(), 0U);  // and the limits
 }
 

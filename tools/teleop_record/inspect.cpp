@@ -18,9 +18,9 @@
 #include "record.hpp"
 #include "teleop.h"
 #include "teleop/dds/topics.hpp"
-#include "teleop/telemetry/row.hpp"
 #include "teleop/mcap/reader.hpp"
 #include "teleop/telemetry/csv.hpp"
+#include "teleop/telemetry/row.hpp"
 #include "teleopPubSubTypes.h"
 
 namespace teleop::record {
@@ -164,7 +164,8 @@ Half halfOf(const msg::Telemetry& t, bool master) {
   return h;
 }
 
-void fillRow(const Half& m, const Half& s, int axes, double period_s, teleop::telemetry::TelemetryRow& row) {
+void fillRow(const Half& m, const Half& s, int axes, double period_s,
+             teleop::telemetry::TelemetryRow& row) {
   row.t_s = static_cast<double>(m.seq) * period_s;  // as the nodes and teleop_sim compute it
   for (int i = 0; i < axes; ++i) {
     const auto u = static_cast<std::size_t>(i);

@@ -57,8 +57,10 @@ Simulation::Simulation(const Config& config)
           hw::SimulatedDevice::fromSimulation(config_, hw::Side::kSlave))),
       master_(tickConfig<MasterTick>(config_), config_.master, started(*master_device_)),
       slave_(tickConfig<SlaveTick>(config_), config_.slave, started(*slave_device_)),
-      to_slave_(config_.delay_master_to_slave_ticks, core::MasterToSlave::zeros(config_.master.axes)),
-      to_master_(config_.delay_slave_to_master_ticks, core::SlaveToMaster::zeros(config_.master.axes)),
+      to_slave_(config_.delay_master_to_slave_ticks,
+                core::MasterToSlave::zeros(config_.master.axes)),
+      to_master_(config_.delay_slave_to_master_ticks,
+                 core::SlaveToMaster::zeros(config_.master.axes)),
       for_slave_(core::MasterToSlave::zeros(config_.master.axes)),
       for_master_(core::SlaveToMaster::zeros(config_.master.axes)),
       row_(telemetry::TelemetryRow::zeros(config_.master.axes)) {
@@ -75,7 +77,8 @@ const telemetry::TelemetryRow& Simulation::step() {
   const auto m = master_.tick(tick_, 0, {for_master_, false, 0}, master_record_, keep);
   const auto s = slave_.tick(tick_, 0, {for_slave_, false, 0}, slave_record_, keep);
   if (m != MasterTick::Outcome::kContinue || s != SlaveTick::Outcome::kContinue) {
-    const char* why = m != MasterTick::Outcome::kContinue ? master_.deviceError() : slave_.deviceError();
+    const char* why =
+        m != MasterTick::Outcome::kContinue ? master_.deviceError() : slave_.deviceError();
     throw std::runtime_error(std::string("Simulation: device error: ") + (why ? why : "unknown"));
   }
   to_slave_.push(master_record_.outgoing);

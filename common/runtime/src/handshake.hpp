@@ -50,14 +50,13 @@ class StartHandshake {
     // Our writers knowing its readers is not enough: a VOLATILE reader that learns of a writer
     // late treats what was written before as lost.
     if (opt_.wait_for_recorder) {
-      recorder_reader_.emplace(participant, dds::topics::kRecorderStatus,
-                               dds::profiles::kStatusReader,
-                               [this](const msg::Status& s, const dds::fdds::SampleInfo&) {
-                                 if (s.role() == W::kRole && s.session() == session_ &&
-                                     s.mode() == msg::Mode::READY) {
-                                   recorder_ready_.store(true);
-                                 }
-                               });
+      recorder_reader_.emplace(
+          participant, dds::topics::kRecorderStatus, dds::profiles::kStatusReader,
+          [this](const msg::Status& s, const dds::fdds::SampleInfo&) {
+            if (s.role() == W::kRole && s.session() == session_ && s.mode() == msg::Mode::READY) {
+              recorder_ready_.store(true);
+            }
+          });
     }
   }
 

@@ -28,10 +28,14 @@ namespace teleop::runtime {
 
 inline msg::Mode wireMode(control::Supervisor::Mode m) {
   switch (m) {
-    case control::Supervisor::Mode::kRunning: return msg::Mode::RUNNING;
-    case control::Supervisor::Mode::kSafe: return msg::Mode::SAFE;
-    case control::Supervisor::Mode::kStopped: return msg::Mode::STOPPED;
-    default: return msg::Mode::WAITING_FOR_PEER;
+    case control::Supervisor::Mode::kRunning:
+      return msg::Mode::RUNNING;
+    case control::Supervisor::Mode::kSafe:
+      return msg::Mode::SAFE;
+    case control::Supervisor::Mode::kStopped:
+      return msg::Mode::STOPPED;
+    default:
+      return msg::Mode::WAITING_FOR_PEER;
   }
 }
 
@@ -243,18 +247,18 @@ class IoThread {
     const double t_s = static_cast<double>(rec.tick.tick) * cfg_.control_period_s;
     const std::uint32_t peer = rec.tick.peer_session;
     if (peer_before != 0 && peer != peer_before) {
-      std::fprintf(stderr, "%s: t %.3f s: %s restarted: new session %08x (was %08x)\n",
-                   W::kProcess, t_s, W::kPeer, peer, peer_before);
+      std::fprintf(stderr, "%s: t %.3f s: %s restarted: new session %08x (was %08x)\n", W::kProcess,
+                   t_s, W::kPeer, peer, peer_before);
     }
     const msg::Mode mode = wireMode(rec.tick.mode);
     if (mode == before) return;
     if (mode == msg::Mode::SAFE) {
       const bool device = rec.tick.reason == control::Supervisor::Reason::kDeviceError;
       const char* why = device && rec.tick.device_message ? rec.tick.device_message : "";
-      std::fprintf(stderr, "%s: t %.3f s: safe mode (%s%s%s): %s\n", W::kProcess, t_s,
-                   control::toString(rec.tick.reason), *why ? ": " : "", why,
-                   W::kSide == hw::Side::kMaster ? "reflected force fading out"
-                                                 : "holding position");
+      std::fprintf(
+          stderr, "%s: t %.3f s: safe mode (%s%s%s): %s\n", W::kProcess, t_s,
+          control::toString(rec.tick.reason), *why ? ": " : "", why,
+          W::kSide == hw::Side::kMaster ? "reflected force fading out" : "holding position");
     } else if (mode == msg::Mode::RUNNING && before == msg::Mode::SAFE) {
       std::fprintf(stderr, "%s: t %.3f s: running again, ramping in over %.3g s\n", W::kProcess,
                    t_s, cfg_.safety_reengage_s);

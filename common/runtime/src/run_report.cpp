@@ -10,10 +10,10 @@ void printRunReport(const RunFacts& f) {
   const char* p = f.process;
   const double wall_s = static_cast<double>(f.wall_ns) * 1e-9;
   const double sim_s = static_cast<double>(f.ticks_done) * f.period_s;
-  std::fprintf(stderr,
-               "%s: %s after %" PRIu64 " ticks (%.3f s simulated, %.3f s wall, %.1fx real time)\n",
-               p, f.completed ? "finished" : (f.stopped_by_signal ? "stopped by signal" : "aborted"),
-               f.ticks_done, sim_s, wall_s, wall_s > 0 ? sim_s / wall_s : 0.0);
+  std::fprintf(
+      stderr, "%s: %s after %" PRIu64 " ticks (%.3f s simulated, %.3f s wall, %.1fx real time)\n",
+      p, f.completed ? "finished" : (f.stopped_by_signal ? "stopped by signal" : "aborted"),
+      f.ticks_done, sim_s, wall_s, wall_s > 0 ? sim_s / wall_s : 0.0);
   std::fprintf(stderr,
                "%s: link: %" PRIu64 " samples received, %" PRIu64 " lost, %" PRIu64
                " rejected, %" PRIu64 " stale, %" PRIu64 " too late, %" PRIu64
@@ -48,8 +48,7 @@ void printRunReport(const RunFacts& f) {
                  " at the device's force limit\n",
                  p, f.side_saturations, f.side, f.device_saturations);
   }
-  if (!f.realtime &&
-      (f.state_published < f.ticks_done || f.telemetry_published < f.ticks_done)) {
+  if (!f.realtime && (f.state_published < f.ticks_done || f.telemetry_published < f.ticks_done)) {
     std::fprintf(stderr,
                  "%s: warning: of %" PRIu64 " ticks, %" PRIu64 " state and %" PRIu64
                  " telemetry not published: %s\n",

@@ -75,9 +75,9 @@ CsvWriter::~CsvWriter() {
   if (file_ != nullptr) std::fclose(file_);
 }
 
-void CsvWriter::writeWithLink(const TelemetryRow& row, std::uint64_t tick,
-                              std::int64_t stamp_ns, std::uint64_t peer_seq,
-                              std::int64_t peer_stamp_ns, int mode, double engagement) {
+void CsvWriter::writeWithLink(const TelemetryRow& row, std::uint64_t tick, std::int64_t stamp_ns,
+                              std::uint64_t peer_seq, std::int64_t peer_stamp_ns, int mode,
+                              double engagement) {
   writeFields(row);
   std::fprintf(file_, ",%llu,%lld,%llu,%lld,%d,%.6g\n", static_cast<unsigned long long>(tick),
                static_cast<long long>(stamp_ns), static_cast<unsigned long long>(peer_seq),

@@ -46,9 +46,9 @@ class ControlTick {
 
   /// The peer's side of this tick, as the driver admitted it.
   struct Peer {
-    const InCore& latest;        ///< the newest usable peer sample (zeros before the first)
-    bool fresh = false;          ///< a new one was admitted for this tick
-    std::uint32_t session = 0;   ///< its sender's session (0: none yet)
+    const InCore& latest;       ///< the newest usable peer sample (zeros before the first)
+    bool fresh = false;         ///< a new one was admitted for this tick
+    std::uint32_t session = 0;  ///< its sender's session (0: none yet)
   };
 
   /// What the tick did, for telemetry, the CSV and the run report.
@@ -79,9 +79,12 @@ class ControlTick {
     c.axes = system.axes;
     c.period_s = system.control_period_s;
     c.supervised = supervised;
-    c.supervisor = Supervisor::Config{system.control_period_s, system.safety_watchdog_s,
-                                      system.safety_fade_s,    system.safety_reengage_s,
-                                      soft_start,              Policy::kSide == hw::Side::kSlave};
+    c.supervisor = Supervisor::Config{system.control_period_s,
+                                      system.safety_watchdog_s,
+                                      system.safety_fade_s,
+                                      system.safety_reengage_s,
+                                      soft_start,
+                                      Policy::kSide == hw::Side::kSlave};
     c.fade_s = system.safety_fade_s;
     const double limit = std::round(system.safety_device_error_s / system.control_period_s);
     c.device_error_limit_ticks =
@@ -93,8 +96,9 @@ class ControlTick {
   ControlTick(const Config& config, const typename Side::Config& side, hw::Device& device)
       : config_(config), side_(side), device_(device), supervisor_(config.supervisor) {
     if (device.axes() != config.axes || side.axes != config.axes) {
-      throw std::invalid_argument("ControlTick: the device, the side and the config disagree on "
-                                  "the axis count");
+      throw std::invalid_argument(
+          "ControlTick: the device, the side and the config disagree on "
+          "the axis count");
     }
     const int n = config_.axes;
     Policy::initHold(n, hold_);

@@ -60,7 +60,8 @@ struct MasterPolicy {
   }
 
   /// This side's columns of the analysis row.
-  static void fillRow(const hw::Reading& rd, const Side::Telemetry& t, telemetry::TelemetryRow& row) {
+  static void fillRow(const hw::Reading& rd, const Side::Telemetry& t,
+                      telemetry::TelemetryRow& row) {
     row.xm = rd.true_position_m;
     row.vm = rd.true_velocity_m_per_s;
     row.fh = rd.true_force_N;
@@ -179,7 +180,8 @@ struct SlavePolicy {
     }
   }
 
-  static void fillRow(const hw::Reading& rd, const Side::Telemetry& t, telemetry::TelemetryRow& row) {
+  static void fillRow(const hw::Reading& rd, const Side::Telemetry& t,
+                      telemetry::TelemetryRow& row) {
     row.xs = rd.true_position_m;
     row.vs = rd.true_velocity_m_per_s;
     row.fe = rd.true_force_N;

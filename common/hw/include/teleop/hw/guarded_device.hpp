@@ -19,8 +19,12 @@ class GuardedDevice final : public Device {
   GuardedDevice(Device& device, std::string name) : device_(device), name_(std::move(name)) {}
 
   [[nodiscard]] int axes() const override { return device_.axes(); }
-  Result configure() override { return guard("configure", [&] { return device_.configure(); }); }
-  Result activate() override { return guard("activate", [&] { return device_.activate(); }); }
+  Result configure() override {
+    return guard("configure", [&] { return device_.configure(); });
+  }
+  Result activate() override {
+    return guard("activate", [&] { return device_.activate(); });
+  }
   Result deactivate() override {
     return guard("deactivate", [&] { return device_.deactivate(); });
   }

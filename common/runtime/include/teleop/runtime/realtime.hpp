@@ -11,8 +11,9 @@ namespace teleop::runtime {
 /// Pins the calling thread (the control loop) and `helper` (its I/O thread) to the CPU the
 /// caller is running on. Under SCHED_FIFO the loop's per-tick wake-up of an I/O thread idling
 /// on another vCPU costs a cross-CPU wake-up, several times the same-CPU one (BENCHMARKS.md
-/// section 3); on the loop's own CPU the I/O thread runs once the loop sleeps and the loop pre-empts
-/// it at the next deadline. Returns the CPU, or -1 if the placement failed (nothing pinned).
+/// section 3); on the loop's own CPU the I/O thread runs once the loop sleeps and the loop
+/// pre-empts it at the next deadline. Returns the CPU, or -1 if the placement failed (nothing
+/// pinned).
 inline int pinBesideCaller(pthread_t helper) {
   const int cpu = sched_getcpu();
   if (cpu < 0) return -1;

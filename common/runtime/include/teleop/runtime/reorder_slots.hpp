@@ -14,8 +14,7 @@ template <class Sample>
 class ReorderSlots {
  public:
   /// Allocates everything here; nothing afterwards.
-  explicit ReorderSlots(std::size_t capacity)
-      : slots_(capacity), seq_(capacity, kEmpty) {}
+  explicit ReorderSlots(std::size_t capacity) : slots_(capacity), seq_(capacity, kEmpty) {}
 
   /// Keeps `s` in its slot. A sample for a tick already consumed (older than `next_needed`) or
   /// more than one capacity ahead of it would overwrite one still needed: it is refused

@@ -16,9 +16,9 @@ struct TelemetryRow {
   /// Every vector sized to `axes` and zeroed.
   static TelemetryRow zeros(int axes) {
     TelemetryRow r;
-    for (core::AxisVector* v : {&r.xm, &r.xm_hat, &r.vm, &r.vm_hat, &r.xs, &r.xs_hat, &r.vs,
-                                &r.vs_hat, &r.fh, &r.fh_hat, &r.fe, &r.fe_hat, &r.um, &r.us,
-                                &r.s_hat}) {
+    for (core::AxisVector* v :
+         {&r.xm, &r.xm_hat, &r.vm, &r.vm_hat, &r.xs, &r.xs_hat, &r.vs, &r.vs_hat, &r.fh, &r.fh_hat,
+          &r.fe, &r.fe_hat, &r.um, &r.us, &r.s_hat}) {
       *v = core::zeroAxes(axes);
     }
     return r;
