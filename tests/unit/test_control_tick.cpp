@@ -98,18 +98,19 @@ double maxStep(const std::vector<double>& v, std::size_t from, std::size_t to) {
 
 }  // namespace
 
-// The link is cut for 0.4 s while the master moves: the slave goes safe within the watchdog
+// The link is cut for 0.4 s while the slave is in the wall (2.9 s to 5.1 s) and the master moves: the slave goes safe within the watchdog
 // time plus a tick, its reference comes to rest without a step and blends back without one;
 // the master's reflected force fades and ramps, never steps; both commands stay as smooth as in
 // normal running.
 TEST(ControlTick, NoJumpAtALinkFaultOrAtReengagementOnEitherSide) {
   Pair p(paper());
-  const std::uint64_t cut_from = 6000, cut_to = 6400, end = 8500;
-  std::vector<double> ref, us, fed, um;
+  const std::uint64_t cut_from = 4200, cut_to = 4600, end = 7000;
+  std::vector<double> ref, live, us, fed, um;
   std::vector<Mode> slave_mode, master_mode;
   for (std::uint64_t k = 0; k < end; ++k) {
     p.step(k, k < cut_from || k >= cut_to);
     ref.push_back(p.sr.side.master_position_hat_delayed_m[0]);
+    live.push_back(p.for_slave.position_hat_m[0]);
     us.push_back(p.sr.side.command_N[0]);
     fed.push_back(p.mr.side.env_force_hat_delayed_N[0]);
     um.push_back(p.mr.side.command_N[0]);
@@ -127,15 +128,24 @@ TEST(ControlTick, NoJumpAtALinkFaultOrAtReengagementOnEitherSide) {
   EXPECT_EQ(p.slave.supervisor().faults(), 1U);
   EXPECT_EQ(p.master.supervisor().faults(), 1U);
 
-  // Normal running: 4 s to 6 s (observers converged, the master moving).
-  const double ref_normal = maxStep(ref, 4000, cut_from);
-  const double us_normal = maxStep(us, 4000, cut_from);
-  const double um_normal = maxStep(um, 4000, cut_from);
+  // Normal running: 3 s to the cut (observers converged, the master moving, the slave in the
+  // wall).
+  const double ref_normal = maxStep(ref, 3000, cut_from);
+  const double us_normal = maxStep(us, 3000, cut_from);
+  const double um_normal = maxStep(um, 3000, cut_from);
   ASSERT_GT(ref_normal, 1e-6);  // the reference does move
-  // Around the fault and the re-engagement (0.5 s ramp): no larger steps than normal running
-  // allows, with a margin for the blend's 1.875 gap / reengage_s peak on top of the master's.
+  // Around the fault and the re-engagement (0.5 s ramp): the reference moves no faster than the
+  // master's own motion plus the blend's designed peak, 1.875 gap / reengage_s, where the gap is
+  // how far the live reference gets from the held one during the ramp (a jump would move the
+  // whole gap in one tick).
   const std::size_t window_from = cut_from - 10, window_to = cut_to + 700;
-  EXPECT_LT(maxStep(ref, window_from, window_to), 3.0 * ref_normal);
+  double gap = 0.0;
+  for (std::size_t i = cut_to; i < cut_to + 500; ++i) {
+    gap = std::max(gap, std::abs(live[i] - ref[cut_to]));
+  }
+  ASSERT_GT(gap, 20.0 * ref_normal);  // the held and live references did part
+  const double blend_step = 1.875 * gap * 1e-3 / p.cfg.safety_reengage_s;
+  EXPECT_LT(maxStep(ref, window_from, window_to), 1.1 * (ref_normal + blend_step));
   EXPECT_LT(maxStep(us, window_from, window_to), 3.0 * us_normal);
   EXPECT_LT(maxStep(um, window_from, window_to), 3.0 * um_normal);
   // The reflected force: faded over fade_s, ramped over reengage_s. Its largest step is what a
@@ -143,7 +153,11 @@ TEST(ControlTick, NoJumpAtALinkFaultOrAtReengagementOnEitherSide) {
   double fe_max = 0.0;
   for (double f : fed) fe_max = std::max(fe_max, std::abs(f));
   const double fade_step = fe_max * 1e-3 / std::min(p.cfg.safety_fade_s, p.cfg.safety_reengage_s);
-  EXPECT_LT(maxStep(fed, window_from, window_to), maxStep(fed, 4000, cut_from) + 2.0 * fade_step);
+  EXPECT_LT(maxStep(fed, window_from, window_to), maxStep(fed, 3000, cut_from) + 2.0 * fade_step);
+  // ... and it does fade: the force in use at the cut is gone a fade time after the fault.
+  ASSERT_GT(std::abs(fed[cut_from - 1]), 0.5);  // in contact: there is a force to fade
+  const auto faded = cut_from + watchdog + static_cast<std::uint64_t>(p.cfg.safety_fade_s * 1e3);
+  EXPECT_LT(std::abs(fed[faded + 2]), 1e-9);
 }
 
 // A restarted slave joins a running master: its observers start on its first measurement, it

@@ -17,6 +17,10 @@
 #include "teleop/dds/spsc_queue.hpp"
 #include "teleop/hw/simulated_device.hpp"
 
+// GCC sees this file's operator new and delete side by side with the library's inlined calls and
+// warns that free() meets memory from `new`; here `new` is malloc, so the pair is matched.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
 namespace {
 std::atomic<long> g_allocations{0};
 std::atomic<bool> g_counting{false};
