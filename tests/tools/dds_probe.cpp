@@ -43,9 +43,11 @@
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -53,6 +55,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "dds_probe_raw.hpp"
 #include "teleop.h"
 #include "teleop/dds/convert.hpp"
 #include "teleop/dds/entities.hpp"
@@ -63,6 +66,7 @@ namespace {
 
 namespace tdds = teleop::dds;
 namespace msg = teleop::msg;
+namespace raw = dds_probe::raw;
 
 constexpr int kExitOk = 0;
 constexpr int kExitUsage = 2;
@@ -156,6 +160,8 @@ class Listener {
  public:
   virtual ~Listener() = default;
   [[nodiscard]] virtual int matched() const = 0;
+  /// Samples the reader refused as malformed (dds::Reader::malformed()).
+  [[nodiscard]] virtual std::uint64_t malformed() const = 0;
   std::atomic<std::uint64_t> received{0};
   std::atomic<std::uint64_t> well_formed{0};
   int matched_max = 0;
@@ -172,6 +178,7 @@ class TypedListener : public Listener {
                   well_formed.fetch_add(t.well_formed, std::memory_order_relaxed);
                 }) {}
   [[nodiscard]] int matched() const override { return reader_.matched(); }
+  [[nodiscard]] std::uint64_t malformed() const override { return reader_.malformed(); }
 
  private:
   tdds::Reader<PubSub> reader_;
@@ -207,6 +214,10 @@ class Injector {
   [[nodiscard]] virtual int matched() const = 0;
   virtual bool publish(std::uint64_t k, bool garbage) = 0;
   virtual void waitForAcks() = 0;
+  /// False while the injector cannot publish yet (--forge: no genuine sample seen).
+  [[nodiscard]] virtual bool ready() const { return true; }
+  /// Appended to the writer's report line (--forge: the session it forged).
+  [[nodiscard]] virtual std::string note() const { return {}; }
   std::uint64_t published = 0;
   std::uint64_t failed = 0;
   int matched_max = 0;
@@ -330,6 +341,103 @@ std::unique_ptr<Injector> makeInjector(tdds::Participant& p, const std::string& 
       topic + "'");
 }
 
+/// --raw on one topic: cycles through the raw samples of the topic's type (dds_probe_raw.hpp).
+class RawInjector : public Injector {
+ public:
+  explicit RawInjector(std::unique_ptr<raw::RawWriter> w) : writer_(std::move(w)) {}
+  [[nodiscard]] int matched() const override { return writer_->matched(); }
+  bool publish(std::uint64_t k, bool /*garbage*/) override { return writer_->write(k); }
+  void waitForAcks() override { writer_->waitForAcks(); }
+  [[nodiscard]] std::string kinds() const { return writer_->kinds(); }
+
+ private:
+  std::unique_ptr<raw::RawWriter> writer_;
+};
+
+std::unique_ptr<RawInjector> makeRawInjector(tdds::Participant& p, const std::string& topic) {
+  auto make = [](std::unique_ptr<raw::RawWriter> w) {
+    return std::make_unique<RawInjector>(std::move(w));
+  };
+  switch (kindOf(topic)) {
+    case Kind::kMasterState:
+      return make(raw::makeRawWriter<msg::MasterStatePubSubType>(p, topic, "state_writer"));
+    case Kind::kSlaveState:
+      return make(raw::makeRawWriter<msg::SlaveStatePubSubType>(p, topic, "state_writer"));
+    case Kind::kMasterStateBatch:
+      return make(
+          raw::makeRawWriter<msg::MasterStateBatchPubSubType>(p, topic, "state_batch_writer"));
+    case Kind::kSlaveStateBatch:
+      return make(
+          raw::makeRawWriter<msg::SlaveStateBatchPubSubType>(p, topic, "state_batch_writer"));
+    case Kind::kTelemetry:
+      return make(raw::makeRawWriter<msg::TelemetryPubSubType>(p, topic, "telemetry_writer"));
+    case Kind::kStatus:
+      return make(raw::makeRawWriter<msg::StatusPubSubType>(p, topic, "status_writer"));
+    case Kind::kUnknown:
+      break;
+  }
+  throw std::invalid_argument("no type known for topic '" + topic + "'");
+}
+
+// --forge: well-formed samples that carry the live session (read from the sender's own samples
+// on the topic), each a copy of the newest genuine one but for a far-future stamp or the
+// largest sequence number: plausible enough to pass every check but the link's own.
+enum class Forge { kNone, kFutureStamp, kMaxSeq };
+constexpr std::int64_t kFarFutureNs = 1000LL * 1000000000LL;  // 1000 s ahead of the sender
+
+template <class PubSub>
+class ForgeInjector : public Injector {
+ public:
+  using Sample = typename PubSub::type;
+  ForgeInjector(tdds::Participant& p, const std::string& topic, Forge forge)
+      : forge_(forge),
+        writer_(p, topic, "state_writer"),
+        reader_(p, topic, "state_reader", [this](const Sample& s, const tdds::fdds::SampleInfo&) {
+          const std::lock_guard<std::mutex> lock(mutex_);
+          latest_ = s;
+          session_ = s.session();
+          seen_ = true;
+        }) {}
+  [[nodiscard]] int matched() const override { return writer_.matched(); }
+  /// Whether a genuine sample was seen (its session is known).
+  [[nodiscard]] bool ready() const override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return seen_;
+  }
+  bool publish(std::uint64_t /*k*/, bool /*garbage*/) override {
+    Sample s;
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (!seen_) return false;
+      s = latest_;
+    }
+    if (forge_ == Forge::kFutureStamp) {
+      s.seq(s.seq() + 1);
+      s.stamp_ns(nowNs() + kFarFutureNs);
+    } else {
+      s.seq(std::numeric_limits<std::uint64_t>::max());
+      s.stamp_ns(nowNs());
+    }
+    return writer_.write(s);
+  }
+  void waitForAcks() override { writer_.waitForAcks(std::chrono::milliseconds(1000)); }
+  [[nodiscard]] std::string note() const override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    char text[32];
+    std::snprintf(text, sizeof text, " session %08x", session_);
+    return text;
+  }
+
+ private:
+  Forge forge_;
+  tdds::Writer<PubSub> writer_;
+  mutable std::mutex mutex_;
+  Sample latest_;
+  std::uint32_t session_ = 0;
+  bool seen_ = false;
+  tdds::Reader<PubSub> reader_;  // last: its callback uses the members above
+};
+
 void sleepMs(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
 
 }  // namespace
@@ -348,6 +456,8 @@ int main(int argc, char** argv) {
   bool garbage = false;
   double match_wait = 3.0;
   double delay = 0.0;
+  bool raw_bytes = false;
+  std::string forge_name;
   app.add_option("--dds-profile", profile_file, "Fast DDS participant XML")->required();
   app.add_option("--dds-qos", qos_file, "Fast DDS QoS XML (default: config/fastdds/qos.xml)");
   app.add_option("--participant-profile", participant_profile, "participant profile name");
@@ -360,6 +470,15 @@ int main(int argc, char** argv) {
   app.add_flag("--garbage", garbage,
                "publish samples a node must reject (NaN/infinity, 7 axes, 1e300, and on batch "
                "topics a count of 0 or 33, in turn)");
+  app.add_flag("--raw", raw_bytes,
+               "publish raw bytes under the topic's real type, on any known topic: a boolean "
+               "of 2, an enumeration out of range, truncated, oversized, an array one element "
+               "longer or shorter (those the type has, in turn)");
+  app.add_option("--forge", forge_name,
+                 "on *master_state/*slave_state: copies of the newest genuine sample (its "
+                 "live session) with a far-future stamp ('future-stamp') or seq 2^64-1 "
+                 "('max-seq')")
+      ->check(CLI::IsMember({"future-stamp", "max-seq"}));
   app.add_option("--match-wait", match_wait, "seconds to wait for a match before publishing")
       ->check(CLI::Range(0.0, 600.0));
   app.add_option("--delay", delay, "seconds to wait before publishing at all")
@@ -382,8 +501,28 @@ int main(int argc, char** argv) {
       return kExitUsage;
     }
   }
+  const Forge forge = forge_name.empty()             ? Forge::kNone
+                      : forge_name == "future-stamp" ? Forge::kFutureStamp
+                                                     : Forge::kMaxSeq;
+  if (static_cast<int>(raw_bytes) + static_cast<int>(garbage) +
+          static_cast<int>(forge != Forge::kNone) >
+      1) {
+    std::fprintf(stderr, "dds_probe: --raw, --garbage and --forge exclude each other\n");
+    return kExitUsage;
+  }
   for (const auto& t : publish) {
-    if (!canPublish(kindOf(t))) {
+    const Kind k = kindOf(t);
+    if (raw_bytes && k == Kind::kUnknown) {
+      std::fprintf(stderr, "dds_probe: no type known for topic '%s'\n", t.c_str());
+      return kExitUsage;
+    }
+    if (forge != Forge::kNone && k != Kind::kMasterState && k != Kind::kSlaveState) {
+      std::fprintf(stderr,
+                   "dds_probe: --forge publishes on *master_state or *slave_state, not '%s'\n",
+                   t.c_str());
+      return kExitUsage;
+    }
+    if (!raw_bytes && !canPublish(k)) {
       std::fprintf(stderr,
                    "dds_probe: can only publish on *master_state, *slave_state, "
                    "*master_state_batch or *slave_state_batch, not '%s'\n",
@@ -427,7 +566,23 @@ int main(int argc, char** argv) {
   std::vector<std::pair<std::string, std::unique_ptr<Injector>>> injectors;
   for (const auto& t : publish) {
     try {
-      injectors.emplace_back(t, makeInjector(*participant, t, session));
+      if (raw_bytes) {
+        auto r = makeRawInjector(*participant, t);
+        std::printf("writer %s created raw %s\n", t.c_str(), r->kinds().c_str());
+        injectors.emplace_back(t, std::move(r));
+        continue;
+      }
+      if (forge == Forge::kFutureStamp || forge == Forge::kMaxSeq) {
+        if (kindOf(t) == Kind::kMasterState) {
+          injectors.emplace_back(t, std::make_unique<ForgeInjector<msg::MasterStatePubSubType>>(
+                                        *participant, t, forge));
+        } else {
+          injectors.emplace_back(t, std::make_unique<ForgeInjector<msg::SlaveStatePubSubType>>(
+                                        *participant, t, forge));
+        }
+      } else {
+        injectors.emplace_back(t, makeInjector(*participant, t, session));
+      }
       std::printf("writer %s created\n", t.c_str());
     } catch (const tdds::DdsError& e) {
       std::printf("writer %s refused: %s\n", t.c_str(), e.what());
@@ -450,8 +605,9 @@ int main(int argc, char** argv) {
     }
     const auto match_end = publish_from + static_cast<std::int64_t>(match_wait * 1e9);
     while (!g_stop.load() && nowNs() < match_end &&
-           !std::all_of(injectors.begin(), injectors.end(),
-                        [](const auto& i) { return i.second->matched() >= 1; })) {
+           !std::all_of(injectors.begin(), injectors.end(), [](const auto& i) {
+             return i.second->matched() >= 1 && i.second->ready();
+           })) {
       updateMatched();
       sleepMs(5);
     }
@@ -479,15 +635,16 @@ int main(int argc, char** argv) {
   updateMatched();
 
   for (const auto& l : listeners) {
-    std::printf("reader %s received %llu wellformed %llu matched %d\n", l.first.c_str(),
-                static_cast<unsigned long long>(l.second->received.load()),
+    std::printf("reader %s received %llu wellformed %llu matched %d malformed %llu\n",
+                l.first.c_str(), static_cast<unsigned long long>(l.second->received.load()),
                 static_cast<unsigned long long>(l.second->well_formed.load()),
-                l.second->matched_max);
+                l.second->matched_max, static_cast<unsigned long long>(l.second->malformed()));
   }
   for (const auto& i : injectors) {
-    std::printf("writer %s published %llu failed %llu matched %d\n", i.first.c_str(),
+    std::printf("writer %s published %llu failed %llu matched %d%s\n", i.first.c_str(),
                 static_cast<unsigned long long>(i.second->published),
-                static_cast<unsigned long long>(i.second->failed), i.second->matched_max);
+                static_cast<unsigned long long>(i.second->failed), i.second->matched_max,
+                i.second->note().c_str());
   }
   std::fflush(stdout);
   tdds::armShutdownWatchdog("dds_probe", kExitOk);  // the report is out: that is the result

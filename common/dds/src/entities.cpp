@@ -14,6 +14,11 @@ namespace teleop::dds {
 
 using eprosima::fastrtps::types::ReturnCode_t;
 
+std::uint64_t& malformedOnThisThread() {
+  thread_local std::uint64_t count = 0;
+  return count;
+}
+
 void configureMiddlewareLog() {
   // Fast DDS logs multi-line, coloured messages to stdout; we report problems ourselves in one
   // line. TELEOP_DDS_LOG=1 brings its log back (on stderr) for debugging.

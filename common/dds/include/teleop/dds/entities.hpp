@@ -29,6 +29,8 @@
 #include <string>
 #include <vector>
 
+#include "teleop/dds/guarded_type.hpp"
+
 namespace teleop::dds {
 
 namespace fdds = eprosima::fastdds::dds;
@@ -65,12 +67,13 @@ class Participant {
   [[nodiscard]] bool hasWriterProfile(const std::string& name) const;
   [[nodiscard]] bool hasReaderProfile(const std::string& name) const;
 
-  /// The topic `name` of type PubSubType, registering the type on first use.
+  /// The topic `name` of type PubSubType, registering the type on first use, guarded
+  /// (guarded_type.hpp): a malformed sample is refused, never thrown into the middleware.
   template <class PubSubType>
   fdds::Topic* topic(const std::string& name) {
     auto it = topics_.find(name);
     if (it != topics_.end()) return it->second;
-    fdds::TypeSupport type(new PubSubType());
+    fdds::TypeSupport type(new GuardedType<PubSubType>());
     return makeTopic(name, type);
   }
 
@@ -172,7 +175,9 @@ class Writer : private fdds::DataWriterListener, public MatchCounter {
 };
 
 /// A typed DataReader from a <data_reader> profile. The callback runs on a middleware thread:
-/// it must only validate and hand the sample over (no math, no blocking).
+/// it must only validate and hand the sample over (no math, no blocking). A sample that does
+/// not deserialize (bad boolean or enumeration, wrong length: guarded_type.hpp) never reaches
+/// the callback; it is counted in malformed().
 template <class PubSubType>
 class Reader : private fdds::DataReaderListener, public MatchCounter {
  public:
@@ -196,13 +201,24 @@ class Reader : private fdds::DataReaderListener, public MatchCounter {
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
 
+  /// Samples refused because they did not deserialize: dropped by the middleware, never
+  /// delivered. Any thread may read it.
+  [[nodiscard]] std::uint64_t malformed() const {
+    return malformed_.load(std::memory_order_relaxed);
+  }
+
  private:
   void on_data_available(fdds::DataReader* reader) override {
+    // Fast DDS deserializes inside take, on this thread: what the guarded type refused in
+    // the meantime is this reader's (take skips such a sample and returns the next one).
+    const std::uint64_t refused_before = malformedOnThisThread();
     fdds::SampleInfo info;
     while (reader->take_next_sample(&scratch_, &info) ==
            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
       if (info.valid_data) on_sample_(scratch_, info);
     }
+    const std::uint64_t refused = malformedOnThisThread() - refused_before;
+    if (refused > 0) malformed_.fetch_add(refused, std::memory_order_relaxed);
   }
   void on_subscription_matched(fdds::DataReader*,
                                const fdds::SubscriptionMatchedStatus& info) override {
@@ -212,6 +228,7 @@ class Reader : private fdds::DataReaderListener, public MatchCounter {
   Participant& participant_;
   Callback on_sample_;
   Sample scratch_;
+  std::atomic<std::uint64_t> malformed_{0};
   fdds::DataReader* reader_ = nullptr;
 };
 
