@@ -60,6 +60,9 @@ if(TELEOP_BUILD_DDS)
   teleop_add_gtest(test_no_alloc SOURCES unit/test_no_alloc.cpp LIBS teleop::hw teleop::dds)
   teleop_add_gtest(test_convert SOURCES unit/test_convert.cpp LIBS teleop::dds)
   target_include_directories(test_delay_injector PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include)
+  # LinkHealth against forged samples (far-future stamps, seq 2^64-1): header only, DDS-free.
+  teleop_add_gtest(test_link_health SOURCES unit/test_link_health.cpp)
+  target_include_directories(test_link_health PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include)
   teleop_add_gtest(test_shutdown_watchdog SOURCES unit/test_shutdown_watchdog.cpp)
   target_include_directories(test_shutdown_watchdog PRIVATE
     ${PROJECT_SOURCE_DIR}/common/dds/include)

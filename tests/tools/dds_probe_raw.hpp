@@ -6,9 +6,9 @@
 // that differ only in that field first differ, so no layout is hard-coded here.
 #pragma once
 
+#include <fastdds/rtps/common/SerializedPayload.h>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/topic/TopicDataType.hpp>
-#include <fastdds/rtps/common/SerializedPayload.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -35,8 +35,8 @@ using Bytes = std::vector<std::uint8_t>;
 /// SlaveState no boolean, Status no array).
 enum class Raw { kBadBool, kBadEnum, kTruncated, kOversized, kLongArray, kShortArray };
 const char* rawName(Raw r) {
-  static const char* const kNames[] = {"bad-bool", "bad-enum",   "truncated",
-                                        "oversized", "long-array", "short-array"};
+  static const char* const kNames[] = {"bad-bool",  "bad-enum",   "truncated",
+                                       "oversized", "long-array", "short-array"};
   return kNames[static_cast<int>(r)];
 }
 constexpr std::size_t kOversizeBytes = 64;
@@ -128,7 +128,9 @@ std::vector<std::pair<Raw, Bytes>> rawSamples() {
     b[at] = 0x7f;  // Mode and Role have 5 and 2 values
     out.emplace_back(Raw::kBadEnum, b);
   }
-  out.emplace_back(Raw::kTruncated, Bytes(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(good.size() / 2)));
+  out.emplace_back(
+      Raw::kTruncated,
+      Bytes(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(good.size() / 2)));
   Bytes big = good;
   big.resize(good.size() + kOversizeBytes, 0);
   out.emplace_back(Raw::kOversized, big);
@@ -175,8 +177,8 @@ class RawType : public tdds::fdds::TopicDataType {
 class RawWriter : private tdds::fdds::DataWriterListener, public tdds::MatchCounter {
  public:
   RawWriter(tdds::Participant& p, const std::string& topic, const std::string& type_name,
-              std::uint32_t type_size, std::vector<std::pair<Raw, Bytes>> samples,
-              const std::string& profile)
+            std::uint32_t type_size, std::vector<std::pair<Raw, Bytes>> samples,
+            const std::string& profile)
       : participant_(p), samples_(std::move(samples)) {
     tdds::fdds::TypeSupport type(new RawType(type_name, type_size + kOversizeBytes + 16));
     if (!p.get()->find_type(type_name).empty() ||
@@ -198,9 +200,7 @@ class RawWriter : private tdds::fdds::DataWriterListener, public tdds::MatchCoun
   RawWriter(const RawWriter&) = delete;
   RawWriter& operator=(const RawWriter&) = delete;
   bool write(std::uint64_t k) { return writer_->write(&samples_[k % samples_.size()].second); }
-  void waitForAcks() {
-    writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
-  }
+  void waitForAcks() { writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0)); }
   [[nodiscard]] std::string kinds() const {
     std::string out;
     for (const auto& s : samples_) out += std::string(out.empty() ? "" : " ") + rawName(s.first);

@@ -84,14 +84,12 @@ class GuardedType : public PubSubType {
                                  void* data) {
     try {
       auto* sample = static_cast<Sample*>(data);
-      eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(payload->data),
-                                           payload->length);
+      eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(payload->data), payload->length);
       eprosima::fastcdr::Cdr cdr(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN,
                                  eprosima::fastcdr::Cdr::DDS_CDR);
       cdr.read_encapsulation();
-      payload->encapsulation = cdr.endianness() == eprosima::fastcdr::Cdr::BIG_ENDIANNESS
-                                   ? CDR_BE
-                                   : CDR_LE;
+      payload->encapsulation =
+          cdr.endianness() == eprosima::fastcdr::Cdr::BIG_ENDIANNESS ? CDR_BE : CDR_LE;
       sample->deserialize(cdr);
       if (payload->length > cdr.getSerializedDataLength() + kMaxTrailingPadding) return false;
       return validEnums(*sample);
