@@ -142,6 +142,13 @@ if(TELEOP_BUILD_DDS)
     COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_garbage.py
             --bin-dir ${PROJECT_BINARY_DIR})
   set_tests_properties(integration.garbage PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
+  # Hostile bytes (dds_probe --raw: bad boolean/enumeration, wrong lengths) on every topic a
+  # node or teleop_record reads, and forged live-session samples (far-future stamp, seq 2^64-1):
+  # no process dies, the pair runs to the end, the slave is not blinded.
+  add_test(NAME integration.hostile
+    COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_hostile.py
+            --bin-dir ${PROJECT_BINARY_DIR})
+  set_tests_properties(integration.hostile PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 
 # Formatting of every tracked C++ file (the root .clang-format; generated code is untracked).

@@ -6,7 +6,7 @@
 //   dds_probe --dds-profile FILE [--dds-qos FILE] [--participant-profile NAME] [--domain N]
 //             [--subscribe TOPIC]... [--publish TOPIC]... [--seconds S (5)]
 //             [--count M (200)] [--rate HZ (500)] [--garbage] [--match-wait S (3)]
-//             [--delay S (0)]
+//             [--delay S (0)] [--raw | --forge future-stamp|max-seq]
 //
 // The type follows the topic name: *master_state MasterState, *slave_state SlaveState,
 // *master_state_batch MasterStateBatch, *slave_state_batch SlaveStateBatch (the lock-step
@@ -20,17 +20,25 @@
 // node rejects as a whole. Publishing starts --delay seconds after the entities are created,
 // then once every writer matched a reader or after --match-wait more, whichever comes first;
 // the probe runs for --seconds in all (longer if publishing needs it).
+// --raw (tests/integration/test_hostile.py): on any known topic, raw bytes under the topic's
+// real type name that a reader must refuse without dying (dds_probe_raw.hpp), in turn.
+// --forge: on *master_state/*slave_state, copies of the newest genuine sample read there (its
+// live session, so they pass the session check) with a far-future stamp and seq + 1
+// ('future-stamp') or seq 2^64-1 ('max-seq'); publishing also waits for that first sample.
 //
 // Output (stdout, one fact per line, for the tests to parse):
 //   participant created
 //   reader TOPIC created | reader TOPIC refused: WHY
 //   writer TOPIC created | writer TOPIC refused: WHY
-//   reader TOPIC received N wellformed W matched M
+//   reader TOPIC received N wellformed W matched M malformed X
+//                          (X: samples that did not deserialize, dds::Reader::malformed())
 //                          (W: samples a node would accept; M: most writers matched at once;
 //                          on a batch topic N and W count ticks: N the ticks of the batches with
 //                          a valid count, W those a node would accept, and a batch with an
 //                          invalid count counts as one received, not well formed)
-//   writer TOPIC published N failed F matched M (F: write() refused by the middleware)
+//   writer TOPIC created raw KIND... (--raw: the kinds it sends, in turn)
+//   writer TOPIC published N failed F matched M [session S] (F: write() refused by the
+//                          middleware, or --forge had no session yet; S: the forged session)
 // Exit: 0 the probe ran (refused entities are results, not failures); 2 bad command line or
 // profile; 3 the participant itself could not be created (line "participant refused: WHY").
 // SIGINT/SIGTERM end it early with the same report.
@@ -508,6 +516,11 @@ int main(int argc, char** argv) {
           static_cast<int>(forge != Forge::kNone) >
       1) {
     std::fprintf(stderr, "dds_probe: --raw, --garbage and --forge exclude each other\n");
+    return kExitUsage;
+  }
+  if (raw_bytes && !subscribe.empty()) {
+    std::fprintf(stderr,
+                 "dds_probe: --raw publishes only (its types are raw bytes): no --subscribe\n");
     return kExitUsage;
   }
   for (const auto& t : publish) {

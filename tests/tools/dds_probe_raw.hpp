@@ -181,10 +181,11 @@ class RawWriter : private tdds::fdds::DataWriterListener, public tdds::MatchCoun
             const std::string& profile)
       : participant_(p), samples_(std::move(samples)) {
     tdds::fdds::TypeSupport type(new RawType(type_name, type_size + kOversizeBytes + 16));
-    if (!p.get()->find_type(type_name).empty() ||
+    // One registration per participant serves every topic of the type (--raw excludes
+    // --subscribe, so a registered name here is this raw type).
+    if (p.get()->find_type(type_name).empty() &&
         type.register_type(p.get()) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      throw tdds::DdsError("cannot register raw type '" + type_name +
-                           "' (one --raw topic per type, and no --subscribe of it)");
+      throw tdds::DdsError("cannot register raw type '" + type_name + "'");
     }
     topic_ = p.get()->create_topic(topic, type_name, tdds::fdds::TOPIC_QOS_DEFAULT);
     if (topic_ != nullptr) {
