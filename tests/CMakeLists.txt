@@ -76,6 +76,9 @@ if(TELEOP_BUILD_DDS)
   teleop_add_gtest(test_no_alloc SOURCES unit/test_no_alloc.cpp LIBS teleop::control teleop::dds)
   teleop_add_gtest(test_convert SOURCES unit/test_convert.cpp LIBS teleop::dds)
   target_include_directories(test_delay_injector PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include)
+  # LinkHealth against forged samples (far-future stamps, seq 2^64-1): header only, DDS-free.
+  teleop_add_gtest(test_link_health SOURCES unit/test_link_health.cpp)
+  target_include_directories(test_link_health PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include)
   teleop_add_gtest(test_shutdown_watchdog SOURCES unit/test_shutdown_watchdog.cpp)
   target_include_directories(test_shutdown_watchdog PRIVATE
     ${PROJECT_SOURCE_DIR}/common/dds/include)
@@ -163,6 +166,13 @@ if(TELEOP_BUILD_DDS)
     COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_garbage.py
             --bin-dir ${PROJECT_BINARY_DIR})
   set_tests_properties(integration.garbage PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
+  # Hostile bytes (dds_probe --raw: bad boolean/enumeration, wrong lengths) on every topic a
+  # node or teleop_record reads, and forged live-session samples (far-future stamp, seq 2^64-1):
+  # no process dies, the pair runs to the end, the slave is not blinded.
+  add_test(NAME integration.hostile
+    COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_hostile.py
+            --bin-dir ${PROJECT_BINARY_DIR})
+  set_tests_properties(integration.hostile PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 
 # Formatting of every tracked C++ file (the root .clang-format; generated code is untracked).
