@@ -98,10 +98,10 @@ double maxStep(const std::vector<double>& v, std::size_t from, std::size_t to) {
 
 }  // namespace
 
-// The link is cut for 0.4 s while the slave is in the wall (2.9 s to 5.1 s) and the master moves: the slave goes safe within the watchdog
-// time plus a tick, its reference comes to rest without a step and blends back without one;
-// the master's reflected force fades and ramps, never steps; both commands stay as smooth as in
-// normal running.
+// The link is cut for 0.4 s while the slave is in the wall (2.9 s to 5.1 s) and the master moves:
+// the slave goes safe within the watchdog time plus a tick, its reference comes to rest without a
+// step and blends back without one; the master's reflected force fades and ramps, never steps; both
+// commands stay as smooth as in normal running.
 TEST(ControlTick, NoJumpAtALinkFaultOrAtReengagementOnEitherSide) {
   Pair p(paper());
   const std::uint64_t cut_from = 4200, cut_to = 4600, end = 7000;

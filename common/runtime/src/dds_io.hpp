@@ -146,6 +146,10 @@ class StateReader {
   [[nodiscard]] const dds::MatchCounter& matches() const {
     return tick_reader_ ? static_cast<const dds::MatchCounter&>(*tick_reader_) : *batch_reader_;
   }
+  /// Samples that failed to deserialise (refused before any callback).
+  [[nodiscard]] std::uint64_t malformed() const {
+    return tick_reader_ ? tick_reader_->malformed() : batch_reader_->malformed();
+  }
 
  private:
   OnSample on_sample_;

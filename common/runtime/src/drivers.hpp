@@ -176,6 +176,11 @@ class LockstepDriver {
     return !g_stop.load();
   }
 
+  /// Only samples of this sender's session are used (the peer the handshake found); others are
+  /// counted as foreign. 0: any (before the handshake says).
+  void expectSession(std::uint32_t session) { session_ = session; }
+  [[nodiscard]] std::uint64_t foreign() const { return foreign_; }
+
   /// The peer's tick the run waited for in vain (UINT64_MAX: none).
   [[nodiscard]] std::uint64_t lostPeerAt() const { return lost_peer_at_; }
   [[nodiscard]] const dds::LinkHealth& health() const { return health_; }
@@ -189,7 +194,13 @@ class LockstepDriver {
     const typename W::InWire* s = nullptr;
     while (true) {
       Inbound<W> in;
-      while (inbox_.queue.pop(in)) slots_.put(in.sample, seq);
+      while (inbox_.queue.pop(in)) {
+        if (session_ != 0 && in.sample.session() != session_) {
+          ++foreign_;
+        } else {
+          slots_.put(in.sample, seq);
+        }
+      }
       if ((s = slots_.find(seq)) != nullptr) break;
       if (g_stop.load(std::memory_order_relaxed)) return false;
       const std::int64_t now = monotonicNs();
@@ -214,6 +225,8 @@ class LockstepDriver {
   ReorderSlots<typename W::InWire> slots_;
   dds::LinkHealth health_;
   InCore peer_;
+  std::uint32_t session_ = 0;
+  std::uint64_t foreign_ = 0;
   std::uint64_t lost_peer_at_ = UINT64_MAX;
 };
 

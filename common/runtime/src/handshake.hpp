@@ -159,6 +159,8 @@ class StartHandshake {
   [[nodiscard]] bool joinedLate() const { return joined_late_; }
   [[nodiscard]] std::uint64_t peerTick() const { return peer_tick_.load(); }
   [[nodiscard]] std::uint32_t peerSession() const { return peer_session_.load(); }
+  /// Peer statuses that failed to deserialise.
+  [[nodiscard]] std::uint64_t malformed() const { return status_reader_.malformed(); }
   /// Peer statuses ignored as implausible (a start lead beyond kMaxStartLeadNs).
   [[nodiscard]] std::uint64_t ignored() const { return ignored_.load(); }
 

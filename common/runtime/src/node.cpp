@@ -147,6 +147,7 @@ class Node {
       const std::int64_t start = handshake.startNs();
       completed = realtime_driver_->run(start > 0 ? start : monotonicNs(), ticks, step);
     } else {
+      lockstep_driver_->expectSession(handshake.peerSession());
       completed = lockstep_driver_->run(ticks, step, [this] { channel_.wake(); });
     }
     const std::int64_t wall_ns = monotonicNs() - wall_start;
@@ -162,7 +163,10 @@ class Node {
     const bool csv_ok = io.finish();
     // The run's result is known: say it before the middleware's shutdown, which can hang.
     const std::string error = completed ? std::string() : failure();
-    printRunReport(facts(completed, wall_ns));
+    RunFacts f = facts(completed, wall_ns);
+    f.malformed = state_reader.malformed() + handshake.malformed();
+    f.ignored_status = handshake.ignored();
+    printRunReport(f);
     if (!error.empty()) std::fprintf(stderr, "%s: %s\n", W::kProcess, error.c_str());
     const int code = error.empty() && csv_ok ? kExitOk : kExitRuntimeError;
     // The acknowledgement waits below take at most 4.5 s.
@@ -295,7 +299,9 @@ class Node {
     f.rejected = inbox_.rejected.load();
     f.stale = h.stale();
     f.late = h.late();
-    f.foreign = h.foreign();
+    f.foreign = h.foreign() + (lockstep_driver_ ? lockstep_driver_->foreign() : 0);
+    f.implausible = h.implausible();
+    f.rebased = h.rebased();
     f.state_published = published_.state.load();
     f.telemetry_published = published_.telemetry.load();
     f.queue_overflow = inbox_.overflow.load() + channel_.state_out_overflow.load() +

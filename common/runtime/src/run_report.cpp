@@ -22,6 +22,13 @@ void printRunReport(const RunFacts& f) {
                " state, %" PRIu64 " telemetry\n",
                p, f.received, f.lost, f.rejected, f.stale, f.late, f.foreign, f.dropped_by_loss,
                f.state_published, f.telemetry_published);
+  if (f.malformed + f.implausible + f.rebased + f.ignored_status > 0) {
+    std::fprintf(stderr,
+                 "%s: hostile or broken input: %" PRIu64 " malformed sample(s) refused, %" PRIu64
+                 " implausible stamp(s) or sequence number(s), %" PRIu64
+                 " re-anchoring(s), %" PRIu64 " implausible peer status(es) ignored\n",
+                 p, f.malformed, f.implausible, f.rebased, f.ignored_status);
+  }
   if (f.realtime && f.lateness != nullptr) {
     std::fprintf(stderr,
                  "%s: real time: %" PRIu64
