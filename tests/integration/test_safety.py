@@ -350,6 +350,36 @@ class DeviceErrors(unittest.TestCase):
         self.assertEqual(len(s["t"]), 1000)
 
 
+    def test_a_reading_that_turns_nan_is_a_device_error_of_its_own_node(self):
+        # The driver says ok, but its position is NaN from tick 1000: the slave (not the
+        # master) is in safe mode from that tick, publishes nothing stale, and ends after
+        # safety.device_error_s naming the bad measurement.
+        m, s, m_err, s_err = self.run_pair(3, "fail_read_from_call: 1000, fail_with: nan",
+                                           device_error_s=0.2, rc_slave=1)
+        last = s_err.strip().splitlines()[-1]
+        self.assertEqual(last, "slave_node: device error: the device returned a bad measurement "
+                               "(wrong axis count or a non-finite position) (failing for 200 "
+                               "ticks in a row: safety.device_error_s = 0.2 s)")
+        self.assertIn("published 1000 state", s_err)  # nothing republished after tick 999
+        self.assertRegex(s_err, r"safety: 1 fault\(s\), last: device error; .*"
+                                r"200 device error tick\(s\)")
+        self.assertEqual(len(s["t"]), 1200)
+        self.assertTrue(all(x == SAFE for x in s["mode"][1000:]))
+        self.assertTrue(all(u == 0.0 for u in s["us"][1000:]))
+        # The master sees its peer go silent: link lost, as it should.
+        self.assertRegex(m_err, r"safety: 1 fault\(s\), last: link lost")
+
+    def test_a_driver_that_throws_ends_the_run_naming_it(self):
+        m, s, m_err, s_err = self.run_pair(3, "fail_read_from_call: 1000, fail_with: throw",
+                                           rc_slave=1)
+        last = s_err.strip().splitlines()[-1]
+        self.assertEqual(last, f"slave_node: device driver '{nodes.BIN['test_plugin']}' threw "
+                               "from read(): test driver: injected exception in read "
+                               "(fail_read_from_call) (device deactivated)")
+        self.assertEqual(len(s["t"]), 1000)
+        self.assertIn("aborted after 1000 ticks", s_err)
+
+
 class CommandLimits(unittest.TestCase):
     """master.command_limit_N / slave.command_limit_N clip in the side, before the device write,
     so the lock-step pair still equals teleop_sim with the same limits; clipped commands are

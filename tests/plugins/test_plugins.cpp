@@ -8,13 +8,17 @@
 //   fail_read_from_call: N   read() fails from its N-th call on (0-based; a node reads once a
 //   fail_write_from_call: N  tick, so N is the tick); write() likewise
 //   fail_calls: M            for M calls, then works again (default 0: fails for good)
-//   fail_with: error|deactivate   what the failing call returns (default error)
+//   fail_with: error|deactivate|nan|throw   what the failing call does (default error): return
+//                            that status; return ok with a NaN position (read only: a broken
+//                            sensor behind a driver that does not notice); throw
+//                            std::runtime_error (a driver bug)
 //   report_truth: true       report its state as ground truth (telemetry's true columns)
 //   fail_create, fail_configure: true   fail there instead
 // Fault injection for the safe-mode tests: a real driver failing under a real node.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <stdexcept>
 #include <string>
 
 #include "teleop/hw/plugin_api.hpp"
@@ -32,6 +36,7 @@ struct Failure {
   long from_call = -1;  ///< < 0: never
   long calls = 0;       ///< 0: for good
   teleop::hw::Status status = teleop::hw::Status::kError;
+  enum class How { kStatus, kNan, kThrow } how = How::kStatus;
 
   [[nodiscard]] bool at(long call) const {
     return from_call >= 0 && call >= from_call && (calls == 0 || call < from_call + calls);
@@ -75,10 +80,15 @@ class TestPlant final : public Device {
   }
   Result read(double, double, Reading& out) override {
     if (!configured_) return Result::error("read() before configure()");
-    if (read_failure_.at(reads_++)) {
+    const bool failing = read_failure_.at(reads_++);
+    if (failing && read_failure_.how == Failure::How::kThrow) {
+      throw std::runtime_error("test driver: injected exception in read (fail_read_from_call)");
+    }
+    if (failing && read_failure_.how == Failure::How::kStatus) {
       return {read_failure_.status, "test driver: injected read failure (fail_read_from_call)"};
     }
     out.position_m = x_;
+    if (failing) out.position_m[0] = std::nan("");  // How::kNan, reported as ok
     out.truth_known = report_truth_;
     out.true_position_m = report_truth_ ? x_ : teleop::core::zeroAxes(axes_);
     out.true_velocity_m_per_s = report_truth_ ? v_ : teleop::core::zeroAxes(axes_);
@@ -90,6 +100,9 @@ class TestPlant final : public Device {
     if (u.size() != axes_) return Result::error("command has the wrong axis count");
     // A command that did not get through is not applied: the plant moves on under no force.
     const bool failed = write_failure_.at(writes_++);
+    if (failed && write_failure_.how == Failure::How::kThrow) {
+      throw std::runtime_error("test driver: injected exception in write (fail_write_from_call)");
+    }
     constexpr int kSubsteps = 10;
     const double h = dt / kSubsteps;
     for (int i = 0; i < axes_; ++i) {
@@ -158,16 +171,23 @@ Device* create(const DeviceParams& p, char* error, std::size_t n) {
     return nullptr;
   }
   teleop::hw::Status status = teleop::hw::Status::kError;
+  Failure::How how = Failure::How::kStatus;
   if (const std::string* w = p.find("fail_with"); w != nullptr) {
     if (*w == "deactivate") {
       status = teleop::hw::Status::kDeactivate;
+    } else if (*w == "nan") {
+      how = Failure::How::kNan;
+    } else if (*w == "throw") {
+      how = Failure::How::kThrow;
     } else if (*w != "error") {
-      std::snprintf(error, n, "test driver: param fail_with must be error or deactivate");
+      std::snprintf(error, n,
+                    "test driver: param fail_with must be error, deactivate, nan or throw");
       return nullptr;
     }
   }
-  const Failure read_failure{static_cast<long>(read_from), static_cast<long>(calls), status};
-  const Failure write_failure{static_cast<long>(write_from), static_cast<long>(calls), status};
+  const Failure read_failure{static_cast<long>(read_from), static_cast<long>(calls), status, how};
+  const Failure write_failure{static_cast<long>(write_from), static_cast<long>(calls), status,
+                              how == Failure::How::kNan ? Failure::How::kStatus : how};
   const std::string* truth = p.find("report_truth");
   return new TestPlant(p.axes, fc != nullptr && *fc == "true", truth != nullptr && *truth == "true",
                        plant, read_failure, write_failure);
