@@ -13,9 +13,11 @@
 // the consumer thread pinned to the loop's CPU (as the node's --rt-priority; --no-pin leaves it
 // free, to compare; a warning, not a failure, when not permitted).
 //   (a) bare:      sleep to the deadline, read the clock, record; nothing else.
-//   (b) node-like: the same, then what a node tick does: core::MasterSide::step for one axis
-//                  with config/paper.yaml (100 observer sub-steps + eq. 18), a copy of a
-//                  ~500-byte record into a teleop::dds::SpscQueue and a sem_post to a second
+//   (b) node-like: the same, then the node's own tick: control::ControlTick for the master,
+//                  supervised as in real time, on its simulated device with config/paper.yaml
+//                  (device read, supervisor, 100 observer sub-steps + eq. 18, device write with
+//                  the plant's RK4), a copy of its record into a teleop::dds::SpscQueue and a
+//                  sem_post to a second
 //                  thread (SCHED_OTHER, as the node's I/O thread) that pops each record and
 //                  formats it as a CSV line with snprintf (%.17g, like the node's CSV) into an
 //                  in-memory buffer.
@@ -65,7 +67,9 @@
 #include "teleop/config/config.hpp"
 #include "teleop/core/axes.hpp"
 #include "teleop/core/messages.hpp"
+#include "teleop/control/control_tick.hpp"
 #include "teleop/core/sides.hpp"
+#include "teleop/hw/simulated_device.hpp"
 #include "teleop/dds/spsc_queue.hpp"
 #include "teleop/runtime/clock.hpp"
 #include "teleop/runtime/realtime.hpp"
@@ -101,14 +105,13 @@ std::string firstLine(const char* path) {
   return line.empty() ? "unknown" : line;
 }
 
-/// What the loop hands the second thread every tick (about the size of the node's record).
+using MasterTick = teleop::control::ControlTick<teleop::control::MasterPolicy>;
+
+/// What the loop hands the second thread every tick: the node's own tick record, and the
+/// wake-up lateness.
 struct Record {
-  std::uint64_t tick = 0;
-  std::int64_t stamp_ns = 0;
+  MasterTick::Record tick;
   std::int64_t lateness_ns = 0;
-  double measured_position_m = 0.0;
-  core::MasterSide::Telemetry telemetry;
-  core::MasterToSlave to_slave;
 };
 
 /// The node's I/O thread, reduced to its CPU work: pop, format a CSV line, append to memory.
@@ -150,13 +153,14 @@ class Consumer {
       bool any = false;
       while (queue_.pop(r)) {
         any = true;
-        const core::MasterSide::Telemetry& t = r.telemetry;
+        const core::MasterSide::Telemetry& t = r.tick.side;
         const int n = std::snprintf(
             line, sizeof line, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%llu,%lld,%llu,%lld\n",
-            static_cast<double>(r.tick) * 1e-3, r.measured_position_m, t.position_hat_m[0],
-            t.velocity_hat_m_per_s[0], t.human_force_hat_N[0], t.env_force_hat_delayed_N[0],
-            t.command_N[0], static_cast<unsigned long long>(r.tick),
-            static_cast<long long>(r.stamp_ns), static_cast<unsigned long long>(r.to_slave.seq),
+            static_cast<double>(r.tick.tick) * 1e-3, r.tick.reading.position_m[0],
+            t.position_hat_m[0], t.velocity_hat_m_per_s[0], t.human_force_hat_N[0],
+            t.env_force_hat_delayed_N[0], t.command_N[0],
+            static_cast<unsigned long long>(r.tick.tick), static_cast<long long>(r.tick.stamp_ns),
+            static_cast<unsigned long long>(r.tick.outgoing.seq),
             static_cast<long long>(r.lateness_ns));
         if (n <= 0) continue;
         const auto len = std::min(static_cast<std::size_t>(n), sizeof line - 1);
@@ -181,32 +185,31 @@ class Consumer {
   std::uint64_t overflow_ = 0;  // loop thread only
 };
 
-/// The per-tick work of variant (b): one axis of the master side plus the hand-over.
+/// The per-tick work of variant (b): the node's own tick (control::ControlTick, supervised as
+/// in real time) for the master on its simulated device (config/paper.yaml: the operator's sine),
+/// with a slave sample every tick, then the hand-over of its record.
 class NodeWork {
  public:
   explicit NodeWork(const teleop::config::SystemConfig& cfg)
-      : side_(cfg.master),
-        period_s_(cfg.control_period_s),
-        measured_(core::zeroAxes(1)),
+      : device_(teleop::hw::SimulatedDevice::fromSystem(cfg, teleop::hw::Side::kMaster)),
+        tick_(MasterTick::fromSystem(cfg, true, false), cfg.master, started(device_)),
         from_slave_(core::SlaveToMaster::zeros(1)),
         consumer_(4096) {
     from_slave_.valid = true;
+    tick_.prepare(record_.tick);
   }
 
-  /// Returns the duration of the hand-over (queue push + sem_post) in ns.
+  /// Returns the duration of the hand-over (queue push + sem_post) in ns, or -1 if the tick
+  /// stopped (a simulated device does not fail).
   std::int64_t tick(std::uint64_t k, std::int64_t stamp_ns, std::int64_t lateness_ns) {
-    // A position like the paper's run: the ~0.1 Hz operator motion touching the 0.1 m wall.
-    const double t = static_cast<double>(k) * period_s_;
-    measured_[0] = 0.06 + 0.06 * std::sin(0.6666666666666666 * t - 0.7853981633974483);
+    // A slave sample like the paper's run: the wall's force once the master is past 0.1 m.
     from_slave_.seq = k;
-    from_slave_.env_force_hat_N[0] = measured_[0] > 0.1 ? 150.0 * (measured_[0] - 0.1) : 0.0;
-    side_.step(k, measured_, from_slave_, result_);
-    record_.tick = k;
-    record_.stamp_ns = stamp_ns;
+    const double x = record_.tick.reading.position_m[0];
+    from_slave_.env_force_hat_N[0] = x > 0.1 ? 150.0 * (x - 0.1) : 0.0;
+    const auto outcome = tick_.tick(k, stamp_ns, {from_slave_, true, 1U}, record_.tick,
+                                    [](const MasterTick::Record&) { return true; });
+    if (outcome != MasterTick::Outcome::kContinue) return -1;
     record_.lateness_ns = lateness_ns;
-    record_.measured_position_m = measured_[0];
-    record_.telemetry = result_.telemetry;
-    record_.to_slave = result_.to_slave;
     const std::int64_t before = monotonicNs();
     consumer_.hand(record_);
     return monotonicNs() - before;
@@ -216,11 +219,16 @@ class NodeWork {
   [[nodiscard]] Consumer& consumer() { return consumer_; }
 
  private:
-  core::MasterSide side_;
-  double period_s_;
-  core::AxisVector measured_;
+  static teleop::hw::SimulatedDevice& started(teleop::hw::SimulatedDevice& d) {
+    if (!d.configure().ok() || !d.activate().ok()) {
+      throw std::runtime_error("the simulated device did not start");
+    }
+    return d;
+  }
+
+  teleop::hw::SimulatedDevice device_;
+  MasterTick tick_;
   core::SlaveToMaster from_slave_;
-  core::MasterSide::Result result_;
   Record record_;
   Consumer consumer_;
 };
@@ -422,7 +430,7 @@ int main(int argc, char** argv) {
         sysconf(_SC_NPROCESSORS_ONLN), un.release,
         firstLine("/sys/devices/system/clocksource/clocksource0/current_clocksource").c_str());
     std::printf(
-        "  loop thread: %s, timer slack 1 ns (was %d ns); (b) = 1-axis MasterSide::step "
+        "  loop thread: %s, timer slack 1 ns (was %d ns); (b) = the master's ControlTick "
         "(paper.yaml) + SpscQueue push + sem_post to a CSV-formatting thread\n",
         policy.c_str(), old_slack);
 
