@@ -163,7 +163,8 @@ class MasterReplay {
       from_slave_.env_force_hat_N[a] = rec_.fe_hat[j - rec_.delay_s2m];  // F^_e^d
     }
     from_slave_.seq = k;
-    side_.step(k, measured_, from_slave_, out_);
+    const core::StepStatus status = side_.step(k, measured_, from_slave_, out_);
+    benchmark::DoNotOptimize(status);  // recorded inputs: always ok
   }
 
   [[nodiscard]] const core::MasterSide::Result& out() const { return out_; }
@@ -203,7 +204,8 @@ class SlaveReplay {
       from_master_.env_force_hat_echo_N[a] = rec_.fe_hat[jm - rec_.delay_s2m];  // F^_e^dd
     }
     from_master_.seq = k;
-    side_.step(k, measured_, from_master_, out_);
+    const core::StepStatus status = side_.step(k, measured_, from_master_, out_);
+    benchmark::DoNotOptimize(status);  // recorded inputs: always ok
   }
 
   [[nodiscard]] const core::SlaveSide::Result& out() const { return out_; }

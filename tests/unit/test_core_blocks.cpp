@@ -377,7 +377,8 @@ TEST(CommandLimit, SlaveClipsAndCounts) {
   std::uint64_t clipped = 0;
   for (int k = 0; k < 2000; ++k) {
     y[0] = trajectory_m(k);
-    side.step(static_cast<std::uint64_t>(k), y, tc::MasterToSlave{}, out);
+    ASSERT_EQ(side.step(static_cast<std::uint64_t>(k), y, tc::MasterToSlave{}, out),
+              tc::StepStatus::kOk);
     ASSERT_LE(std::abs(out.command_N[0]), limit_N);
     if (std::abs(out.command_N[0]) == limit_N) ++clipped;
   }
@@ -395,9 +396,12 @@ TEST(CommandLimit, ZeroOrAboveEveryCommandChangesNothing) {
   tc::AxisVector y = tc::zeroAxes(1);
   for (int k = 0; k < 500; ++k) {
     y[0] = trajectory_m(k);
-    free.step(static_cast<std::uint64_t>(k), y, tc::SlaveToMaster{}, a);
-    zero.step(static_cast<std::uint64_t>(k), y, tc::SlaveToMaster{}, b);
-    high.step(static_cast<std::uint64_t>(k), y, tc::SlaveToMaster{}, c);
+    ASSERT_EQ(free.step(static_cast<std::uint64_t>(k), y, tc::SlaveToMaster{}, a),
+              tc::StepStatus::kOk);
+    ASSERT_EQ(zero.step(static_cast<std::uint64_t>(k), y, tc::SlaveToMaster{}, b),
+              tc::StepStatus::kOk);
+    ASSERT_EQ(high.step(static_cast<std::uint64_t>(k), y, tc::SlaveToMaster{}, c),
+              tc::StepStatus::kOk);
     ASSERT_EQ(a.command_N[0], b.command_N[0]);
     ASSERT_EQ(a.command_N[0], c.command_N[0]);
   }
@@ -423,8 +427,10 @@ TEST(RestartObservers, AJoiningNodeStartsAtItsMeasurementWithoutTheStartTransien
   double peak_configured_N = 0.0;
   double peak_restarted_N = 0.0;
   for (int k = 0; k < 300; ++k) {
-    configured.step(static_cast<std::uint64_t>(k), y, tc::SlaveToMaster{}, a);
-    restarted.step(static_cast<std::uint64_t>(k), y, tc::SlaveToMaster{}, b);
+    ASSERT_EQ(configured.step(static_cast<std::uint64_t>(k), y, tc::SlaveToMaster{}, a),
+              tc::StepStatus::kOk);
+    ASSERT_EQ(restarted.step(static_cast<std::uint64_t>(k), y, tc::SlaveToMaster{}, b),
+              tc::StepStatus::kOk);
     peak_configured_N = std::max(peak_configured_N, std::abs(a.telemetry.human_force_hat_N[0]));
     peak_restarted_N = std::max(peak_restarted_N, std::abs(b.telemetry.human_force_hat_N[0]));
   }

@@ -41,9 +41,10 @@ void restartObservers(std::vector<SlidingModeObserver>& observers, int axes,
 
 }  // namespace
 
-MasterSide::MasterSide(const Config& config)
+template <class Controller>
+SideBase<Controller>::SideBase(const Config& config, const char* who)
     : config_(config),
-      limit_(config.command_limit_N, checkAxes(config.axes, config.axis.size(), "MasterSide")) {
+      limit_(config.command_limit_N, checkAxes(config.axes, config.axis.size(), who)) {
   observers_.reserve(config.axis.size());
   controllers_.reserve(config.axis.size());
   for (const AxisConfig& a : config.axis) {
@@ -53,22 +54,53 @@ MasterSide::MasterSide(const Config& config)
   last_command_N_ = zeroAxes(config.axes);
 }
 
+template <class Controller>
+void SideBase<Controller>::restartObserversAt(const AxisVector& measured_position_m) {
+  restartObserversAt(measured_position_m, zeroAxes(config_.axes));
+}
+
+template <class Controller>
+void SideBase<Controller>::restartObserversAt(const AxisVector& measured_position_m,
+                                              const AxisVector& velocity_m_per_s) {
+  restartObservers(observers_, config_.axes, measured_position_m, velocity_m_per_s,
+                   last_command_N_);
+}
+
+template <class Controller>
+void SideBase<Controller>::setAppliedCommand(const AxisVector& applied_N) {
+  if (applied_N.size() == config_.axes && applied_N.allFinite()) last_command_N_ = applied_N;
+}
+
+MasterSide::Result MasterSide::Result::zeros(int axes) {
+  Result r;
+  r.command_N = zeroAxes(axes);
+  r.to_slave = MasterToSlave::zeros(axes);
+  resizeAll(axes, {&r.telemetry.position_hat_m, &r.telemetry.velocity_hat_m_per_s,
+                   &r.telemetry.human_force_hat_N, &r.telemetry.env_force_hat_delayed_N,
+                   &r.telemetry.command_N});
+  return r;
+}
+
+SlaveSide::Result SlaveSide::Result::zeros(int axes) {
+  Result r;
+  r.command_N = zeroAxes(axes);
+  r.to_master = SlaveToMaster::zeros(axes);
+  resizeAll(axes,
+            {&r.telemetry.position_hat_m, &r.telemetry.velocity_hat_m_per_s,
+             &r.telemetry.env_force_hat_N, &r.telemetry.command_N, &r.telemetry.sliding_variable,
+             &r.telemetry.position_error_m, &r.telemetry.master_position_hat_delayed_m});
+  return r;
+}
+
+template class SideBase<ImpedanceController>;
+template class SideBase<SlidingModeController>;
+
 StepStatus MasterSide::step(std::uint64_t tick, const AxisVector& measured_position_m,
                             const SlaveToMaster& from_slave, Result& out) {
   const int n = config_.axes;
-  if (out.command_N.size() != n) {
-    resizeAll(n, {&out.command_N, &out.telemetry.position_hat_m,
-                  &out.telemetry.velocity_hat_m_per_s, &out.telemetry.human_force_hat_N,
-                  &out.telemetry.env_force_hat_delayed_N, &out.telemetry.command_N});
-    out.to_slave = MasterToSlave::zeros(n);
-  }
+  const bool measured = begin(measured_position_m, out);
   out.telemetry.tick = tick;
-  if (!measurementOk(measured_position_m, n)) {
-    out.command_N.setZero();
-    last_command_N_.setZero();
-    out.telemetry.command_N.setZero();
-    return StepStatus::kRejectedMeasurement;
-  }
+  if (!measured) return StepStatus::kRejectedMeasurement;
   const bool peer = from_slave.valid && from_slave.env_force_hat_N.size() == n;
   for (int i = 0; i < n; ++i) {
     const auto ui = static_cast<std::size_t>(i);
@@ -99,49 +131,12 @@ StepStatus MasterSide::step(std::uint64_t tick, const AxisVector& measured_posit
   return StepStatus::kOk;
 }
 
-void MasterSide::restartObserversAt(const AxisVector& measured_position_m) {
-  restartObserversAt(measured_position_m, zeroAxes(config_.axes));
-}
-
-void MasterSide::restartObserversAt(const AxisVector& measured_position_m,
-                                    const AxisVector& velocity_m_per_s) {
-  restartObservers(observers_, config_.axes, measured_position_m, velocity_m_per_s,
-                   last_command_N_);
-}
-
-void MasterSide::setAppliedCommand(const AxisVector& applied_N) {
-  if (applied_N.size() == config_.axes && applied_N.allFinite()) last_command_N_ = applied_N;
-}
-
-SlaveSide::SlaveSide(const Config& config)
-    : config_(config),
-      limit_(config.command_limit_N, checkAxes(config.axes, config.axis.size(), "SlaveSide")) {
-  observers_.reserve(config.axis.size());
-  controllers_.reserve(config.axis.size());
-  for (const AxisConfig& a : config.axis) {
-    observers_.emplace_back(a.observer);
-    controllers_.emplace_back(a.controller);
-  }
-  last_command_N_ = zeroAxes(config.axes);
-}
-
 StepStatus SlaveSide::step(std::uint64_t tick, const AxisVector& measured_position_m,
                            const MasterToSlave& from_master, Result& out) {
   const int n = config_.axes;
-  if (out.command_N.size() != n) {
-    resizeAll(n, {&out.command_N, &out.telemetry.position_hat_m,
-                  &out.telemetry.velocity_hat_m_per_s, &out.telemetry.env_force_hat_N,
-                  &out.telemetry.command_N, &out.telemetry.sliding_variable,
-                  &out.telemetry.position_error_m, &out.telemetry.master_position_hat_delayed_m});
-    out.to_master = SlaveToMaster::zeros(n);
-  }
+  const bool measured = begin(measured_position_m, out);
   out.telemetry.tick = tick;
-  if (!measurementOk(measured_position_m, n)) {
-    out.command_N.setZero();
-    last_command_N_.setZero();
-    out.telemetry.command_N.setZero();
-    return StepStatus::kRejectedMeasurement;
-  }
+  if (!measured) return StepStatus::kRejectedMeasurement;
   const bool peer = from_master.valid && from_master.position_hat_m.size() == n;
   for (int i = 0; i < n; ++i) {
     const auto ui = static_cast<std::size_t>(i);
@@ -179,20 +174,6 @@ StepStatus SlaveSide::step(std::uint64_t tick, const AxisVector& measured_positi
   out.to_master.stamp_s = static_cast<double>(tick) * config_.control_period_s;
   out.telemetry.peer_valid = peer;
   return StepStatus::kOk;
-}
-
-void SlaveSide::restartObserversAt(const AxisVector& measured_position_m) {
-  restartObserversAt(measured_position_m, zeroAxes(config_.axes));
-}
-
-void SlaveSide::restartObserversAt(const AxisVector& measured_position_m,
-                                   const AxisVector& velocity_m_per_s) {
-  restartObservers(observers_, config_.axes, measured_position_m, velocity_m_per_s,
-                   last_command_N_);
-}
-
-void SlaveSide::setAppliedCommand(const AxisVector& applied_N) {
-  if (applied_N.size() == config_.axes && applied_N.allFinite()) last_command_N_ = applied_N;
 }
 
 }  // namespace teleop::core

@@ -14,27 +14,18 @@
 
 namespace teleop::runtime {
 
-struct MasterWire {
-  using Policy = control::MasterPolicy;
-  using OutWire = msg::MasterState;
-  using OutWirePubSub = msg::MasterStatePubSubType;
-  using InWire = msg::SlaveState;
-  using InWirePubSub = msg::SlaveStatePubSubType;
-  using OutBatchPubSub = msg::MasterStateBatchPubSubType;
-  using InBatchPubSub = msg::SlaveStateBatchPubSubType;
-  static constexpr hw::Side kSide = hw::Side::kMaster;
-  static constexpr msg::Role kRole = msg::Role::MASTER;
-  static constexpr const char* kName = "master";
-  static constexpr const char* kProcess = "master_node";
-  static constexpr const char* kPeer = "slave_node";
-  static constexpr dds::topics::SideTopics kOut = dds::topics::kMaster;
-  static constexpr dds::topics::SideTopics kIn = dds::topics::kSlave;
-  static constexpr telemetry::CsvColumns kColumns = telemetry::CsvColumns::kMaster;
+/// What only one side has: its types and its telemetry fields.
+template <hw::Side S>
+struct SideTypes;
 
-  static std::uint32_t inDelayTicks(const config::SystemConfig& c) {
-    return c.delaySlaveToMasterTicks();
-  }
-  static double inDelayS(const config::SystemConfig& c) { return c.delay_slave_to_master_s; }
+template <>
+struct SideTypes<hw::Side::kMaster> {
+  using Policy = control::MasterPolicy;
+  using State = msg::MasterState;
+  using StatePubSub = msg::MasterStatePubSubType;
+  using BatchPubSub = msg::MasterStateBatchPubSubType;
+  static constexpr msg::Role kRole = msg::Role::MASTER;
+  static constexpr telemetry::CsvColumns kColumns = telemetry::CsvColumns::kMaster;
 
   static void fillTelemetry(const Policy::Side::Telemetry& t, msg::Telemetry& m) {
     dds::put(t.position_hat_m, m.position_hat_m());
@@ -46,27 +37,14 @@ struct MasterWire {
   }
 };
 
-struct SlaveWire {
+template <>
+struct SideTypes<hw::Side::kSlave> {
   using Policy = control::SlavePolicy;
-  using OutWire = msg::SlaveState;
-  using OutWirePubSub = msg::SlaveStatePubSubType;
-  using InWire = msg::MasterState;
-  using InWirePubSub = msg::MasterStatePubSubType;
-  using OutBatchPubSub = msg::SlaveStateBatchPubSubType;
-  using InBatchPubSub = msg::MasterStateBatchPubSubType;
-  static constexpr hw::Side kSide = hw::Side::kSlave;
+  using State = msg::SlaveState;
+  using StatePubSub = msg::SlaveStatePubSubType;
+  using BatchPubSub = msg::SlaveStateBatchPubSubType;
   static constexpr msg::Role kRole = msg::Role::SLAVE;
-  static constexpr const char* kName = "slave";
-  static constexpr const char* kProcess = "slave_node";
-  static constexpr const char* kPeer = "master_node";
-  static constexpr dds::topics::SideTopics kOut = dds::topics::kSlave;
-  static constexpr dds::topics::SideTopics kIn = dds::topics::kMaster;
   static constexpr telemetry::CsvColumns kColumns = telemetry::CsvColumns::kSlave;
-
-  static std::uint32_t inDelayTicks(const config::SystemConfig& c) {
-    return c.delayMasterToSlaveTicks();
-  }
-  static double inDelayS(const config::SystemConfig& c) { return c.delay_master_to_slave_s; }
 
   static void fillTelemetry(const Policy::Side::Telemetry& t, msg::Telemetry& m) {
     dds::put(t.position_hat_m, m.position_hat_m());
@@ -78,6 +56,39 @@ struct SlaveWire {
     dds::put(t.sliding_variable, m.sliding_variable());
   }
 };
+
+/// A node's side on the wire: what it sends is its own state, what it receives its peer's.
+template <hw::Side S>
+struct Wire : SideTypes<S> {
+  using Own = SideTypes<S>;
+  using Peer = SideTypes<hw::peerOf(S)>;
+  using OutWire = typename Own::State;
+  using OutWirePubSub = typename Own::StatePubSub;
+  using OutBatchPubSub = typename Own::BatchPubSub;
+  using InWire = typename Peer::State;
+  using InWirePubSub = typename Peer::StatePubSub;
+  using InBatchPubSub = typename Peer::BatchPubSub;
+  static constexpr hw::Side kSide = S;
+  static constexpr bool kMaster = S == hw::Side::kMaster;
+  static constexpr const char* kName = hw::toString(S);
+  static constexpr const char* kProcess = kMaster ? "master_node" : "slave_node";
+  static constexpr const char* kPeer = kMaster ? "slave_node" : "master_node";
+  static constexpr dds::topics::SideTopics kOut =
+      kMaster ? dds::topics::kMaster : dds::topics::kSlave;
+  static constexpr dds::topics::SideTopics kIn =
+      kMaster ? dds::topics::kSlave : dds::topics::kMaster;
+
+  /// The delay of what this side receives.
+  static std::uint32_t inDelayTicks(const config::SystemConfig& c) {
+    return kMaster ? c.delaySlaveToMasterTicks() : c.delayMasterToSlaveTicks();
+  }
+  static double inDelayS(const config::SystemConfig& c) {
+    return kMaster ? c.delay_slave_to_master_s : c.delay_master_to_slave_s;
+  }
+};
+
+using MasterWire = Wire<hw::Side::kMaster>;
+using SlaveWire = Wire<hw::Side::kSlave>;
 
 /// A received peer sample and when it arrived (this host's CLOCK_MONOTONIC).
 template <class W>

@@ -103,7 +103,7 @@ class ControlTick {
     const int n = config_.axes;
     Policy::initHold(n, hold_);
     used_ = InCore::zeros(n);
-    Policy::sizeResult(n, result_);
+    result_ = Side::Result::zeros(n);
     last_position_m_ = core::zeroAxes(n);
     gap_velocity_m_per_s_ = core::zeroAxes(n);
     zero_command_N_ = core::zeroAxes(n);

@@ -47,18 +47,6 @@ struct MasterPolicy {
   static void reseatHold(const core::AxisVector& /*position_m*/,
                          const core::AxisVector& /*velocity_m_per_s*/, Hold& /*hold*/) {}
 
-  /// Every vector of a step result sized to `axes` (a tick whose read failed is recorded
-  /// before the side ever stepped).
-  static void sizeResult(int axes, Side::Result& r) {
-    r.command_N = core::zeroAxes(axes);
-    r.to_slave = OutCore::zeros(axes);
-    for (core::AxisVector* v : {&r.telemetry.position_hat_m, &r.telemetry.velocity_hat_m_per_s,
-                                &r.telemetry.human_force_hat_N,
-                                &r.telemetry.env_force_hat_delayed_N, &r.telemetry.command_N}) {
-      *v = core::zeroAxes(axes);
-    }
-  }
-
   /// This side's columns of the analysis row.
   static void fillRow(const hw::Reading& rd, const Side::Telemetry& t,
                       telemetry::TelemetryRow& row) {
@@ -167,17 +155,6 @@ struct SlavePolicy {
     hold.ref.velocity_hat_m_per_s = velocity_m_per_s;
     hold.at_fault = hold.ref;
     hold.stopping = 1.0;
-  }
-
-  static void sizeResult(int axes, Side::Result& r) {
-    r.command_N = core::zeroAxes(axes);
-    r.to_master = OutCore::zeros(axes);
-    for (core::AxisVector* v :
-         {&r.telemetry.position_hat_m, &r.telemetry.velocity_hat_m_per_s,
-          &r.telemetry.env_force_hat_N, &r.telemetry.command_N, &r.telemetry.sliding_variable,
-          &r.telemetry.position_error_m, &r.telemetry.master_position_hat_delayed_m}) {
-      *v = core::zeroAxes(axes);
-    }
   }
 
   static void fillRow(const hw::Reading& rd, const Side::Telemetry& t,

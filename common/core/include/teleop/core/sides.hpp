@@ -21,50 +21,25 @@ enum class StepStatus {
   kRejectedMeasurement,
 };
 
-/// The master (operator) side: observer -> impedance controller (eq. 18), per axis.
-class MasterSide {
+/// What both sides share: per-axis observers and controllers, the command limit, the last
+/// command (which the observers integrate), and how they restart. `Controller` is the side's
+/// law (ImpedanceController or SlidingModeController).
+template <class Controller>
+class SideBase {
  public:
   struct AxisConfig {
     SlidingModeObserver::Config observer;
-    ImpedanceController::Config controller;
+    typename Controller::Config controller;
   };
   struct Config {
     int axes = 1;
     double control_period_s = 0.001;
     std::vector<AxisConfig> axis;  ///< exactly `axes` entries
-    /// |u_m| <= limit per axis, applied to the command before it leaves the side (so the
+    /// |u| <= limit per axis, applied to the command before it leaves the side (so the
     /// observer integrates the command actually sent); empty or 0: unlimited. Clipped commands
     /// are counted (saturations()).
     std::vector<double> command_limit_N;
   };
-
-  /// What this side knows at one tick (no ground truth: that comes from the device).
-  struct Telemetry {
-    std::uint64_t tick = 0;
-    AxisVector position_hat_m;
-    AxisVector velocity_hat_m_per_s;
-    AxisVector human_force_hat_N;        ///< F^_h
-    AxisVector env_force_hat_delayed_N;  ///< F^_e^d, the reflected force
-    AxisVector command_N;                ///< u_m
-    bool peer_valid = false;
-  };
-
-  struct Result {
-    AxisVector command_N;
-    MasterToSlave to_slave;
-    Telemetry telemetry;
-  };
-
-  /// Throws std::invalid_argument for a bad axis count or a bad per-axis block.
-  explicit MasterSide(const Config& config);
-
-  /// One control period: the observer integrates the period that ended with
-  /// `measured_position_m` (under the previous command), then the controller computes the next
-  /// command from the estimates and the delayed slave sample. Does not allocate or throw.
-  /// A peer sample that is not valid (nothing received yet) or has the wrong axis count counts
-  /// as zeros.
-  StepStatus step(std::uint64_t tick, const AxisVector& measured_position_m,
-                  const SlaveToMaster& from_slave, Result& out);
 
   /// A node joining a peer that is already running starts its observers on its first
   /// measurement, at rest (SlidingModeObserver::restartAt), with no previous command; after a
@@ -86,28 +61,69 @@ class MasterSide {
   /// Commands clipped at command_limit_N so far (one per axis and tick).
   [[nodiscard]] std::uint64_t saturations() const { return limit_.saturations(); }
 
- private:
+ protected:
+  /// Throws std::invalid_argument for a bad axis count or a bad per-axis block (`who` names
+  /// the side in the message).
+  SideBase(const Config& config, const char* who);
+
+  /// The start of a step: sizes `out` on the first call; false (and a zero command, none
+  /// integrated next) for a measurement with the wrong axis count or a non-finite value.
+  template <class Result>
+  bool begin(const AxisVector& measured_position_m, Result& out) {
+    if (out.command_N.size() != config_.axes) out = Result::zeros(config_.axes);
+    if (measured_position_m.size() == config_.axes && measured_position_m.allFinite()) {
+      return true;
+    }
+    out.command_N.setZero();
+    out.telemetry.command_N.setZero();
+    last_command_N_.setZero();
+    return false;
+  }
+
   Config config_;
   ActuatorLimit limit_;
   std::vector<SlidingModeObserver> observers_;
-  std::vector<ImpedanceController> controllers_;
+  std::vector<Controller> controllers_;
   AxisVector last_command_N_;
 };
 
-/// The slave (robot) side: observer -> sliding-mode controller (eqs. 20-21), per axis.
-class SlaveSide {
+/// The master (operator) side: observer -> impedance controller (eq. 18), per axis.
+class MasterSide : public SideBase<ImpedanceController> {
  public:
-  struct AxisConfig {
-    SlidingModeObserver::Config observer;
-    SlidingModeController::Config controller;
-  };
-  struct Config {
-    int axes = 1;
-    double control_period_s = 0.001;
-    std::vector<AxisConfig> axis;
-    std::vector<double> command_limit_N;  ///< |u_s| <= limit per axis, as MasterSide's
+  /// What this side knows at one tick (no ground truth: that comes from the device).
+  struct Telemetry {
+    std::uint64_t tick = 0;
+    AxisVector position_hat_m;
+    AxisVector velocity_hat_m_per_s;
+    AxisVector human_force_hat_N;        ///< F^_h
+    AxisVector env_force_hat_delayed_N;  ///< F^_e^d, the reflected force
+    AxisVector command_N;                ///< u_m
+    bool peer_valid = false;
   };
 
+  struct Result {
+    AxisVector command_N;
+    MasterToSlave to_slave;
+    Telemetry telemetry;
+    /// Every vector sized to `axes` and zeroed (what a tick that never stepped reports).
+    static Result zeros(int axes);
+  };
+
+  /// Throws std::invalid_argument for a bad axis count or a bad per-axis block.
+  explicit MasterSide(const Config& config) : SideBase(config, "MasterSide") {}
+
+  /// One control period: the observer integrates the period that ended with
+  /// `measured_position_m` (under the previous command), then the controller computes the next
+  /// command from the estimates and the delayed slave sample. Does not allocate or throw.
+  /// A peer sample that is not valid (nothing received yet) or has the wrong axis count counts
+  /// as zeros.
+  [[nodiscard]] StepStatus step(std::uint64_t tick, const AxisVector& measured_position_m,
+                                const SlaveToMaster& from_slave, Result& out);
+};
+
+/// The slave (robot) side: observer -> sliding-mode controller (eqs. 20-21), per axis.
+class SlaveSide : public SideBase<SlidingModeController> {
+ public:
   struct Telemetry {
     std::uint64_t tick = 0;
     AxisVector position_hat_m;
@@ -124,33 +140,17 @@ class SlaveSide {
     AxisVector command_N;
     SlaveToMaster to_master;
     Telemetry telemetry;
+    static Result zeros(int axes);
   };
 
-  explicit SlaveSide(const Config& config);
+  explicit SlaveSide(const Config& config) : SideBase(config, "SlaveSide") {}
 
   /// As MasterSide::step, with the sliding-mode controller.
-  StepStatus step(std::uint64_t tick, const AxisVector& measured_position_m,
-                  const MasterToSlave& from_master, Result& out);
-
-  /// As MasterSide::restartObserversAt and setAppliedCommand.
-  void restartObserversAt(const AxisVector& measured_position_m);
-  void restartObserversAt(const AxisVector& measured_position_m,
-                          const AxisVector& velocity_m_per_s);
-  void setAppliedCommand(const AxisVector& applied_N);
-
-  [[nodiscard]] int axes() const { return config_.axes; }
-  [[nodiscard]] const Config& config() const { return config_; }
-  [[nodiscard]] const SlidingModeObserver& observer(int axis) const {
-    return observers_[static_cast<std::size_t>(axis)];
-  }
-  [[nodiscard]] std::uint64_t saturations() const { return limit_.saturations(); }
-
- private:
-  Config config_;
-  ActuatorLimit limit_;
-  std::vector<SlidingModeObserver> observers_;
-  std::vector<SlidingModeController> controllers_;
-  AxisVector last_command_N_;
+  [[nodiscard]] StepStatus step(std::uint64_t tick, const AxisVector& measured_position_m,
+                                const MasterToSlave& from_master, Result& out);
 };
+
+extern template class SideBase<ImpedanceController>;
+extern template class SideBase<SlidingModeController>;
 
 }  // namespace teleop::core
