@@ -1,23 +1,31 @@
 #!/usr/bin/env bash
-# Test PKI and DDS Security documents for teleop-dds (Fast DDS built-in plugins: PKI-DH
+# A PKI and DDS Security documents for teleop-dds (Fast DDS built-in plugins: PKI-DH
 # authentication, Access-Permissions access control, AES-GCM-GMAC cryptography).
 #
-#   scripts/make_certs.sh OUT_DIR [--days N (3650)] [--force]
+#   scripts/make_certs.sh OUT_DIR [--domain N|N-M (0)] [--partition NAME] [--test-identities]
+#                         [--protection origin|encrypt (origin)] [--days N (3650)] [--force]
 #
 # Writes into OUT_DIR (created if needed; see docs/security.md for what each host gets):
-#   ca.pem, ca.key              the teleop test CA (ECDSA P-256), identity CA and permissions CA
-#                               in one. ca.key signs everything below: keep it off the robots.
+#   ca.pem, ca.key              the teleop CA (ECDSA P-256), identity CA and permissions CA in
+#                               one. ca.key signs everything below: keep it off the robots.
 #   governance.xml, .p7s        the domain rules (and the copy signed by the CA, S/MIME)
-#   <id>/cert.pem, key.pem      an identity issued by the CA, for id = master, slave, recorder,
-#                               intruder (valid identity whose permissions publish nothing)
-#   <id>/permissions.xml, .p7s  what that identity may publish and subscribe (signed by the CA)
+#   <id>/cert.pem, key.pem      an identity issued by the CA, for id = master, slave, recorder
+#   <id>/permissions.xml, .p7s  what that identity may publish and subscribe (signed by the CA),
+#                               on DDS domain N only (--domain; N-M: that range, for test rigs)
 #   <id>.xml                    a ready Fast DDS profile for that identity: the participant
 #                               profile "teleop_participant" of config/fastdds/loopback.xml
 #                               (UDPv4 on 127.0.0.1 only, no multicast, no SHM) plus the security
 #                               properties with absolute file: URIs. Use it with --dds-profile.
+# --partition NAME   every grant also requires the DDS partition "teleop.pair.NAME" (the pair's
+#                    partition; an entity without it is refused). NAME: [A-Za-z0-9_-], 1-64.
+# --test-identities  also the identities of tests/integration/test_security.py, never needed
+#                    by a deployment:
+#   intruder/, intruder.xml     a valid identity whose permissions publish nothing
 #   rogue_ca/ca.pem, ca.key     a second, unrelated CA, with its own signed governance.p7s
 #   rogue/...  , rogue.xml      an identity of that other CA (same subject name as master, full
 #                               permissions under its own CA): what an attacker with its own PKI has
+# --protection encrypt  the former governance (ENCRYPT without origin authentication), only to
+#                    measure what origin authentication costs (scripts/bench.sh); not for use.
 #
 # Idempotent: existing keys and certificates are kept while they verify against their CA (and
 # the key matches); documents are re-signed only when their content changed. --force issues
@@ -29,19 +37,41 @@ die() { echo "make_certs.sh: $1" >&2; exit "${2:-1}"; }
 out=""
 days=3650
 force=0
+domain_min=0
+domain_max=0
+partition=""
+test_ids=0
+protection=origin
 while (( $# )); do
   case $1 in
     --days) [[ $# -ge 2 && $2 =~ ^[1-9][0-9]{0,4}$ ]] || die "--days needs a number of days" 2
             days=$2; shift ;;
+    --domain)
+      [[ $# -ge 2 && $2 =~ ^([0-9]{1,3})(-([0-9]{1,3}))?$ ]] ||
+        die "--domain needs a DDS domain id N or a range N-M (0-232)" 2
+      domain_min=$((10#${BASH_REMATCH[1]}))
+      domain_max=$((10#${BASH_REMATCH[3]:-${BASH_REMATCH[1]}}))
+      (( domain_max <= 232 && domain_min <= domain_max )) ||
+        die "--domain '$2' is not a DDS domain id or range within 0-232" 2
+      shift ;;
+    --partition)
+      [[ $# -ge 2 && $2 =~ ^[A-Za-z0-9_-]{1,64}$ ]] ||
+        die "--partition needs a pair name of 1-64 characters [A-Za-z0-9_-]" 2
+      partition=$2; shift ;;
+    --test-identities) test_ids=1 ;;
+    --protection)
+      [[ $# -ge 2 && ( $2 == origin || $2 == encrypt ) ]] ||
+        die "--protection needs 'origin' or 'encrypt'" 2
+      protection=$2; shift ;;
     --force) force=1 ;;
-    -h|--help) sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,32p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) die "unknown option '$1' (see --help)" 2 ;;
     *) [[ -z $out ]] || die "one OUT_DIR only (got '$out' and '$1')" 2
        out=$1 ;;
   esac
   shift
 done
-[[ -n $out ]] || die "usage: make_certs.sh OUT_DIR [--days N] [--force]" 2
+[[ -n $out ]] || die "usage: make_certs.sh OUT_DIR [--domain N|N-M] [--partition NAME] [--test-identities] [--protection origin|encrypt] [--days N] [--force]" 2
 command -v openssl >/dev/null 2>&1 ||
   die "openssl not found (Debian: apt-get install openssl)"
 mkdir -p "$out" || die "cannot create '$out'"
@@ -129,24 +159,35 @@ iso_date() {  # openssl's notBefore/notAfter of a cert -> the permissions' xs:da
   date -u -d "$(openssl x509 -in "$1" -noout "-$2" | cut -d= -f2-)" +%Y-%m-%dT%H:%M:%S
 }
 
+# The protection kind of the teleop topics' submessages and of discovery and liveliness.
+# ENCRYPT_WITH_ORIGIN_AUTHENTICATION: besides the writer's key, which every matched reader
+# holds, each submessage carries one MAC per receiving participant with a key only that
+# receiver and the sender share, so one legitimate reader (the recorder) cannot pass a
+# submessage it made off as the master's to the slave. Payloads (data_protection_kind) have no
+# origin-authenticated kind in DDS Security: ENCRYPT, carried inside that submessage.
+case $protection in
+  origin) sub_kind=ENCRYPT_WITH_ORIGIN_AUTHENTICATION ;;
+  encrypt) sub_kind=ENCRYPT ;;
+esac
+
 governance_xml() {
-  cat <<'EOF'
+  cat <<EOF
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
-  teleop-dds domain governance (written by scripts/make_certs.sh, signed by the permissions CA).
-  Every domain (0-232): only participants authenticated by the identity CA join (no
-  unauthenticated participants, join checked against their permissions); discovery and
-  liveliness encrypted. Topics teleop/*: discovered only over the secure channel, read and
-  write checked against each participant's permissions, every submessage (data, heartbeats,
-  acknacks, gaps) and every payload encrypted and authenticated. A topic matching no rule here
-  cannot be created at all.
+  teleop-dds domain governance (written by scripts/make_certs.sh --protection $protection,
+  signed by the permissions CA). The rules for every domain (0-232; which domain an identity may
+  use is its permissions' business): only participants authenticated by the identity CA join
+  (no unauthenticated participants, join checked against their permissions); discovery and
+  liveliness $sub_kind. Topics teleop/*: discovered only over the secure channel, read and write
+  checked against each participant's permissions, every submessage (data, heartbeats, acknacks,
+  gaps) $sub_kind, every payload ENCRYPT. A topic matching no rule here cannot be created.
   rtps_protection_kind is NONE on purpose: with ENCRYPT (or SIGN), Debian's Fast DDS 2.9.1
   (built with statistics and assertions) aborts a sender whose grouped datagram fills up
-  ("add_statistics_submessage: Assertion `msg->max_size >= msg->length +
-  statistics_submessage_length' failed"; 2 of 8 lock-step pairs, at start-up): it does not
-  reserve room for the whole-message encryption overhead. The topic and discovery protection
-  above cover every endpoint submessage; what whole-message protection would add is the RTPS
-  header and INFO_TS/INFO_DST. See docs/security.md.
+  ("add_statistics_submessage: Assertion msg->max_size >= msg->length +
+  statistics_submessage_length failed"; measured in docs/security.md): it does not reserve
+  room for the whole-message encryption overhead. The topic and discovery protection above
+  cover every endpoint submessage; what whole-message protection would add is the RTPS header
+  and INFO_TS/INFO_DST. See docs/security.md.
 -->
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
      xsi:noNamespaceSchemaLocation="omg_shared_ca_governance.xsd">
@@ -157,8 +198,8 @@ governance_xml() {
       </domains>
       <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
       <enable_join_access_control>true</enable_join_access_control>
-      <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
-      <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
+      <discovery_protection_kind>$sub_kind</discovery_protection_kind>
+      <liveliness_protection_kind>$sub_kind</liveliness_protection_kind>
       <rtps_protection_kind>NONE</rtps_protection_kind>
       <topic_access_rules>
         <topic_rule>
@@ -167,7 +208,7 @@ governance_xml() {
           <enable_liveliness_protection>true</enable_liveliness_protection>
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
-          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
+          <metadata_protection_kind>$sub_kind</metadata_protection_kind>
           <data_protection_kind>ENCRYPT</data_protection_kind>
         </topic_rule>
       </topic_access_rules>
@@ -185,8 +226,27 @@ topics_block() {
   echo "          <topics>"
   for t in "$@"; do echo "            <topic>$t</topic>"; done
   echo "          </topics>"
+  # --partition: the grant holds only for entities in the pair's partition (exactly that one
+  # name; an entity in no partition, or in another, is refused).
+  if [[ -n $partition ]]; then
+    echo "          <partitions>"
+    echo "            <partition>teleop.pair.$partition</partition>"
+    echo "          </partitions>"
+  fi
   echo "        </$kind>"
 }
+
+# The permissions' domains (--domain): one id, or a range.
+domains_xml() {
+  if (( domain_min == domain_max )); then
+    echo "          <id>$domain_min</id>"
+  else
+    echo "          <id_range><min>$domain_min</min><max>$domain_max</max></id_range>"
+  fi
+}
+domain_text=$domain_min
+(( domain_min == domain_max )) || domain_text="$domain_min-$domain_max"
+partition_text=${partition:+in partition teleop.pair.$partition only}
 
 # permissions_xml ID SUBJECT CERT RULES_FUNCTION
 permissions_xml() {
@@ -194,7 +254,8 @@ permissions_xml() {
   cat <<EOF
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- teleop-dds permissions of '$id' (written by scripts/make_certs.sh, signed by the
-     permissions CA). Valid as long as its certificate; anything not allowed is denied. -->
+     permissions CA). Valid as long as its certificate; on DDS domain $domain_text only
+     $partition_text; anything not allowed is denied. -->
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
      xsi:noNamespaceSchemaLocation="omg_shared_ca_permissions.xsd">
   <permissions>
@@ -206,7 +267,7 @@ permissions_xml() {
       </validity>
       <allow_rule>
         <domains>
-          <id_range><min>0</min><max>232</max></id_range>
+$(domains_xml)
         </domains>
 $($rules)
       </allow_rule>
@@ -338,19 +399,25 @@ profile_xml() {
 EOF
 }
 
-# The CAs and the governance each signs.
-make_ca "$out" "/C=XX/O=teleop-dds/CN=teleop-dds test CA"
-make_ca "$out/rogue_ca" "/C=XX/O=teleop-dds/CN=teleop-dds test CA"  # same name, other key
+# The CA (and, for the tests, a rogue one) and the governance each signs.
+make_ca "$out" "/C=XX/O=teleop-dds/CN=teleop-dds CA"
 governance_xml | write_if_changed "$out/governance.xml"
 sign "$out/governance.xml" "$out/governance.p7s" "$out"
-sign "$out/governance.xml" "$out/rogue_ca/governance.p7s" "$out/rogue_ca"
+specs=(master:"$out":"$out/governance.p7s" slave:"$out":"$out/governance.p7s"
+       recorder:"$out":"$out/governance.p7s")
+if (( test_ids )); then
+  make_ca "$out/rogue_ca" "/C=XX/O=teleop-dds/CN=teleop-dds CA"  # same name, other key
+  sign "$out/governance.xml" "$out/rogue_ca/governance.p7s" "$out/rogue_ca"
+  specs+=(intruder:"$out":"$out/governance.p7s"
+          rogue:"$out/rogue_ca":"$out/rogue_ca/governance.p7s")
+fi
 
 # id:ca_dir:governance. Subjects are written in RFC 4514 order (most specific first), the
 # form Fast DDS compares against the permissions' subject_name.
-for spec in master:"$out":"$out/governance.p7s" slave:"$out":"$out/governance.p7s" \
-            recorder:"$out":"$out/governance.p7s" intruder:"$out":"$out/governance.p7s" \
-            rogue:"$out/rogue_ca":"$out/rogue_ca/governance.p7s"; do
+ids=()
+for spec in "${specs[@]}"; do
   IFS=: read -r id ca gov <<<"$spec"
+  ids+=("$id.xml")
   cn=$id
   [[ $id == rogue ]] && cn=master  # impersonates master's name; only the CA differs
   make_identity "$out/$id" "/C=XX/O=teleop-dds/CN=$cn" "$ca"
@@ -360,5 +427,6 @@ for spec in master:"$out":"$out/governance.p7s" slave:"$out":"$out/governance.p7
   profile_xml "$id" "$ca" "$out/$id" "$gov" | write_if_changed "$out/$id.xml"
   chmod 600 "$out/$id/key.pem"
 done
-chmod 600 "$out/ca.key" "$out/rogue_ca/ca.key"
-log "ready in $out (profiles: master.xml slave.xml recorder.xml intruder.xml rogue.xml)"
+chmod 600 "$out/ca.key"
+if (( test_ids )); then chmod 600 "$out/rogue_ca/ca.key"; fi
+log "ready in $out (profiles: ${ids[*]}; domain $domain_text${partition:+, partition teleop.pair.$partition}; protection $protection)"

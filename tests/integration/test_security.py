@@ -9,10 +9,16 @@ an unrelated second CA), master_node/slave_node on the secure profiles, and a th
     other CA, receives nothing from the state topics and reaches no node with what it publishes
     (the nodes count no rejected sample), while the same probes against a plain pair do both;
   * valid credentials without the permission: the writer (or reader) is refused, while the
-    identity that holds the permission gets it and is heard;
+    identity that holds the permission gets it and is heard; the recorder, a legitimate reader
+    of the master's state, cannot even create a writer for its forgeries; permissions granted
+    for domain N (make_certs.sh --domain N) refuse entities on domain M, and with --partition
+    every entity outside the pair's partition;
+  * the governance protects the teleop topics' submessages, discovery and liveliness with
+    ENCRYPT_WITH_ORIGIN_AUTHENTICATION (receiver-specific MACs), payloads with ENCRYPT;
   * teleop_record with the recorder identity records a secure real-time run without loss;
   * make_certs.sh: loopback-only profiles with the three plugins, idempotent, one-line error
-    without openssl.
+    without openssl; a deployment PKI has master, slave and recorder only (the test identities
+    come with --test-identities, which this test uses).
 
 Usage: test_security.py --bin-dir BUILD_DIR [unittest args]. Exit 77 (skipped) only when openssl
 is missing.
@@ -38,6 +44,10 @@ MAKE_CERTS = os.path.join(nodes.ROOT, "scripts", "make_certs.sh")
 LOOPBACK = os.path.join(nodes.ROOT, "config", "fastdds", "loopback.xml")
 STATE = ("teleop/master_state", "teleop/slave_state")
 IDENTITIES = ("master", "slave", "recorder", "intruder", "rogue")
+DEPLOYMENT = ("master", "slave", "recorder")
+# The test PKI grants the domains nodes.free_domain() picks from (a deployment's grants one).
+TEST_DOMAINS = "20-231"
+MAKE_CERTS_ARGS = ("--test-identities", "--domain", TEST_DOMAINS)
 INJECTED = 800  # garbage samples each injector publishes per state topic
 
 
@@ -85,9 +95,12 @@ class Probe(nodes.Proc):
 def readers(report):
     """{topic: (well-formed samples received (a node's), garbage received (a probe's),
     most writers matched)}"""
-    found = re.finditer(r"^reader (\S+) received (\d+) wellformed (\d+) matched (\d+)$",
-                        report, re.M)
-    return {m[1]: (int(m[3]), int(m[2]) - int(m[3]), int(m[4])) for m in found}
+    found = re.finditer(r"^reader (\S+) received (\d+) wellformed (\d+) matched (\d+)"
+                        r" malformed (\d+)$", report, re.M)
+    out = {m[1]: (int(m[3]), int(m[2]) - int(m[3]), int(m[4])) for m in found}
+    # Every reader line parsed: a format change must fail here, not read as "heard nothing".
+    assert len(out) == len(re.findall(r"^reader \S+ received ", report, re.M)), report
+    return out
 
 
 def writers(report):
@@ -119,8 +132,8 @@ class Security(unittest.TestCase):
     def setUpClass(cls):
         cls.tmp = tempfile.TemporaryDirectory()
         cls.certs = os.path.join(cls.tmp.name, "certs")
-        r = subprocess.run(["bash", MAKE_CERTS, cls.certs], capture_output=True, text=True,
-                           timeout=300)
+        r = subprocess.run(["bash", MAKE_CERTS, cls.certs, *MAKE_CERTS_ARGS],
+                           capture_output=True, text=True, timeout=300)
         assert r.returncode == 0, r.stderr
         cls.make_certs_output = r.stdout
 
@@ -190,8 +203,8 @@ class Security(unittest.TestCase):
                         sums[f] = hashlib.sha256(data.read()).hexdigest()
             return sums
         before = digest()
-        r = subprocess.run(["bash", MAKE_CERTS, self.certs], capture_output=True, text=True,
-                           timeout=300)
+        r = subprocess.run(["bash", MAKE_CERTS, self.certs, *MAKE_CERTS_ARGS],
+                           capture_output=True, text=True, timeout=300)
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertNotRegex(r.stdout, r"issued|signed")
         self.assertRegex(self.make_certs_output, r"issued .*CN=master")
@@ -204,6 +217,50 @@ class Security(unittest.TestCase):
         self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
         self.assertIn("openssl not found", r.stderr)
         self.assertFalse(os.path.exists(empty))
+
+    def test_governance_origin_authenticates_the_teleop_topics(self):
+        with open(os.path.join(self.certs, "governance.xml")) as f:
+            text = re.sub(r"<!--.*?-->", "", f.read(), flags=re.S)
+        # One domain rule, one topic rule (teleop/*): what the kinds below apply to.
+        self.assertEqual(re.findall(r"<topic_expression>([^<]*)<", text), ["teleop/*"])
+        kinds = dict(re.findall(r"<(\w+_protection_kind)>([^<]*)<", text))
+        origin = "ENCRYPT_WITH_ORIGIN_AUTHENTICATION"
+        self.assertEqual(kinds, {"discovery_protection_kind": origin,
+                                 "liveliness_protection_kind": origin,
+                                 "rtps_protection_kind": "NONE",
+                                 "metadata_protection_kind": origin,
+                                 # DDS Security has no origin-authenticated payload kind.
+                                 "data_protection_kind": "ENCRYPT"})
+        for tag in ("enable_discovery_protection", "enable_liveliness_protection",
+                    "enable_read_access_control", "enable_write_access_control",
+                    "enable_join_access_control"):
+            self.assertIn(f"<{tag}>true</{tag}>", text)
+        self.assertIn("<allow_unauthenticated_participants>false<", text)
+
+    def test_deployment_pki_has_no_test_identities(self):
+        out = os.path.join(self.w.path, "deployment")
+        r = subprocess.run(["bash", MAKE_CERTS, out], capture_output=True, text=True,
+                           timeout=300)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        made = sorted(os.listdir(out))
+        for identity in DEPLOYMENT:
+            self.assertIn(f"{identity}.xml", made)
+            with open(os.path.join(out, identity, "permissions.xml")) as f:
+                grants = re.sub(r"<!--.*?-->", "", f.read(), flags=re.S)
+            # Domain 0 only (the default), and no partition unless asked for.
+            self.assertEqual(re.findall(r"<domains>\s*(.*?)\s*</domains>", grants, re.S),
+                             ["<id>0</id>"])
+            self.assertNotIn("<partition", grants)
+        for extra in ("intruder", "intruder.xml", "rogue", "rogue.xml", "rogue_ca"):
+            self.assertNotIn(extra, made)
+        # Bad arguments: one line naming the problem, exit 2.
+        for bad in (["--domain", "233"], ["--domain", "7-3"], ["--partition", "a.b"],
+                    ["--protection", "sign"], ["--domain"]):
+            r = subprocess.run(["bash", MAKE_CERTS, out, *bad], capture_output=True,
+                               text=True, timeout=60)
+            self.assertEqual(r.returncode, 2, (bad, r.stderr))
+            self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+            self.assertIn(bad[0], r.stderr)
 
     # -- the secure pair -------------------------------------------------------------------
 
@@ -258,6 +315,12 @@ class Security(unittest.TestCase):
         probes["plain_inject"] = self.probe(LOOPBACK, domain, *inject)
         if secure:
             probes["rogue_inject"] = self.probe(self.profile("rogue"), domain, *inject)
+            # A legitimate reader of the master's state (the recorder's identity) tries to
+            # forge it to the slave: copies of the genuine samples it reads, far in the future.
+            probes["recorder_forge"] = self.probe(
+                self.profile("recorder"), domain, "--publish", STATE[0], "--forge",
+                "future-stamp", "--count", "5", "--rate", "100", "--delay", "2.5",
+                "--match-wait", "1", "--seconds", "1")
         for p in (master, slave):
             self.assertEqual(p.wait(90), 0, p.stderr())
         reports = {k: p.report() for k, p in probes.items()}
@@ -290,6 +353,12 @@ class Security(unittest.TestCase):
             self.assertEqual((garbage, matched), (0, 1), reports["recorder"])
             # (It may be matched a little after a node starts publishing: VOLATILE.)
             self.assertGreater(well_formed, ticks // 2, reports["recorder"])
+        # The recorder identity may read the master's state but not publish it: its forger
+        # gets no writer, and the slave saw no hostile input at all.
+        self.assertFalse(created(reports["recorder_forge"], "writer", STATE[0]),
+                         reports["recorder_forge"])
+        for p in (master, slave):
+            self.assertNotIn("hostile or broken input", p.stderr())
         # And the run is the paper scenario as usual: estimates converge, the slave tracks.
         m, s = columns(m_csv), columns(s_csv)
         self.assertEqual(len(m["t"]), ticks)
@@ -400,6 +469,46 @@ class Security(unittest.TestCase):
         self.assertEqual(readers(rogue_listener.report())[STATE[0]], (int(count), 0, 1))
         self.assertEqual(readers(plain_listener.report())[STATE[0]], (0, 0, 0))
 
+    def test_permissions_hold_for_their_domain_and_partition_only(self):
+        # A PKI granted for domain N (make_certs.sh --domain N): the master's writer and the
+        # slave's reader on teleop/master_state match and deliver on N, and not on M. (Fast
+        # DDS 2.9.1 does not check the domain when creating its own entities, so on M they are
+        # created; each participant's peers check its permissions for their domain and refuse
+        # it: docs/security.md.)
+        granted = free_domain()
+        other = granted + 1 if granted < 231 else granted - 1
+        out = os.path.join(self.w.path, "pki")
+        r = subprocess.run(["bash", MAKE_CERTS, out, "--domain", str(granted)],
+                           capture_output=True, text=True, timeout=300)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        prof = lambda who: os.path.join(out, f"{who}.xml")  # noqa: E731
+
+        def pair(domain):
+            """(reader's (well-formed, garbage, matched) or None if refused, writer's
+            (published, failed, matched) or None if refused)."""
+            reader = self.probe(prof("slave"), domain, "--subscribe", STATE[0], "--seconds", "6")
+            writer = self.probe(prof("master"), domain, "--publish", STATE[0], "--count", "50",
+                                "--match-wait", "4", "--seconds", "1")
+            r, w = reader.report(), writer.report()
+            return (readers(r)[STATE[0]] if created(r, "reader", STATE[0]) else None,
+                    writers(w)[STATE[0]] if created(w, "writer", STATE[0]) else None)
+
+        self.assertEqual(pair(granted), ((50, 0, 1), (50, 0, 1)))
+        reader, writer = pair(other)
+        self.assertIn(reader, (None, (0, 0, 0)))   # refused, or never matched
+        self.assertIn(writer, (None, (50, 0, 0)))
+        # --partition NAME: the same grants, now for the pair's partition teleop.pair.NAME
+        # only (re-signed in place); entities in no partition (the probe's) get nothing on N.
+        r = subprocess.run(["bash", MAKE_CERTS, out, "--domain", str(granted), "--partition",
+                            "lab-1"], capture_output=True, text=True, timeout=300)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertNotIn("issued", r.stdout)  # the keys and certificates are kept
+        with open(os.path.join(out, "master", "permissions.xml")) as f:
+            grants = f.read()
+        self.assertEqual(grants.count("<partition>teleop.pair.lab-1</partition>"), 2, grants)
+        reader, writer = pair(granted)
+        self.assertIn(reader, (None, (0, 0, 0)))
+        self.assertIn(writer, (None, (50, 0, 0)))
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser()
