@@ -3,8 +3,8 @@
 //
 // Run (the binary is <build>/benchmarks/bench_link; about 2 x seconds + set-up):
 //   bench_link [--seconds 10] [--rate 1000] [--profile FILE] [--participant-profile NAME]
-//              [--qos FILE] [--best-effort | --realtime-reader] [--shm] [--secure CERT_DIR]
-//              [--domain N (13)]
+//              [--qos FILE] [--best-effort | --realtime-reader] [--shm]
+//              [--secure CERT_DIR [--secure CERT_DIR2]] [--domain N (13)]
 //   bench_link                 reliable (qos.xml state_writer/state_reader) over loopback.xml
 //   bench_link --best-effort   the same QoS with BEST_EFFORT (profiles written to /tmp)
 //   bench_link --realtime-reader  the real-time nodes' pairing: qos.xml's reliable
@@ -21,6 +21,9 @@
 //                              (--best-effort applies to both); not with --shm. DIR/master.xml
 //                              defines the same participant profile name as loopback.xml, so the
 //                              sender loads a copy under another name (written to /tmp).
+//                              Twice (e.g. make_certs.sh --protection encrypt and origin): a
+//                              fourth link on domain N + 2, each row named by its governance's
+//                              metadata_protection_kind, so both kinds are compared in one run.
 // All links run in the same run, each for --seconds at --rate, alternating in 1 s blocks
 // (UDP, DDS, [DDS secure,] UDP, ...) so that all see the same background load; the echo
 // children of all are forked before the parent touches Fast DDS or starts a thread:
@@ -818,6 +821,28 @@ std::string renamedParticipantProfile(const std::string& path, const std::string
   return text;
 }
 
+constexpr std::size_t kMaxSecureLinks = 2;
+
+/// The metadata_protection_kind of a make_certs.sh governance.xml (what tells its --secure link
+/// from another's); a DdsError if the file has none, so a wrong directory is bad input.
+std::string metadataProtectionKind(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw teleop::dds::DdsError(path + ": cannot open the governance");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string open = "<metadata_protection_kind>";
+  const auto at = text.find(open);
+  const auto end = at == std::string::npos ? at : text.find("</", at);
+  if (end == std::string::npos || end - at - open.size() > 64) {
+    throw teleop::dds::DdsError(path + ": no metadata_protection_kind");
+  }
+  return text.substr(at + open.size(), end - at - open.size());
+}
+
+/// A row name short enough for the table.
+std::string shortKind(const std::string& kind) {
+  return kind == "ENCRYPT_WITH_ORIGIN_AUTHENTICATION" ? "origin auth" : kind;
+}
+
 void printRow(const char* name, const Figures& f) {
   std::printf("  %-26s %7zu %6zu | %8.1f %8.1f %9.1f | %8.1f %8.1f %9.1f\n", name, f.measured,
               f.lost, f.one_way.p50, f.one_way.p99, f.one_way.max, f.half_rtt.p50, f.half_rtt.p99,
@@ -835,7 +860,7 @@ int main(int argc, char** argv) {
   bool best_effort = false;
   bool realtime_reader = false;
   bool shm = false;
-  std::string secure_dir;
+  std::vector<std::string> secure_dirs;
   std::uint32_t domain = 13;
   CLI::App app{
       "bench_link: one-way latency and RTT of the state topic over Fast DDS beside a raw "
@@ -856,15 +881,22 @@ int main(int argc, char** argv) {
       ->excludes(best_effort_opt);
   CLI::Option* shm_opt =
       app.add_flag("--shm", shm, "shared-memory transport only")->excludes(profile_opt);
-  app.add_option("--secure", secure_dir,
-                 "a third link with DDS Security (scripts/make_certs.sh's directory)")
+  app.add_option("--secure", secure_dirs,
+                 "a link with DDS Security (scripts/make_certs.sh's directory); at most twice")
+      ->expected(1)
       ->excludes(shm_opt);
-  app::addDomain(app, domain)->description("DDS domain id (default 13; --secure also uses N + 1)");
+  app::addDomain(app, domain)
+      ->description("DDS domain id (default 13; each --secure also uses the next one)");
   if (const auto rc = app::parse(app, argc, argv, "bench_link")) return *rc;
   const bool profile_given = profile_opt->count() > 0;
-  const bool secure = !secure_dir.empty();
-  if (secure && domain >= 232) {
-    std::fprintf(stderr, "bench_link: --secure runs on domain N + 1: N must be below 232\n");
+  if (secure_dirs.size() > kMaxSecureLinks) {
+    std::fprintf(stderr, "bench_link: --secure at most %zu times (got %zu)\n", kMaxSecureLinks,
+                 secure_dirs.size());
+    return kExitBadInput;
+  }
+  if (domain + secure_dirs.size() > 232) {
+    std::fprintf(stderr, "bench_link: --secure runs on domains N + 1...: N + %zu must be <= 232\n",
+                 secure_dirs.size());
     return kExitBadInput;
   }
   const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / rate));
@@ -880,7 +912,7 @@ int main(int argc, char** argv) {
   sigemptyset(&stop_action.sa_mask);
   sigaction(SIGINT, &stop_action, nullptr);
   sigaction(SIGTERM, &stop_action, nullptr);
-  alarm(static_cast<unsigned>((secure ? 4.0 : 3.0) * seconds + 120.0));
+  alarm(static_cast<unsigned>((3.0 + static_cast<double>(secure_dirs.size())) * seconds + 120.0));
   prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);
   const std::set<std::string> shm_before = listDevShm();
 
@@ -914,26 +946,35 @@ int main(int argc, char** argv) {
     }
     // --secure: the same QoS files, make_certs.sh's 'master' for the sender (its profile
     // renamed, beside loopback.xml's) and 'slave' for the echo child, on teleop/ topics that
-    // their permissions grant, on the next domain.
-    DdsSetup secure_setup;
-    std::unique_ptr<TempFile> secure_xml;
-    if (secure) {
-      const std::string master_xml = secure_dir + "/master.xml";
-      const std::string slave_xml = secure_dir + "/slave.xml";
-      secure_xml = std::make_unique<TempFile>(
-          "secure_master",
-          renamedParticipantProfile(master_xml, participant_profile, "bench_secure_participant"));
-      secure_setup = setup;
-      secure_setup.files.back() = secure_xml->path();
-      secure_setup.participant_profile = "bench_secure_participant";
-      secure_setup.echo_files = setup.files;
-      secure_setup.echo_files.back() = slave_xml;
-      secure_setup.echo_participant_profile = participant_profile;
-      secure_setup.ping_topic = "teleop/master_bench_ping";
-      secure_setup.pong_topic = "teleop/slave_bench_pong";
-      secure_setup.domain = domain + 1;
+    // their permissions grant, each on its own next domain. The links keep a reference to
+    // their setup: the vector is complete before any link exists.
+    std::vector<DdsSetup> secure_setups;
+    std::vector<std::string> secure_kinds;
+    std::vector<std::unique_ptr<TempFile>> secure_xmls;
+    for (std::size_t i = 0; i < secure_dirs.size(); ++i) {
+      const std::string& dir = secure_dirs[i];
+      secure_xmls.push_back(std::make_unique<TempFile>(
+          "secure_master_" + std::to_string(i),
+          renamedParticipantProfile(dir + "/master.xml", participant_profile,
+                                    "bench_secure_participant_" + std::to_string(i))));
+      DdsSetup s = setup;
+      s.files.back() = secure_xmls.back()->path();
+      s.participant_profile = "bench_secure_participant_" + std::to_string(i);
+      s.echo_files = setup.files;
+      s.echo_files.back() = dir + "/slave.xml";
+      s.echo_participant_profile = participant_profile;
+      s.ping_topic = "teleop/master_bench_ping";
+      s.pong_topic = "teleop/slave_bench_pong";
+      s.domain = domain + 1 + static_cast<std::uint32_t>(i);
+      secure_setups.push_back(std::move(s));
+      secure_kinds.push_back(metadataProtectionKind(dir + "/governance.xml"));
     }
-    for (const auto* files : {&setup.files, &secure_setup.files, &secure_setup.echo_files}) {
+    std::vector<const std::vector<std::string>*> all_files{&setup.files};
+    for (const DdsSetup& s : secure_setups) {
+      all_files.push_back(&s.files);
+      all_files.push_back(&s.echo_files);
+    }
+    for (const auto* files : all_files) {
       for (const std::string& f : *files) {
         if (!std::ifstream(f)) {
           std::fprintf(stderr, "bench_link: %s: cannot open DDS profile file\n", f.c_str());
@@ -946,11 +987,11 @@ int main(int argc, char** argv) {
     // alternate 1 s blocks of UDP, DDS (and secure DDS) so all links see the same load.
     UdpLink udp_link(n);
     DdsLink dds_link(setup, n);
-    std::unique_ptr<DdsLink> sec_link;
-    if (secure) sec_link = std::make_unique<DdsLink>(secure_setup, n);
+    std::vector<std::unique_ptr<DdsLink>> sec_links;
+    for (const DdsSetup& s : secure_setups) sec_links.push_back(std::make_unique<DdsLink>(s, n));
     udp_link.start();
     dds_link.start(period_ns);
-    if (sec_link) sec_link->start(period_ns);
+    for (auto& l : sec_links) l->start(period_ns);
     const auto block = static_cast<std::size_t>(std::max(1LL, std::llround(rate)));
     for (std::size_t first = 0; first < n && g_stop == 0; first += block) {
       const std::size_t count = std::min(block, n - first);
@@ -958,14 +999,14 @@ int main(int argc, char** argv) {
                 [&](std::size_t i, std::int64_t stamp) { return udp_link.send(i, stamp); });
       paceBlock(dds_link.stamps, first, count, period_ns,
                 [&](std::size_t i, std::int64_t stamp) { return dds_link.send(i, stamp); });
-      if (sec_link) {
-        paceBlock(sec_link->stamps, first, count, period_ns,
-                  [&](std::size_t i, std::int64_t stamp) { return sec_link->send(i, stamp); });
+      for (auto& l : sec_links) {
+        paceBlock(l->stamps, first, count, period_ns,
+                  [&](std::size_t i, std::int64_t stamp) { return l->send(i, stamp); });
       }
     }
     drain(udp_link.stamps, 2000);
     drain(dds_link.stamps, 2000);
-    if (sec_link) drain(sec_link->stamps, 2000);
+    for (auto& l : sec_links) drain(l->stamps, 2000);
     checkStop();
     const Figures udp = figures(udp_link.stamps);
     struct DdsResult {
@@ -981,7 +1022,8 @@ int main(int argc, char** argv) {
                        link.serialized_bytes, link.pre_samples,          link.finish()};
     };
     const DdsResult dds = result(dds_link);
-    const DdsResult sec = sec_link ? result(*sec_link) : DdsResult{};
+    std::vector<DdsResult> secs;
+    for (auto& l : sec_links) secs.push_back(result(*l));
     udp_link.finish();
 
     utsname un{};
@@ -989,7 +1031,11 @@ int main(int argc, char** argv) {
     std::printf(
         "bench_link: %.0f Hz, %.1f s per link (%zu samples, the first %zu dropped), "
         "UDP, DDS%s alternating in 1 s blocks, DDS domain %u\n",
-        rate, seconds, n, kWarmup, secure ? ", DDS secure" : "", domain);
+        rate, seconds, n, kWarmup,
+        secure_dirs.empty()       ? ""
+        : secure_dirs.size() == 1 ? ", DDS secure"
+                                  : ", DDS secure x2",
+        domain);
     std::printf("  CPU %s, %ld online CPUs, kernel %s\n", cpuModel().c_str(),
                 sysconf(_SC_NPROCESSORS_ONLN), un.release);
     std::printf("  UDP: 296-byte datagrams on 127.0.0.1, echoed by a forked child\n");
@@ -1000,14 +1046,15 @@ int main(int argc, char** argv) {
         dds.serialized_bytes, transport.c_str(), setup.writer_profile.c_str(),
         setup.reader_profile.c_str(), best_effort ? "BEST_EFFORT" : "qos.xml", dds.match_ms,
         static_cast<unsigned long long>(dds.pre_samples));
-    if (secure) {
+    for (std::size_t i = 0; i < secs.size(); ++i) {
       std::printf(
-          "  DDS secure: the same, on domain %u, teleop/master_bench_ping -> "
+          "  DDS secure (%s): the same, on domain %u, teleop/master_bench_ping -> "
           "teleop/slave_bench_pong, sender %s/master.xml, echo %s/slave.xml (PKI-DH, "
-          "Access-Permissions, AES-GCM-GMAC; the governance's protection kinds); matched in "
+          "Access-Permissions, AES-GCM-GMAC; metadata_protection_kind %s); matched in "
           "%.0f ms, first echo after %llu unmeasured samples\n",
-          domain + 1, secure_dir.c_str(), secure_dir.c_str(), sec.match_ms,
-          static_cast<unsigned long long>(sec.pre_samples));
+          secure_kinds[i].c_str(), secure_setups[i].domain, secure_dirs[i].c_str(),
+          secure_dirs[i].c_str(), secure_kinds[i].c_str(), secs[i].match_ms,
+          static_cast<unsigned long long>(secs[i].pre_samples));
     }
     std::printf("\n  %-26s %7s %6s | %8s %8s %9s | %8s %8s %9s   [us]\n", "", "samples", "lost",
                 "1-way p50", "p99", "max", "RTT/2 p50", "p99", "max");
@@ -1023,18 +1070,17 @@ int main(int argc, char** argv) {
                 ratio(dds.figures.one_way.p99, udp.one_way.p99), "",
                 ratio(dds.figures.half_rtt.p50, udp.half_rtt.p50),
                 ratio(dds.figures.half_rtt.p99, udp.half_rtt.p99));
-    if (secure) {
-      printRow((dds_name + ", secure").c_str(), sec.figures);
-      std::printf("  %-26s %14s | %7.2fx %7.2fx %9s | %7.2fx %7.2fx\n", "ratio secure DDS/UDP", "",
-                  ratio(sec.figures.one_way.p50, udp.one_way.p50),
-                  ratio(sec.figures.one_way.p99, udp.one_way.p99), "",
-                  ratio(sec.figures.half_rtt.p50, udp.half_rtt.p50),
-                  ratio(sec.figures.half_rtt.p99, udp.half_rtt.p99));
-      std::printf("  %-26s %14s | %7.2fx %7.2fx %9s | %7.2fx %7.2fx\n", "ratio secure/plain DDS",
-                  "", ratio(sec.figures.one_way.p50, dds.figures.one_way.p50),
-                  ratio(sec.figures.one_way.p99, dds.figures.one_way.p99), "",
-                  ratio(sec.figures.half_rtt.p50, dds.figures.half_rtt.p50),
-                  ratio(sec.figures.half_rtt.p99, dds.figures.half_rtt.p99));
+    for (std::size_t i = 0; i < secs.size(); ++i) {
+      const Figures& f = secs[i].figures;
+      printRow(("secure, " + shortKind(secure_kinds[i])).c_str(), f);
+      std::printf("  %-26s %14s | %7.2fx %7.2fx %9s | %7.2fx %7.2fx\n", "ratio this/UDP", "",
+                  ratio(f.one_way.p50, udp.one_way.p50), ratio(f.one_way.p99, udp.one_way.p99), "",
+                  ratio(f.half_rtt.p50, udp.half_rtt.p50), ratio(f.half_rtt.p99, udp.half_rtt.p99));
+      std::printf("  %-26s %14s | %7.2fx %7.2fx %9s | %7.2fx %7.2fx\n", "ratio this/plain DDS", "",
+                  ratio(f.one_way.p50, dds.figures.one_way.p50),
+                  ratio(f.one_way.p99, dds.figures.one_way.p99), "",
+                  ratio(f.half_rtt.p50, dds.figures.half_rtt.p50),
+                  ratio(f.half_rtt.p99, dds.figures.half_rtt.p99));
     }
     std::printf(
         "\n  send call p50/p99/max [us]: sendto %.1f / %.1f / %.1f, DataWriter::write "
@@ -1044,13 +1090,14 @@ int main(int argc, char** argv) {
         static_cast<unsigned long long>(dds.write_failures));
     std::printf("  echo child: %s\n",
                 dds.child_summary.empty() ? "(no summary)" : dds.child_summary.c_str());
-    if (secure) {
+    for (std::size_t i = 0; i < secs.size(); ++i) {
+      const DdsResult& r = secs[i];
       std::printf(
-          "  secure: DataWriter::write %.1f / %.1f / %.1f us; write failures %llu; echo child: "
-          "%s\n",
-          sec.figures.send_call.p50, sec.figures.send_call.p99, sec.figures.send_call.max,
-          static_cast<unsigned long long>(sec.write_failures),
-          sec.child_summary.empty() ? "(no summary)" : sec.child_summary.c_str());
+          "  secure (%s): DataWriter::write %.1f / %.1f / %.1f us; write failures %llu; echo "
+          "child: %s\n",
+          shortKind(secure_kinds[i]).c_str(), r.figures.send_call.p50, r.figures.send_call.p99,
+          r.figures.send_call.max, static_cast<unsigned long long>(r.write_failures),
+          r.child_summary.empty() ? "(no summary)" : r.child_summary.c_str());
     }
   } catch (const teleop::dds::DdsError& e) {  // a profile problem
     std::fprintf(stderr, "bench_link: %s\n", e.what());

@@ -305,6 +305,13 @@ class Security(unittest.TestCase):
         if secure:
             probes["rogue"] = self.probe(self.profile("rogue"), domain, *listen)
             probes["recorder"] = self.probe(self.profile("recorder"), domain, *listen)
+            # A legitimate reader of the master's state (the recorder's identity) tries to
+            # forge it to the slave: copies of the genuine samples it reads, far in the future.
+            # Set up with the listeners (authenticating to both nodes costs them CPU).
+            probes["recorder_forge"] = self.probe(
+                self.profile("recorder"), domain, "--publish", STATE[0], "--forge",
+                "future-stamp", "--count", "5", "--rate", "100", "--delay", "2.5",
+                "--match-wait", "1", "--seconds", str(duration + 6))
         for p in probes.values():
             p.wait_ready()
         slave = self.node("slave_node", domain, "realtime", duration, s_csv,
@@ -315,12 +322,7 @@ class Security(unittest.TestCase):
         probes["plain_inject"] = self.probe(LOOPBACK, domain, *inject)
         if secure:
             probes["rogue_inject"] = self.probe(self.profile("rogue"), domain, *inject)
-            # A legitimate reader of the master's state (the recorder's identity) tries to
-            # forge it to the slave: copies of the genuine samples it reads, far in the future.
-            probes["recorder_forge"] = self.probe(
-                self.profile("recorder"), domain, "--publish", STATE[0], "--forge",
-                "future-stamp", "--count", "5", "--rate", "100", "--delay", "2.5",
-                "--match-wait", "1", "--seconds", "1")
+
         for p in (master, slave):
             self.assertEqual(p.wait(90), 0, p.stderr())
         reports = {k: p.report() for k, p in probes.items()}
