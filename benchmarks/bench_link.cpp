@@ -883,7 +883,7 @@ int main(int argc, char** argv) {
       app.add_flag("--shm", shm, "shared-memory transport only")->excludes(profile_opt);
   app.add_option("--secure", secure_dirs,
                  "a link with DDS Security (scripts/make_certs.sh's directory); at most twice")
-      ->expected(1)
+      ->allow_extra_args(false)
       ->excludes(shm_opt);
   app::addDomain(app, domain)
       ->description("DDS domain id (default 13; each --secure also uses the next one)");

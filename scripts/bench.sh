@@ -54,24 +54,28 @@ for delay in 0.001 0.01 0.05; do
   lockstep_pair "delay ${delay} s each way" "$(( (RANDOM % 200) + 20 ))" \
     --set link.delay_master_to_slave_s="$delay" --set link.delay_slave_to_master_s="$delay" | sed -n 1p
 done
-# DDS Security (scripts/make_certs.sh identities, also used by section 4).
+# DDS Security (scripts/make_certs.sh identities, also used by section 4): the deployment's
+# governance (origin authentication) and the former one (--protection encrypt), to compare.
+# Granted the domains this script uses: bench_link's 14-15 and the pairs' random 20-219.
 certs=$(mktemp -d /tmp/teleop-bench-certs.XXXXXX)
 trap 'rm -rf "$certs"' EXIT
 certs_ok=0
-"$root/scripts/make_certs.sh" "$certs" >/dev/null && certs_ok=1
+"$root/scripts/make_certs.sh" "$certs/origin" --domain 14-219 >/dev/null &&
+  "$root/scripts/make_certs.sh" "$certs/encrypt" --domain 14-219 --protection encrypt >/dev/null &&
+  certs_ok=1
 if (( certs_ok )); then
-  secure_pair() {  # the master and slave identities' profiles, one per node
+  secure_pair() {  # secure_pair KIND: the master and slave identities' profiles of that PKI
     local domain slave
     domain=$(( (RANDOM % 200) + 20 ))
     "$build/slave_node/slave_node" --config "$root/config/paper.yaml" --clock lockstep \
-      --domain "$domain" --quiet --dds-profile "$certs/slave.xml" 2>"$tmp/slave.log" &
+      --domain "$domain" --quiet --dds-profile "$certs/$1/slave.xml" 2>"$tmp/slave.log" &
     slave=$!
     "$build/master_node/master_node" --config "$root/config/paper.yaml" --clock lockstep \
-      --domain "$domain" --quiet --dds-profile "$certs/master.xml" 2>"$tmp/master.log"
+      --domain "$domain" --quiet --dds-profile "$certs/$1/master.xml" 2>"$tmp/master.log"
     wait "$slave"
-    grep -h finished "$tmp/master.log" | sed "s/^/secure pair: /"
+    grep -h finished "$tmp/master.log" | sed "s/^/secure pair ($1): /"
   }
-  secure_pair
+  for _ in 1 2; do secure_pair encrypt; secure_pair origin; done
 fi
 domain=$(( (RANDOM % 200) + 20 ))
 "$build/tools/teleop_record/teleop_record" --out "$tmp/bench.mcap" --domain "$domain" --quiet 2>"$tmp/rec.log" &
@@ -101,10 +105,11 @@ for sched in "" "--fifo 20"; do
 done
 
 echo "== 4. one-way latency of the state topic at 1 kHz vs raw UDP ping-pong (plain and DDS Security)"
-# The reliable run carries a third link with the secure profile (scripts/make_certs.sh
-# identities 'master' and 'slave'), so plain and secure figures come from the same run.
+# The reliable run carries two more links with the secure profiles (scripts/make_certs.sh
+# identities 'master' and 'slave'; ENCRYPT and origin authentication), so plain and both secure
+# figures come from the same run.
 if (( certs_ok )); then
-  "$build/benchmarks/bench_link" --seconds "$link_s" --secure "$certs"
+  "$build/benchmarks/bench_link" --seconds "$link_s" --secure "$certs/encrypt" --secure "$certs/origin"
 else
   echo "(no secure link: make_certs.sh failed)"
   "$build/benchmarks/bench_link" --seconds "$link_s"
