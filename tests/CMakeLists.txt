@@ -151,7 +151,9 @@ if(TELEOP_BUILD_DDS)
   # participant without credentials, with another CA's certificate, or without permission
   # (tests/tools/dds_probe) can neither read nor inject. Skipped (77) only without openssl.
   add_executable(dds_probe tools/dds_probe.cpp)
-  target_link_libraries(dds_probe PRIVATE teleop::dds teleop::idl CLI11::CLI11 teleop_warnings)
+  # teleop::config: its header-only pair-name rule (--pair).
+  target_link_libraries(dds_probe PRIVATE teleop::dds teleop::idl teleop::config CLI11::CLI11
+    teleop_warnings)
   target_compile_definitions(dds_probe PRIVATE
     TELEOP_DDS_CONFIG_DIR="${TELEOP_BUILD_DATA_DIR}/config/fastdds")
   add_test(NAME integration.security
@@ -173,6 +175,15 @@ if(TELEOP_BUILD_DDS)
     COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_hostile.py
             --bin-dir ${PROJECT_BINARY_DIR})
   set_tests_properties(integration.hostile PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  # Pairs on one domain (DDS partition teleop.pair.<NAME>): two lock-step pairs at once equal
+  # teleop_sim with no cross-talk, recorded together per pair and pair A alone; a real-time
+  # pair undisturbed by another pair starting and ending; bad pair names.
+  foreach(suite LockStep RealTime BadInput)
+    add_test(NAME integration.pairs.${suite}
+      COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_pairs.py
+              --bin-dir ${PROJECT_BINARY_DIR} ${suite})
+    set_tests_properties(integration.pairs.${suite} PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  endforeach()
 endif()
 
 # Formatting of every tracked C++ file (the root .clang-format; generated code is untracked).

@@ -4,7 +4,8 @@
 add_library(teleop_app STATIC src/cli.cpp src/data_dir.cpp)
 add_library(teleop::app ALIAS teleop_app)
 target_include_directories(teleop_app PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(teleop_app PUBLIC CLI11::CLI11 PRIVATE teleop_warnings)
+# teleop::config only for its header-only pair-name rule (teleop/config/pair_name.hpp).
+target_link_libraries(teleop_app PUBLIC CLI11::CLI11 PRIVATE teleop::config teleop_warnings)
 # The installed layout: <prefix>/<bindir>/<binary> finds <prefix>/<datadir>/teleop through this
 # relative path, so a copied or moved prefix keeps working. The build tree is used only by
 # binaries inside it (TELEOP_BUILD_DIR); TELEOP_BUILD_DATA_DIR is staged by teleop_data().

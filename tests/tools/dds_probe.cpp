@@ -4,6 +4,7 @@
 // middleware let it create each reader/writer and how many remote endpoints it matched.
 //
 //   dds_probe --dds-profile FILE [--dds-qos FILE] [--participant-profile NAME] [--domain N]
+//             [--pair NAME (default)]
 //             [--subscribe TOPIC]... [--publish TOPIC]... [--seconds S (5)]
 //             [--count M (200)] [--rate HZ (500)] [--garbage] [--match-wait S (3)]
 //             [--delay S (0)] [--raw | --forge future-stamp|max-seq]
@@ -65,6 +66,7 @@
 
 #include "dds_probe_raw.hpp"
 #include "teleop.h"
+#include "teleop/config/pair_name.hpp"
 #include "teleop/dds/convert.hpp"
 #include "teleop/dds/entities.hpp"
 #include "teleop/dds/shutdown_watchdog.hpp"
@@ -466,10 +468,16 @@ int main(int argc, char** argv) {
   double delay = 0.0;
   bool raw_bytes = false;
   std::string forge_name;
+  std::string pair = teleop::config::kDefaultPair;
   app.add_option("--dds-profile", profile_file, "Fast DDS participant XML")->required();
   app.add_option("--dds-qos", qos_file, "Fast DDS QoS XML (default: config/fastdds/qos.xml)");
   app.add_option("--participant-profile", participant_profile, "participant profile name");
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--pair", pair,
+                 "the pair whose partition (teleop.pair.NAME) the probe's publishers and "
+                 "subscribers join, as a node's --pair (default: default)")
+      ->check(CLI::Validator(
+          [](const std::string& text) { return teleop::config::pairNameProblem(text); }, "NAME"));
   app.add_option("--subscribe", subscribe, "count samples received on this topic (repeatable)");
   app.add_option("--publish", publish, "publish samples on this topic (repeatable)");
   app.add_option("--seconds", seconds, "how long the probe runs")->check(CLI::Range(0.1, 600.0));
@@ -558,7 +566,8 @@ int main(int argc, char** argv) {
 
   std::unique_ptr<tdds::Participant> participant;
   try {
-    participant = std::make_unique<tdds::Participant>(domain, participant_profile, "dds_probe");
+    participant = std::make_unique<tdds::Participant>(domain, participant_profile, "dds_probe",
+                                                      tdds::pairPartition(pair));
   } catch (const tdds::DdsError& e) {
     std::printf("participant refused: %s\n", e.what());
     return kExitNoParticipant;

@@ -11,6 +11,7 @@
 #include <ctime>
 #include <deque>
 #include <map>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -187,16 +188,39 @@ void fillRow(const Half& m, const Half& s, int axes, double period_s,
   }
 }
 
-std::uint16_t telemetryChannel(const mcap::Reader& r, const char* topic) {
+/// A channel's pair (metadata `pair`); a recording from before pairs has none: "".
+std::string pairOf(const mcap::Channel& ch) {
+  const auto it = ch.metadata.find("pair");
+  return it == ch.metadata.end() ? std::string() : it->second;
+}
+
+/// The channel of `topic` for `pair` (empty: the only pair the file has). A file of several
+/// pairs without --pair, or without the one asked for, is an error naming the pairs it holds.
+std::uint16_t telemetryChannel(const mcap::Reader& r, const char* topic, const std::string& pair) {
+  std::uint16_t found = 0;
+  std::set<std::string> pairs;
   for (const auto& [id, ch] : r.channels()) {
     if (ch.topic != topic) continue;
+    const std::string p = pairOf(ch);
+    pairs.insert(p.empty() ? "(none)" : p);
+    if (!pair.empty() && p != pair) continue;
     const auto schema = r.schemas().find(ch.schema_id);
     if (ch.message_encoding != "cdr" || schema == r.schemas().end() ||
         schema->second.name != "teleop::msg::Telemetry") {
       throw BadRecording(std::string("channel ") + topic +
                          " is not cdr-encoded teleop::msg::Telemetry");
     }
-    return id;
+    if (found == 0) found = id;
+  }
+  std::string list;
+  for (const std::string& p : pairs) list += (list.empty() ? "" : ", ") + p;
+  if (pair.empty() && pairs.size() > 1) {
+    throw BadRecording("holds several pairs (" + list + "): choose one with --pair NAME");
+  }
+  if (found != 0) return found;
+  if (!pair.empty() && !pairs.empty()) {
+    throw BadRecording(std::string("no ") + topic + " channel of pair " + pair + " (pairs: " +
+                       list + ")");
   }
   throw BadRecording(std::string("no ") + topic + " channel (not a teleop_record recording?)");
 }
@@ -235,17 +259,18 @@ int runInfo(const std::string& path) {
       std::printf("log time  %s .. %s (%.3f s; receive time, CLOCK_REALTIME)\n", utc(first).c_str(),
                   utc(last).c_str(), static_cast<double>(last - first) * 1e-9);
     }
-    std::printf("topics    (topic, schema, encoding, messages, reader QoS)\n");
+    std::printf("topics    (topic, schema, encoding, messages, reader QoS[, pair])\n");
     for (const auto& [id, ch] : r.channels()) {
       const auto schema = r.schemas().find(ch.schema_id);
       const std::string type = schema == r.schemas().end()
                                    ? "-"
                                    : schema->second.name + " (" + schema->second.encoding + ")";
       const auto n = counts.find(id);
-      std::printf("  %-24s %-36s %-4s %8" PRIu64 "  %s %s %s %s\n", ch.topic.c_str(), type.c_str(),
+      std::printf("  %-24s %-36s %-4s %8" PRIu64 "  %s %s %s %s%s\n", ch.topic.c_str(), type.c_str(),
                   ch.message_encoding.c_str(), n == counts.end() ? 0 : n->second,
                   metadataValue(ch, "reliability").c_str(), metadataValue(ch, "durability").c_str(),
-                  metadataValue(ch, "history").c_str(), metadataValue(ch, "history_depth").c_str());
+                  metadataValue(ch, "history").c_str(), metadataValue(ch, "history_depth").c_str(),
+                  pairOf(ch).empty() ? "" : ("  pair " + pairOf(ch)).c_str());
     }
     return kExitOk;
   } catch (const std::exception& e) {
@@ -254,7 +279,8 @@ int runInfo(const std::string& path) {
   }
 }
 
-int runExport(const std::string& path, const std::string& csv_path, double period_s) {
+int runExport(const std::string& path, const std::string& csv_path, double period_s,
+              const std::string& pair) {
   try {
     mcap::Reader r(path);
     Stream streams[2];
@@ -278,7 +304,7 @@ int runExport(const std::string& path, const std::string& csv_path, double perio
         int k = 0;
         for (int i = 0; i < 2; ++i) {
           if (topic != streams[i].topic) continue;
-          streams[i].channel = telemetryChannel(r, streams[i].topic);
+          streams[i].channel = telemetryChannel(r, streams[i].topic, pair);
           if (streams[i].channel == m.channel_id) k = i + 1;
         }
         it = role.emplace(m.channel_id, k).first;
@@ -288,7 +314,7 @@ int runExport(const std::string& path, const std::string& csv_path, double perio
       decoder.decode(m, s.topic, t);
       s.add(t);
     }
-    for (Stream& s : streams) s.channel = telemetryChannel(r, s.topic);
+    for (Stream& s : streams) s.channel = telemetryChannel(r, s.topic, pair);
     for (const Stream& s : streams) {
       if (s.count == 0) throw BadRecording(std::string("no ") + s.topic + " messages");
       if (s.sessions.size() > 1) {

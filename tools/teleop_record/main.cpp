@@ -32,6 +32,9 @@ int run(int argc, char** argv) {
   app.add_option("--out", o.out_path, "MCAP file to write (truncated if it exists)");
   app::addDuration(app, o.duration_s, "stop after this many seconds (default: no limit)");
   app::addDomain(app, o.domain);
+  app::addPair(app, o.pair,
+               "record this pair only (DDS partition teleop.pair.NAME; default: every pair, "
+               "each on its own channels)");
   app::addDdsProfile(app, o.dds_profile,
                      "Fast DDS transport/participant XML (default: recorder_loopback.xml in the "
                      "data directory, share/teleop/config/fastdds: loopback.xml's transport with "
@@ -56,6 +59,9 @@ int run(int argc, char** argv) {
       "export", "write the merged per-tick CSV (teleop_sim's columns) from the nodes' telemetry");
   exp->add_option("file", in_path, "recording (complete or recovered)")->required();
   app::addCsv(*exp, csv_path, "CSV file to write")->required();
+  std::string export_pair;
+  app::addPair(*exp, export_pair,
+               "the pair to export when the file holds several (channel metadata 'pair')");
   exp->add_option("--period", period_s,
                   "control period in seconds (default: from the telemetry stamps)")
       ->check(app::positiveSeconds());
@@ -64,7 +70,7 @@ int run(int argc, char** argv) {
 
   if (const auto rc = app::parse(app, argc, argv, "teleop_record")) return *rc;
 
-  if (exp->parsed()) return teleop::record::runExport(in_path, csv_path, period_s);
+  if (exp->parsed()) return teleop::record::runExport(in_path, csv_path, period_s, export_pair);
   if (info->parsed()) return teleop::record::runInfo(in_path);
   if (o.out_path.empty()) {
     std::fprintf(stderr, "teleop_record: --out FILE is required to record (see --help)\n");

@@ -23,6 +23,9 @@ struct RecordOptions {
   std::string out_path;
   double duration_s = -1.0;  ///< <= 0: no limit
   std::uint32_t domain = 0;
+  /// --pair: record this pair only (its DDS partition); empty: every pair discovery shows
+  /// (at most 8 at once), each on its own channels.
+  std::string pair;
   /// Empty: recorder_loopback.xml in the data directory (teleop/app/data_dir.hpp; in the
   /// source tree beside this file): loopback.xml's transport, frequent discovery
   /// announcements, larger socket buffers.
@@ -51,7 +54,9 @@ int runRecorder(const RecordOptions& options);
 int runInfo(const std::string& path);
 
 /// `teleop_record export FILE --csv OUT`: the merged per-tick table with teleop_sim's columns.
-/// `period_s` <= 0: inferred from the telemetry stamps.
-int runExport(const std::string& path, const std::string& csv_path, double period_s);
+/// `period_s` <= 0: inferred from the telemetry stamps. `pair` picks the pair's channels (their
+/// metadata `pair`); empty: the file must hold one pair (an error names them otherwise).
+int runExport(const std::string& path, const std::string& csv_path, double period_s,
+              const std::string& pair);
 
 }  // namespace teleop::record

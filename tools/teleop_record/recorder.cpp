@@ -1,6 +1,8 @@
-// The recorder: one Topic per teleop topic (recorder_topic.hpp: the listeners and their queues),
-// one writer thread that pops the queues and appends each sample to the MCAP file, writing a
-// chunk out at least every flush interval; then the loss check against the nodes' counts.
+// The recorder: per pair (pair_recording.hpp) one Topic per teleop topic in the pair's DDS
+// partition (recorder_topic.hpp: the listeners and their queues); the pairs are one given with
+// --pair, or every pair discovery shows; one writer thread pops the queues and appends each
+// sample to the MCAP file, writing a chunk out at least every flush interval; then the loss
+// check of each pair against its nodes' counts.
 #include <sys/stat.h>
 
 #include <array>
@@ -12,15 +14,18 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <mutex>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "record.hpp"
-#include "recorder_topic.hpp"
+#include "pair_recording.hpp"
 #include "teleop.h"
 #include "teleop/app/data_dir.hpp"
+#include "teleop/config/pair_name.hpp"
 #include "teleop/dds/entities.hpp"
 #include "teleop/dds/shutdown_watchdog.hpp"
 #include "teleop/dds/topics.hpp"
@@ -46,13 +51,7 @@ std::string_view idlText() {
   return {reinterpret_cast<const char*>(generated::kIdlBytes), generated::kIdlSize};
 }
 
-/// A node's last finished Status (mode STOPPED, finished = true).
-struct NodeFinal {
-  bool seen = false;
-  std::uint32_t session = 0;
-  std::uint64_t state_published = 0;
-  std::uint64_t telemetry_published = 0;
-};
+}  // namespace
 
 const char* modeName(msg::Mode m) {
   switch (m) {
@@ -70,78 +69,91 @@ const char* modeName(msg::Mode m) {
   return "?";
 }
 
+namespace {
+
 std::string megabytes(std::uint64_t bytes) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f MB", static_cast<double>(bytes) / 1e6);
   return buf;
 }
 
+/// Learns the pairs on the domain from discovery: every remote writer or reader in a partition
+/// "teleop.pair.<valid name>" names one. Runs on Fast DDS's discovery thread, so it only notes
+/// the name; the recorder's main thread creates the pair's readers (creating entities inside a
+/// discovery callback risks the middleware's own locks). At most kMaxPairs names are kept.
+class PairDiscovery final : public fdds::DomainParticipantListener {
+ public:
+  static constexpr std::size_t kMaxPairs = 8;
+
+  void on_publisher_discovery(fdds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    note(info.info.m_qos.m_partition.names());
+  }
+  void on_subscriber_discovery(fdds::DomainParticipant*,
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    note(info.info.m_qos.m_partition.names());
+  }
+
+  /// Main thread: the names noted since the last call; `refused` those beyond kMaxPairs.
+  std::vector<std::string> takeNew(std::vector<std::string>& refused) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    refused.swap(refused_);
+    refused_.clear();
+    std::vector<std::string> out;
+    out.swap(new_);
+    return out;
+  }
+
+ private:
+  void note(const std::vector<std::string>& partitions) {
+    const std::string prefix = topics::kPairPartitionPrefix;
+    const std::lock_guard<std::mutex> lock(mutex_);
+    for (const std::string& p : partitions) {
+      if (p.compare(0, prefix.size(), prefix) != 0) continue;
+      const std::string name = p.substr(prefix.size());
+      if (!config::validPairName(name) || known_.count(name) != 0) continue;
+      if (known_.size() >= kMaxPairs) {
+        if (refused_names_.insert(name).second && refused_names_.size() <= 64) {
+          refused_.push_back(name);
+        }
+        continue;
+      }
+      known_.insert(name);
+      new_.push_back(name);
+    }
+  }
+
+  std::mutex mutex_;
+  std::set<std::string> known_;
+  std::set<std::string> refused_names_;  // said once each, at most 64 kept
+  std::vector<std::string> new_;
+  std::vector<std::string> refused_;
+};
+
 class Recorder {
  public:
-  Recorder(const RecordOptions& o, dds::Participant& participant, mcap::Writer& writer)
+  static constexpr std::size_t kMaxPairs = PairDiscovery::kMaxPairs;
+
+  Recorder(const RecordOptions& o, dds::Participant& participant, mcap::Writer& writer,
+           PairDiscovery* discovery)
       : opt_(o),
+        participant_(participant),
         writer_(writer),
-        ready_writer_(participant, topics::kRecorderStatus, profiles::kStatusWriter) {
-    const std::size_t cap = o.queue_capacity;
-    auto on_status = [this](const Topic& t, const msg::Status& s) { onStatus(t, s); };
-    topics_.push_back(std::make_unique<TypedTopic<msg::MasterStatePubSubType>>(
-        participant, topics::kMasterState, profiles::kStateReader, cap));
-    topics_.push_back(std::make_unique<TypedTopic<msg::SlaveStatePubSubType>>(
-        participant, topics::kSlaveState, profiles::kStateReader, cap));
-    topics_.push_back(std::make_unique<TypedTopic<msg::TelemetryPubSubType>>(
-        participant, topics::kMasterTelemetry, profiles::kTelemetryReader, cap));
-    topics_.push_back(std::make_unique<TypedTopic<msg::TelemetryPubSubType>>(
-        participant, topics::kSlaveTelemetry, profiles::kTelemetryReader, cap));
-    topics_.push_back(std::make_unique<TypedTopic<msg::StatusPubSubType>>(
-        participant, topics::kMasterStatus, profiles::kStatusReader, 1024, on_status));
-    topics_.push_back(std::make_unique<TypedTopic<msg::StatusPubSubType>>(
-        participant, topics::kSlaveStatus, profiles::kStatusReader, 1024, on_status));
-    // Lock-step's batches of up to 32 ticks, recorded tick by tick on the channels above. A QoS
-    // file from before the batch profiles (--dds-qos) still records real-time runs.
-    if (batchProfiles(participant)) {
-      topics_.push_back(
-          std::make_unique<BatchTopic<msg::MasterStateBatchPubSubType, msg::MasterStatePubSubType>>(
-              participant, topics::kMasterStateBatch, profiles::kStateBatchReader, kBatchQueue,
-              *topics_[0]));
-      topics_.push_back(
-          std::make_unique<BatchTopic<msg::SlaveStateBatchPubSubType, msg::SlaveStatePubSubType>>(
-              participant, topics::kSlaveStateBatch, profiles::kStateBatchReader, kBatchQueue,
-              *topics_[1]));
-      topics_.push_back(
-          std::make_unique<BatchTopic<msg::TelemetryBatchPubSubType, msg::TelemetryPubSubType>>(
-              participant, topics::kMasterTelemetryBatch, profiles::kTelemetryBatchReader,
-              kBatchQueue, *topics_[2]));
-      topics_.push_back(
-          std::make_unique<BatchTopic<msg::TelemetryBatchPubSubType, msg::TelemetryPubSubType>>(
-              participant, topics::kSlaveTelemetryBatch, profiles::kTelemetryBatchReader,
-              kBatchQueue, *topics_[3]));
-    } else {
+        discovery_(discovery),
+        batches_(participant.hasReaderProfile(profiles::kStateBatchReader) &&
+                 participant.hasReaderProfile(profiles::kTelemetryBatchReader)) {
+    if (!batches_) {
+      // A QoS file from before the batch profiles (--dds-qos) still records real-time runs.
       std::fprintf(stderr,
                    "teleop_record: warning: the QoS profiles have no data_reader "
                    "'state_batch_reader' or 'telemetry_batch_reader': lock-step runs are not "
                    "recorded (copy them from config/fastdds/qos.xml)\n");
     }
-
-    // "omgidl" schemas: the fully qualified type name, the whole IDL text as data.
-    std::map<std::string, std::uint16_t> schema_ids;
-    for (auto& t : topics_) {
-      if (!t->ownChannel()) continue;
-      auto it = schema_ids.find(t->typeName());
-      if (it == schema_ids.end()) {
-        it =
-            schema_ids.emplace(t->typeName(), writer_.addSchema(t->typeName(), "omgidl", idlText()))
-                .first;
-      }
-      std::map<std::string, std::string> metadata = t->qosMetadata();
-      if (t->name() != topics::kMasterStatus && t->name() != topics::kSlaveStatus) {
-        // lock-step's ticks come from there
-        metadata["lockstep_topic"] = t->name() + topics::kBatchSuffix;
-      }
-      t->setChannel(writer_.addChannel(it->second, t->name(), "cdr", metadata));
-    }
+    if (!o.pair.empty()) addPair(o.pair);
   }
 
-  [[nodiscard]] std::size_t topicCount() const { return topics_.size(); }
+  /// Topics per pair.
+  [[nodiscard]] std::size_t topicsPerPair() const { return batches_ ? 10 : 6; }
 
   /// Runs until a stop condition; returns after the last sample is written (file not closed).
   void run() {
@@ -151,90 +163,56 @@ class Recorder {
         opt_.duration_s > 0.0 ? start + std::llround(opt_.duration_s * 1e9) : INT64_MAX;
     std::int64_t next_announce = start;
     while (!g_stop.load() && !done_.load() && monotonicNs() < limit) {
+      try {
+        if (discovery_ != nullptr) addDiscoveredPairs();
+      } catch (const std::exception& e) {
+        error_ = e.what();
+        failed_.store(true);
+        break;
+      }
       if (monotonicNs() >= next_announce) {
-        announceReady();
+        for (std::size_t i = 0; i < pairCount(); ++i) pairs_[i]->announceReady();
         next_announce = monotonicNs() + 50'000'000;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     if (g_stop.load()) {
       reason_ = "stopped by signal";
+    } else if (failed_.load()) {
+      reason_ = "stopped by an error";
     } else if (done_.load()) {
-      reason_ = failed_.load() ? "stopped by an error" : done_reason_;
+      reason_ = done_reason_;
     } else {
       reason_ = "duration reached";
     }
     // No callback after this; then the writer thread writes what is queued and exits.
-    for (auto& t : topics_) t->stopReading();
+    for (std::size_t i = 0; i < pairCount(); ++i) pairs_[i]->stopReading();
     finish_.store(true);
     thread.join();
     elapsed_s_ = static_cast<double>(monotonicNs() - start) * 1e-9;
     if (failed_.load()) throw std::runtime_error(error_);
   }
 
-  /// The loss check and the summary; returns the exit code.
+  /// The loss check and the summary, per pair; returns the exit code.
   int report(std::uint64_t file_bytes) const {
     std::uint64_t messages = 0;
     std::uint64_t bytes = 0;
-    for (const auto& t : topics_) {
-      messages += t->counts().messages;
-      bytes += t->counts().bytes;
+    const std::size_t n = pairCount();
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t k = 0; k < pairs_[i]->topicCount(); ++k) {
+        messages += pairs_[i]->topic(k).counts().messages;
+        bytes += pairs_[i]->topic(k).counts().bytes;
+      }
     }
     std::fprintf(stderr,
                  "teleop_record: %s after %.1f s: %" PRIu64
-                 " messages, %s of CDR payload, %s file %s\n",
-                 reason_.c_str(), elapsed_s_, messages, megabytes(bytes).c_str(),
-                 megabytes(file_bytes).c_str(), opt_.out_path.c_str());
-    for (const auto& t : topics_) {
-      if (!t->ownChannel()) continue;
-      std::fprintf(stderr, "teleop_record:   %-24s %8" PRIu64 " messages %10" PRIu64 " bytes\n",
-                   t->name().c_str(), t->counts().messages, t->counts().bytes);
-    }
-    bool loss = false;
-    std::uint64_t overflow = 0;
-    for (const auto& t : topics_) overflow += t->overflow();
-    if (overflow > 0) {
-      loss = true;
-      std::fprintf(stderr, "teleop_record: LOSS: %" PRIu64 " samples dropped by full queues\n",
-                   overflow);
-    }
-    for (const auto& t : topics_) {
-      if (t->malformed() > 0) {
-        std::fprintf(stderr,
-                     "teleop_record: warning: %" PRIu64
-                     " batches on %s with a bad tick count, not recorded\n",
-                     t->malformed(), t->name().c_str());
-      }
-    }
-    std::fprintf(
-        stderr,
-        "teleop_record: loss check (expected: the counts in each node's finished Status):\n");
+                 " messages of %zu pair%s, %s of CDR payload, %s file %s\n",
+                 reason_.c_str(), elapsed_s_, messages, n, n == 1 ? "" : "s",
+                 megabytes(bytes).c_str(), megabytes(file_bytes).c_str(), opt_.out_path.c_str());
+    bool ok = true;
     bool checked = false;
-    for (std::size_t role = 0; role < 2; ++role) {
-      const NodeFinal& f = finals_[role];
-      const char* node = role == 0 ? "master_node" : "slave_node";
-      const char* names[2] = {role == 0 ? topics::kMasterState : topics::kSlaveState,
-                              role == 0 ? topics::kMasterTelemetry : topics::kSlaveTelemetry};
-      if (!f.seen) {
-        std::fprintf(stderr, "teleop_record:   %-24s not checked: no finished Status from %s\n",
-                     names[0], node);
-        std::fprintf(stderr, "teleop_record:   %-24s not checked: no finished Status from %s\n",
-                     names[1], node);
-        continue;
-      }
-      const std::uint64_t expected[2] = {f.state_published, f.telemetry_published};
-      for (int k = 0; k < 2; ++k) {
-        const std::uint64_t got = recorded(names[k], f.session);
-        const bool ok = got == expected[k];
-        loss = loss || !ok;
-        checked = true;
-        std::fprintf(stderr,
-                     "teleop_record:   %-24s expected %8" PRIu64 " recorded %8" PRIu64
-                     " (session %08x)  %s\n",
-                     names[k], expected[k], got, f.session, ok ? "ok" : "LOSS");
-      }
-    }
-    if (loss) {
+    for (std::size_t i = 0; i < n; ++i) ok = pairs_[i]->report(checked) && ok;
+    if (!ok) {
       std::fprintf(stderr, "teleop_record: loss check FAILED\n");
       return kExitRuntimeError;
     }
@@ -244,87 +222,51 @@ class Recorder {
   }
 
  private:
-  static bool batchProfiles(const dds::Participant& participant) {
-    return participant.hasReaderProfile(profiles::kStateBatchReader) &&
-           participant.hasReaderProfile(profiles::kTelemetryBatchReader);
+  /// Pairs are only ever appended (main thread); the count is published after the pair is
+  /// complete, so the writer thread sees whole pairs.
+  [[nodiscard]] std::size_t pairCount() const { return pair_count_.load(std::memory_order_acquire); }
+
+  void addPair(const std::string& name) {
+    const std::size_t i = pairCount();
+    if (i >= kMaxPairs) return;
+    pairs_[i] =
+        std::make_unique<PairRecording>(opt_, participant_, name, batches_, status_printed_);
+    pair_count_.store(i + 1, std::memory_order_release);
   }
 
-  static std::size_t roleOf(const Topic& t) { return t.name() == topics::kMasterStatus ? 0 : 1; }
-
-  /// For each node whose state and telemetry writers our readers have matched (known from its
-  /// Status's sender), says READY for its session on teleop/recorder_status: a node started
-  /// with --wait-for-recorder holds tick 0 until then. Repeated, since the topic keeps one.
-  void announceReady() {
-    for (std::size_t role = 0; role < 2; ++role) {
-      dds::ParticipantKey key{};
-      std::uint32_t session = 0;
-      if (!topics_[4 + role]->lastSender(key, session)) continue;
-      // A node writes per tick (real time) or in batches (lock-step): either.
-      const auto matched = [&](std::size_t i) {
-        return topics_[i]->matchedParticipant(key) ||
-               (topics_.size() > kFirstBatchTopic + i &&
-                topics_[kFirstBatchTopic + i]->matchedParticipant(key));
-      };
-      if (!matched(role) || !matched(2 + role)) continue;
-      msg::Status ready;
-      ready.role(role == 0 ? msg::Role::MASTER : msg::Role::SLAVE);
-      ready.mode(msg::Mode::READY);
-      ready.session(session);
-      ready_writer_.write(ready);
-    }
-  }
-
-  // Writer thread (called from TypedTopic::drain).
-  void onStatus(const Topic& t, const msg::Status& s) {
-    const std::size_t role = roleOf(t);
-    if (seen_session_[role] != s.session()) {
-      // A new node session. Its per-tick writers and our readers may still be matching:
-      // announceReady() tells a node started with --wait-for-recorder when they have.
-      seen_session_[role] = s.session();
-      std::fprintf(stderr, "%steleop_record: %s seen: session %08x, mode %s\n",
-                   status_printed_ ? "\n" : "", role == 0 ? "master_node" : "slave_node",
-                   s.session(), modeName(s.mode()));
-    }
-    if (s.mode() != msg::Mode::STOPPED || !s.finished()) return;
-    NodeFinal& f = finals_[role];
-    f.seen = true;
-    f.session = s.session();
-    f.state_published = s.state_published();
-    f.telemetry_published = s.telemetry_published();
-  }
-
-  [[nodiscard]] std::uint64_t recorded(const char* topic, std::uint32_t session) const {
-    for (const auto& t : topics_) {
-      if (t->name() != topic) continue;
-      const auto it = t->counts().by_session.find(session);
-      return it == t->counts().by_session.end() ? 0 : it->second;
-    }
-    return 0;
-  }
-
-  /// Both nodes finished and every sample they counted is in the file.
-  [[nodiscard]] bool allReceived() const {
-    if (!finals_[0].seen || !finals_[1].seen) return false;
-    for (std::size_t role = 0; role < 2; ++role) {
-      const NodeFinal& f = finals_[role];
-      if (recorded(role == 0 ? topics::kMasterState : topics::kSlaveState, f.session) !=
-              f.state_published ||
-          recorded(role == 0 ? topics::kMasterTelemetry : topics::kSlaveTelemetry, f.session) !=
-              f.telemetry_published) {
-        return false;
+  void addDiscoveredPairs() {
+    std::vector<std::string> refused;
+    for (const std::string& name : discovery_->takeNew(refused)) {
+      addPair(name);
+      if (!opt_.quiet) {
+        std::fprintf(stderr, "%steleop_record: recording pair %s (DDS partition %s)\n",
+                     status_printed_ ? "\n" : "", name.c_str(),
+                     dds::pairPartition(name).c_str());
       }
     }
-    return true;
+    for (const std::string& name : refused) {
+      std::fprintf(stderr,
+                   "teleop_record: warning: pair %s is not recorded: at most %zu pairs are "
+                   "recorded at once\n",
+                   name.c_str(), kMaxPairs);
+    }
   }
 
-  void statusLine(double t_s) {
+  void statusLine(double t_s, std::size_t pairs) {
     std::uint64_t bytes = 0;
-    for (const auto& tp : topics_) bytes += tp->counts().bytes;
-    const auto n = [&](std::size_t i) { return topics_[i]->counts().messages; };
+    std::array<std::uint64_t, 6> n{};
+    for (std::size_t p = 0; p < pairs; ++p) {
+      for (std::size_t k = 0; k < pairs_[p]->topicCount(); ++k) {
+        bytes += pairs_[p]->topic(k).counts().bytes;
+        if (k < n.size()) n[k] += pairs_[p]->topic(k).counts().messages;
+      }
+    }
     std::fprintf(stderr,
-                 "\rteleop_record: t %6.1f s  master/slave: state %" PRIu64 "/%" PRIu64
-                 "  telemetry %" PRIu64 "/%" PRIu64 "  status %" PRIu64 "/%" PRIu64 "  %s   ",
-                 t_s, n(0), n(1), n(2), n(3), n(4), n(5), megabytes(bytes).c_str());
+                 "\rteleop_record: t %6.1f s  %zu pair%s  master/slave: state %" PRIu64
+                 "/%" PRIu64 "  telemetry %" PRIu64 "/%" PRIu64 "  status %" PRIu64 "/%" PRIu64
+                 "  %s   ",
+                 t_s, pairs, pairs == 1 ? "" : "s", n[0], n[1], n[2], n[3], n[4], n[5],
+                 megabytes(bytes).c_str());
     status_printed_ = true;
   }
 
@@ -337,12 +279,18 @@ class Recorder {
       std::int64_t next_flush = start + flush_every;
       std::int64_t next_status = start + status_every;
       std::int64_t last_sample = start;
+      std::map<std::string, std::uint16_t> schema_ids;
+      std::size_t with_channels = 0;
       while (true) {
         // finish_ is read before draining: once set, no callback pushes any more, so a drain
         // that then finds every queue empty has written everything.
         const bool finishing = finish_.load();
+        const std::size_t pairs = pairCount();
+        for (; with_channels < pairs; ++with_channels) {
+          pairs_[with_channels]->addChannels(writer_, schema_ids, idlText());
+        }
         std::size_t n = 0;
-        for (auto& t : topics_) n += t->drain(writer_, 256);
+        for (std::size_t p = 0; p < pairs; ++p) n += pairs_[p]->drain(writer_, 256);
         const std::int64_t now = monotonicNs();
         if (n > 0) last_sample = now;
         if (now >= next_flush) {
@@ -350,13 +298,20 @@ class Recorder {
           next_flush = now + flush_every;
         }
         if (!opt_.quiet && now >= next_status) {
-          statusLine(static_cast<double>(now - start) * 1e-9);
+          statusLine(static_cast<double>(now - start) * 1e-9, pairs);
           next_status = now + status_every;
         }
         if (n > 0) continue;
         if (finishing) break;
-        if (!done_.load() && finals_[0].seen && finals_[1].seen) {
-          if (allReceived()) {
+        // Every pair seen so far finished: stop once everything is in, or nothing more comes.
+        bool finished = pairs > 0;
+        bool received = true;
+        for (std::size_t p = 0; p < pairs; ++p) {
+          finished = finished && pairs_[p]->bothFinished();
+          received = received && pairs_[p]->allReceived();
+        }
+        if (!done_.load() && finished) {
+          if (received) {
             done_reason_ = "both nodes finished, everything they published recorded";
             done_.store(true);
           } else if (now - last_sample > settle) {
@@ -366,7 +321,7 @@ class Recorder {
         }
         std::this_thread::sleep_for(std::chrono::microseconds(500));
       }
-      if (!opt_.quiet) statusLine(static_cast<double>(monotonicNs() - start) * 1e-9);
+      if (!opt_.quiet) statusLine(static_cast<double>(monotonicNs() - start) * 1e-9, pairCount());
     } catch (const std::exception& e) {
       error_ = e.what();
       failed_.store(true);
@@ -376,14 +331,12 @@ class Recorder {
   }
 
   const RecordOptions& opt_;
+  dds::Participant& participant_;
   mcap::Writer& writer_;
-  dds::Writer<msg::StatusPubSubType> ready_writer_;  // teleop/recorder_status
-  // master/slave: state, telemetry, status, state batches (kFirstBatchTopic)
-  std::vector<std::unique_ptr<Topic>> topics_;
-  static constexpr std::size_t kFirstBatchTopic = 6;  // then in the order of topics 0..3
-  static constexpr std::size_t kBatchQueue = 64;      // batches: 2048 ticks per topic
-  std::array<NodeFinal, 2> finals_{};
-  std::array<std::uint32_t, 2> seen_session_{};  // writer thread; read by report() after the join
+  PairDiscovery* discovery_;  // null: one pair (--pair), made at the start
+  const bool batches_;
+  std::array<std::unique_ptr<PairRecording>, kMaxPairs> pairs_{};
+  std::atomic<std::size_t> pair_count_{0};
   std::atomic<bool> done_{false};
   std::atomic<bool> finish_{false};
   std::atomic<bool> failed_{false};
@@ -391,7 +344,7 @@ class Recorder {
   std::string error_;
   std::string reason_;
   double elapsed_s_ = 0.0;
-  bool status_printed_ = false;
+  bool status_printed_ = false;  // writer thread (and the main thread's "recording pair" line)
 };
 
 std::uint64_t fileSize(const std::string& path) {
@@ -428,12 +381,16 @@ int runRecorder(const RecordOptions& o) {
 
   std::unique_ptr<Recorder> recorder;
   std::unique_ptr<dds::Participant> participant;
+  // Every pair: learnt from discovery. Declared before the participant, deleted after it.
+  std::unique_ptr<PairDiscovery> discovery;
+  if (o.pair.empty()) discovery = std::make_unique<PairDiscovery>();
   try {
     const std::string profile = !o.participant_profile.empty() ? o.participant_profile
                                 : o.dds_profile.empty()        ? kRecorderParticipant
                                                                : profiles::kParticipant;
-    participant = std::make_unique<dds::Participant>(o.domain, profile, "teleop_record");
-    recorder = std::make_unique<Recorder>(o, *participant, writer);
+    participant = std::make_unique<dds::Participant>(o.domain, profile, "teleop_record",
+                                                     std::string(), discovery.get());
+    recorder = std::make_unique<Recorder>(o, *participant, writer, discovery.get());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "teleop_record: %s\n", e.what());
     recorder.reset();
@@ -446,8 +403,13 @@ int runRecorder(const RecordOptions& o) {
     return kExitBadInput;
   }
   // Tests and scripts wait for this line before starting the nodes.
-  std::fprintf(stderr, "teleop_record: ready: recording %zu topics on DDS domain %u to %s\n",
-               recorder->topicCount(), o.domain, o.out_path.c_str());
+  const std::string which = o.pair.empty()
+                                ? std::string("every pair (DDS partition ") +
+                                      topics::kAllPairsPartition + ")"
+                                : "pair " + o.pair + " (DDS partition " +
+                                      dds::pairPartition(o.pair) + ")";
+  std::fprintf(stderr, "teleop_record: ready: recording %zu topics of %s on DDS domain %u to %s\n",
+               recorder->topicsPerPair(), which.c_str(), o.domain, o.out_path.c_str());
   try {
     recorder->run();
     writer.close();

@@ -122,18 +122,17 @@ class TypedTopic final : public Topic {
   using Sample = typename PubSub::type;
   using OnStatus = std::function<void(const Topic&, const Sample&)>;
 
-  TypedTopic(dds::Participant& participant, const std::string& name, const std::string& profile,
-             std::size_t capacity, OnStatus on_written = {})
+  /// A reader on `subscriber` (one of participant's: the pair's partition).
+  TypedTopic(dds::Participant& participant, fdds::Subscriber* subscriber, const std::string& name,
+             const std::string& profile, std::size_t capacity, OnStatus on_written = {})
       : Topic(name, profile),
         queue_(capacity),
         payload_(type_.m_typeSize),
         on_written_(std::move(on_written)) {
     reader_ = std::make_unique<dds::Reader<PubSub>>(
-        participant, name, profile,
+        participant, subscriber, name, profile,
         [this](const Sample& s, const fdds::SampleInfo& info) { onSample(s, info); });
-    // dds::Reader keeps its DataReader to itself; the subscriber finds it by topic name.
-    data_reader_ = participant.subscriber()->lookup_datareader(name);
-    if (data_reader_ == nullptr) throw dds::DdsError("cannot find the reader of '" + name + "'");
+    data_reader_ = reader_->get();
   }
   ~TypedTopic() override { TypedTopic::stopReading(); }
   TypedTopic(const TypedTopic&) = delete;
@@ -239,14 +238,14 @@ class BatchTopic final : public Topic {
  public:
   using Batch = typename BatchPubSub::type;
 
-  BatchTopic(dds::Participant& participant, const std::string& name, const std::string& profile,
-             std::size_t capacity, Topic& ticks_topic)
+  BatchTopic(dds::Participant& participant, fdds::Subscriber* subscriber, const std::string& name,
+             const std::string& profile, std::size_t capacity, Topic& ticks_topic)
       : Topic(name, profile),
         ticks_topic_(ticks_topic),
         queue_(capacity),
         payload_(tick_type_.m_typeSize) {
     reader_ = std::make_unique<dds::Reader<BatchPubSub>>(
-        participant, name, profile,
+        participant, subscriber, name, profile,
         [this](const Batch& b, const fdds::SampleInfo&) { onBatch(b); });
   }
   ~BatchTopic() override { BatchTopic::stopReading(); }

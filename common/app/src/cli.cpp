@@ -5,6 +5,7 @@
 #include <exception>
 
 #include "teleop/app/exit_codes.hpp"
+#include "teleop/config/pair_name.hpp"
 
 namespace teleop::app {
 
@@ -55,6 +56,12 @@ CLI::Option* addParticipantProfile(CLI::App& app, std::string& name, const std::
 
 CLI::Option* addCsv(CLI::App& app, std::string& path, const std::string& help) {
   return app.add_option("--csv", path, help);
+}
+
+CLI::Option* addPair(CLI::App& app, std::string& name, const std::string& help) {
+  static const CLI::Validator validator(
+      [](const std::string& text) { return config::pairNameProblem(text); }, "NAME");
+  return app.add_option("--pair", name, help)->check(validator);
 }
 
 CLI::Option* addQuiet(CLI::App& app, bool& quiet, const std::string& help) {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <string>
 
+#include "teleop/config/pair_name.hpp"
 #include "yaml_reader.hpp"
 
 namespace teleop::config {
@@ -191,6 +192,15 @@ SystemConfig build(YAML::Node root, Context& ctx) {
   }
   ctx.axes = cfg.axes;
   const auto axes = static_cast<std::size_t>(cfg.axes);
+
+  top.allow("pair");
+  if (top.has("pair")) {
+    const YAML::Node n = top.get("pair");
+    const std::string name = n.IsScalar() ? n.Scalar() : MapReader::scalarText(n);
+    const std::string problem = pairNameProblem(name);
+    if (!problem.empty()) top.fail("pair", problem);
+    cfg.pair = name;
+  }
 
   {
     MapReader t = top.child("timing");

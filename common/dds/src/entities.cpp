@@ -1,5 +1,7 @@
 #include "teleop/dds/entities.hpp"
 
+#include "teleop/dds/topics.hpp"
+
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/log/StdoutErrConsumer.hpp>
@@ -43,21 +45,37 @@ void loadProfiles(const std::string& xml_path) {
   loaded.insert(xml_path);
 }
 
+std::string pairPartition(const std::string& name) {
+  return std::string(topics::kPairPartitionPrefix) + name;
+}
+
+namespace {
+template <class Qos>
+Qos inPartition(Qos qos, const std::string& partition) {
+  if (!partition.empty()) qos.partition().push_back(partition.c_str());
+  return qos;
+}
+}  // namespace
+
 Participant::Participant(std::uint32_t domain, const std::string& profile,
-                         const std::string& name) {
+                         const std::string& name, const std::string& partition,
+                         fdds::DomainParticipantListener* listener)
+    : partition_(partition) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
     throw DdsError("no participant profile '" + profile + "' in the loaded DDS profiles");
   }
   qos.name(name);
-  participant_ = factory->create_participant(domain, qos);
+  // Discovery callbacks are not gated by the mask; none of the status callbacks is wanted.
+  participant_ = factory->create_participant(domain, qos, listener, fdds::StatusMask::none());
   if (participant_ == nullptr) {
     throw DdsError("cannot create a DDS participant on domain " + std::to_string(domain) +
                    " with profile '" + profile + "'");
   }
-  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  publisher_ = participant_->create_publisher(inPartition(fdds::PUBLISHER_QOS_DEFAULT, partition));
+  subscriber_ =
+      participant_->create_subscriber(inPartition(fdds::SUBSCRIBER_QOS_DEFAULT, partition));
   if (publisher_ == nullptr || subscriber_ == nullptr) {
     participant_->delete_contained_entities();
     factory->delete_participant(participant_);
@@ -69,6 +87,22 @@ Participant::~Participant() {
   if (participant_ == nullptr) return;
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+fdds::Publisher* Participant::makePublisher(const std::string& partition) {
+  fdds::Publisher* p =
+      participant_->create_publisher(inPartition(fdds::PUBLISHER_QOS_DEFAULT, partition));
+  if (p == nullptr) throw DdsError("cannot create a DDS publisher in partition '" + partition + "'");
+  return p;
+}
+
+fdds::Subscriber* Participant::makeSubscriber(const std::string& partition) {
+  fdds::Subscriber* s =
+      participant_->create_subscriber(inPartition(fdds::SUBSCRIBER_QOS_DEFAULT, partition));
+  if (s == nullptr) {
+    throw DdsError("cannot create a DDS subscriber in partition '" + partition + "'");
+  }
+  return s;
 }
 
 bool Participant::hasWriterProfile(const std::string& name) const {

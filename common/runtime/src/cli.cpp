@@ -24,6 +24,9 @@ int nodeMain(hw::Side side, int argc, char** argv) {
       ->check(CLI::IsMember({"realtime", "lockstep"}));
   app::addDuration(app, o.duration_s, "run length in seconds (default: timing.duration_s)");
   app::addDomain(app, o.domain);
+  app::addPair(app, o.pair,
+               "pair name: pairs only with a peer of the same pair (DDS partition "
+               "teleop.pair.NAME; default: the config's pair, else 'default')");
   app::addDdsProfile(app, o.dds_profile,
                      "Fast DDS transport/participant XML (default: loopback.xml in the data "
                      "directory, share/teleop/config/fastdds; two hosts: a copy of lan.xml)");

@@ -102,8 +102,10 @@ class Node {
       }
     }
 
+    // Every publisher and subscriber of this node (handshake included) in its pair's partition.
+    const std::string& pair = opt_.pair.empty() ? cfg_.pair : opt_.pair;
     dds::Participant participant(opt_.domain, opt_.participant_profile,
-                                 std::string("teleop_") + W::kName);
+                                 std::string("teleop_") + W::kName, dds::pairPartition(pair));
     StateWriter state_writer(participant, W::kOut.state, W::kOut.state_batch, lockstep_,
                              dds::profiles::kStateWriter, dds::profiles::kStateBatchWriter,
                              channel_.stuck);
@@ -119,8 +121,8 @@ class Node {
 
     status.publish(msg::Mode::WAITING_FOR_PEER, false, 0);
     if (!opt_.quiet) {
-      std::fprintf(stderr, "%s: waiting for %s on DDS domain %u (session %08x)\n", W::kProcess,
-                   W::kPeer, opt_.domain, session_);
+      std::fprintf(stderr, "%s: waiting for %s on DDS domain %u, pair %s (session %08x)\n",
+                   W::kProcess, W::kPeer, opt_.domain, pair.c_str(), session_);
     }
     const int wait = handshake.waitForPeer(state_writer.matches(), state_reader.matches(),
                                            telemetry_writer.matches(), status);

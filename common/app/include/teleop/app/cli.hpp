@@ -32,6 +32,9 @@ CLI::Option* addDdsQos(CLI::App& app, std::string& path, const std::string& help
 CLI::Option* addParticipantProfile(CLI::App& app, std::string& name, const std::string& help);
 /// --csv FILE: telemetry or a table to write; `help` says which.
 CLI::Option* addCsv(CLI::App& app, std::string& path, const std::string& help);
+/// --pair NAME: which pair this process belongs to (teleop/config/pair_name.hpp's rule; the
+/// DDS partition "teleop.pair.NAME"); `help` says what the default is.
+CLI::Option* addPair(CLI::App& app, std::string& name, const std::string& help);
 /// --quiet: no live status or progress lines on stderr.
 CLI::Option* addQuiet(CLI::App& app, bool& quiet, const std::string& help = "no live status line");
 

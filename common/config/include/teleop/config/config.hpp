@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "teleop/config/pair_name.hpp"
 #include "teleop/core/simulation_config.hpp"
 
 namespace teleop::config {
@@ -35,6 +36,9 @@ struct DeviceConfig {
 /// teleop_sim and both nodes, so the slave knows the master's target impedance (eq. 21).
 struct SystemConfig {
   std::string source;  ///< the file it came from
+  /// Key `pair`: which master and slave pair up on a shared domain (pair_name.hpp); a node's
+  /// --pair wins over it.
+  std::string pair = kDefaultPair;
   int axes = 1;
   double control_period_s = 0.0;
   double observer_substep_s = 0.0;

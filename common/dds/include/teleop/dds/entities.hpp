@@ -6,6 +6,7 @@
 #include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -48,12 +49,21 @@ void configureMiddlewareLog();
 /// Throws DdsError naming the file if it is missing or invalid.
 void loadProfiles(const std::string& xml_path);
 
-/// Owns a DomainParticipant with its one publisher and one subscriber; deleting it deletes
-/// every entity it contains (so no shared-memory segments or ports are left behind).
+/// The DDS partition of the pair `name`: topics::kPairPartitionPrefix + name.
+[[nodiscard]] std::string pairPartition(const std::string& name);
+
+/// Owns a DomainParticipant with its default publisher and subscriber (and any made with
+/// makePublisher/makeSubscriber); deleting it deletes every entity it contains (so no
+/// shared-memory segments or ports are left behind).
 class Participant {
  public:
   /// `profile` names a <participant> profile in the loaded XML (default "teleop_participant").
-  Participant(std::uint32_t domain, const std::string& profile, const std::string& name);
+  /// A non-empty `partition` puts the default publisher and subscriber, and so every Writer
+  /// and Reader made on them, in that DDS partition (a pair's: pairPartition()); empty: the
+  /// default partition. `listener` (may be null) gets the participant's discovery callbacks.
+  Participant(std::uint32_t domain, const std::string& profile, const std::string& name,
+              const std::string& partition = {},
+              fdds::DomainParticipantListener* listener = nullptr);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -61,6 +71,13 @@ class Participant {
   [[nodiscard]] fdds::DomainParticipant* get() const { return participant_; }
   [[nodiscard]] fdds::Publisher* publisher() const { return publisher_; }
   [[nodiscard]] fdds::Subscriber* subscriber() const { return subscriber_; }
+  /// The partition of the default publisher and subscriber (empty: the default partition).
+  [[nodiscard]] const std::string& partition() const { return partition_; }
+
+  /// Another publisher / subscriber in `partition` (a recorder of several pairs needs one per
+  /// pair), owned by the participant. Throws DdsError.
+  fdds::Publisher* makePublisher(const std::string& partition);
+  fdds::Subscriber* makeSubscriber(const std::string& partition);
 
   /// Whether the loaded XML has a <data_writer> / <data_reader> profile of that name (a
   /// --dds-qos file may predate one).
@@ -83,6 +100,7 @@ class Participant {
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
+  std::string partition_;
   std::map<std::string, fdds::Topic*> topics_;
 };
 
@@ -137,8 +155,12 @@ class Writer : private fdds::DataWriterListener, public MatchCounter {
   using Sample = typename PubSubType::type;
 
   Writer(Participant& participant, const std::string& topic, const std::string& profile)
-      : participant_(participant) {
-    writer_ = participant.publisher()->create_datawriter_with_profile(
+      : Writer(participant, participant.publisher(), topic, profile) {}
+  /// On `publisher` (one of participant's, e.g. from makePublisher) instead of the default one.
+  Writer(Participant& participant, fdds::Publisher* publisher, const std::string& topic,
+         const std::string& profile)
+      : publisher_(publisher) {
+    writer_ = publisher->create_datawriter_with_profile(
         participant.topic<PubSubType>(topic), profile, this,
         fdds::StatusMask::publication_matched());
     if (writer_ == nullptr) {
@@ -147,7 +169,7 @@ class Writer : private fdds::DataWriterListener, public MatchCounter {
   }
   ~Writer() override {
     writer_->set_listener(nullptr);
-    participant_.publisher()->delete_datawriter(writer_);
+    publisher_->delete_datawriter(writer_);
   }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
@@ -170,7 +192,7 @@ class Writer : private fdds::DataWriterListener, public MatchCounter {
     onMatch(info.current_count, info.current_count_change, info.last_subscription_handle);
   }
 
-  Participant& participant_;
+  fdds::Publisher* publisher_;
   fdds::DataWriter* writer_ = nullptr;
 };
 
@@ -186,8 +208,12 @@ class Reader : private fdds::DataReaderListener, public MatchCounter {
 
   Reader(Participant& participant, const std::string& topic, const std::string& profile,
          Callback on_sample)
-      : participant_(participant), on_sample_(std::move(on_sample)) {
-    reader_ = participant.subscriber()->create_datareader_with_profile(
+      : Reader(participant, participant.subscriber(), topic, profile, std::move(on_sample)) {}
+  /// On `subscriber` (one of participant's, e.g. from makeSubscriber) instead of the default.
+  Reader(Participant& participant, fdds::Subscriber* subscriber, const std::string& topic,
+         const std::string& profile, Callback on_sample)
+      : subscriber_(subscriber), on_sample_(std::move(on_sample)) {
+    reader_ = subscriber->create_datareader_with_profile(
         participant.topic<PubSubType>(topic), profile, this,
         fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
     if (reader_ == nullptr) {
@@ -196,7 +222,7 @@ class Reader : private fdds::DataReaderListener, public MatchCounter {
   }
   ~Reader() override {
     reader_->set_listener(nullptr);
-    participant_.subscriber()->delete_datareader(reader_);
+    subscriber_->delete_datareader(reader_);
   }
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
@@ -225,7 +251,12 @@ class Reader : private fdds::DataReaderListener, public MatchCounter {
     onMatch(info.current_count, info.current_count_change, info.last_publication_handle);
   }
 
-  Participant& participant_;
+  /// The DataReader (e.g. for its QoS); owned by this Reader.
+ public:
+  [[nodiscard]] fdds::DataReader* get() const { return reader_; }
+
+ private:
+  fdds::Subscriber* subscriber_;
   Callback on_sample_;
   Sample scratch_;
   std::atomic<std::uint64_t> malformed_{0};

@@ -21,6 +21,13 @@ inline constexpr const char* kSlaveStateBatch = "teleop/slave_state_batch";
 inline constexpr const char* kMasterTelemetryBatch = "teleop/master_telemetry_batch";
 inline constexpr const char* kSlaveTelemetryBatch = "teleop/slave_telemetry_batch";
 
+/// A pair's topics are published and subscribed in the DDS partition kPairPartitionPrefix +
+/// its name (teleop/config/pair_name.hpp), so pairs sharing a domain never match each other's
+/// endpoints; DDS Security permissions grant exactly this partition. A recorder of every pair
+/// subscribes in kAllPairsPartition (a DDS partition wildcard).
+inline constexpr const char* kPairPartitionPrefix = "teleop.pair.";
+inline constexpr const char* kAllPairsPartition = "teleop.pair.*";
+
 /// The topics of one side, for code that is written once for both.
 struct SideTopics {
   const char* state;

@@ -33,6 +33,8 @@ struct NodeOptions {
   ClockMode clock = ClockMode::kRealtime;
   double duration_s = -1.0;  ///< < 0: timing.duration_s from the config
   std::uint32_t domain = 0;
+  /// --pair: the pair this node belongs to (its DDS partition); empty: the config's `pair`.
+  std::string pair;
   std::string dds_profile;  ///< transport/participant XML; empty: config/fastdds/loopback.xml
   std::string dds_qos;      ///< QoS XML (writer/reader profiles); empty: config/fastdds/qos.xml
   std::string participant_profile = "teleop_participant";
