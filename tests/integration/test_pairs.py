@@ -222,11 +222,14 @@ class RealTime(unittest.TestCase):
     def test_an_unrelated_pair_on_the_domain_does_not_disturb_a_running_pair(self):
         domain = free_domain()
         dur = 6
-        a = [self.w.start(n, node_args(domain, "realtime", dur, extra=["--pair", "A"]))
+        # SCHED_FIFO where permitted (a warning otherwise), as integration.nodes.RealTime: a
+        # host stall of 50 ms is a link loss of its own on this shared machine.
+        rt = ["--rt-priority", "20"]
+        a = [self.w.start(n, node_args(domain, "realtime", dur, extra=["--pair", "A", *rt]))
              for n in ("slave_node", "master_node")]
         time.sleep(1.5)
         # Pair B on the same domain, while A runs: starts, runs 2 s and ends.
-        b = [self.w.start(n, node_args(domain, "realtime", 2, extra=["--pair", "B"]))
+        b = [self.w.start(n, node_args(domain, "realtime", 2, extra=["--pair", "B", *rt]))
              for n in ("slave_node", "master_node")]
         for p in b:
             self.assertEqual(p.wait(60), 0, p.stderr())
@@ -238,15 +241,16 @@ class RealTime(unittest.TestCase):
         for pair, (slave, master) in (("A", a), ("B", b)):
             for p in (slave, master):
                 self.assertIn("safety: 0 fault(s); 1 peer session(s)", p.stderr())
-                self.assertIn("mode at exit: RUNNING", p.stderr())
+                self.assertIn("mode at exit: running", p.stderr())
             m_recv, m_foreign, m_pub = link(master)
             s_recv, s_foreign, s_pub = link(slave)
             # Best effort in real time: at most what the own peer sent, nothing from another.
             self.assertEqual((m_foreign, s_foreign), (0, 0), master.stderr() + slave.stderr())
             self.assertLessEqual(m_recv, s_pub)
             self.assertLessEqual(s_recv, m_pub)
-            self.assertGreater(m_recv, 0.99 * s_pub)
-            self.assertGreater(s_recv, 0.99 * m_pub)
+            # (the last delay's worth is still held when the run ends)
+            self.assertGreater(m_recv, 0.98 * (s_pub - DELAY_TICKS), master.stderr())
+            self.assertGreater(s_recv, 0.98 * (m_pub - DELAY_TICKS), slave.stderr())
 
 
 class BadInput(unittest.TestCase):

@@ -219,8 +219,8 @@ std::uint16_t telemetryChannel(const mcap::Reader& r, const char* topic, const s
   }
   if (found != 0) return found;
   if (!pair.empty() && !pairs.empty()) {
-    throw BadRecording(std::string("no ") + topic + " channel of pair " + pair + " (pairs: " +
-                       list + ")");
+    throw BadRecording(std::string("no ") + topic + " channel of pair " + pair +
+                       " (pairs: " + list + ")");
   }
   throw BadRecording(std::string("no ") + topic + " channel (not a teleop_record recording?)");
 }
@@ -266,8 +266,8 @@ int runInfo(const std::string& path) {
                                    ? "-"
                                    : schema->second.name + " (" + schema->second.encoding + ")";
       const auto n = counts.find(id);
-      std::printf("  %-24s %-36s %-4s %8" PRIu64 "  %s %s %s %s%s\n", ch.topic.c_str(), type.c_str(),
-                  ch.message_encoding.c_str(), n == counts.end() ? 0 : n->second,
+      std::printf("  %-24s %-36s %-4s %8" PRIu64 "  %s %s %s %s%s\n", ch.topic.c_str(),
+                  type.c_str(), ch.message_encoding.c_str(), n == counts.end() ? 0 : n->second,
                   metadataValue(ch, "reliability").c_str(), metadataValue(ch, "durability").c_str(),
                   metadataValue(ch, "history").c_str(), metadataValue(ch, "history_depth").c_str(),
                   pairOf(ch).empty() ? "" : ("  pair " + pairOf(ch)).c_str());

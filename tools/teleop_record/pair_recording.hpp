@@ -98,8 +98,8 @@ class PairRecording {
       if (!t->ownChannel()) continue;
       auto it = schema_ids.find(t->typeName());
       if (it == schema_ids.end()) {
-        it = schema_ids.emplace(t->typeName(), writer.addSchema(t->typeName(), "omgidl", idl))
-                 .first;
+        it =
+            schema_ids.emplace(t->typeName(), writer.addSchema(t->typeName(), "omgidl", idl)).first;
       }
       std::map<std::string, std::string> metadata = t->qosMetadata();
       if (t->name() != dds::topics::kMasterStatus && t->name() != dds::topics::kSlaveStatus) {
@@ -217,7 +217,7 @@ class PairRecording {
       }
     }
     std::fprintf(stderr, "teleop_record: pair %s: %s\n", name_.c_str(),
-                 loss            ? "loss check FAILED"
+                 loss           ? "loss check FAILED"
                  : pair_checked ? "loss check passed"
                                 : "loss check not possible (no finished Status)");
     checked = checked || pair_checked;
@@ -252,7 +252,7 @@ class PairRecording {
 
   std::string name_;
   std::string partition_;
-  fdds::Subscriber* subscriber_;  // owned by the participant
+  fdds::Subscriber* subscriber_;                     // owned by the participant
   dds::Writer<msg::StatusPubSubType> ready_writer_;  // teleop/recorder_status, this partition
   std::vector<std::unique_ptr<Topic>> topics_;
   std::array<NodeFinal, 2> finals_{};            // writer thread; report() after the join

@@ -21,8 +21,8 @@
 #include <thread>
 #include <vector>
 
-#include "record.hpp"
 #include "pair_recording.hpp"
+#include "record.hpp"
 #include "teleop.h"
 #include "teleop/app/data_dir.hpp"
 #include "teleop/config/pair_name.hpp"
@@ -224,7 +224,9 @@ class Recorder {
  private:
   /// Pairs are only ever appended (main thread); the count is published after the pair is
   /// complete, so the writer thread sees whole pairs.
-  [[nodiscard]] std::size_t pairCount() const { return pair_count_.load(std::memory_order_acquire); }
+  [[nodiscard]] std::size_t pairCount() const {
+    return pair_count_.load(std::memory_order_acquire);
+  }
 
   void addPair(const std::string& name) {
     const std::size_t i = pairCount();
@@ -240,8 +242,7 @@ class Recorder {
       addPair(name);
       if (!opt_.quiet) {
         std::fprintf(stderr, "%steleop_record: recording pair %s (DDS partition %s)\n",
-                     status_printed_ ? "\n" : "", name.c_str(),
-                     dds::pairPartition(name).c_str());
+                     status_printed_ ? "\n" : "", name.c_str(), dds::pairPartition(name).c_str());
       }
     }
     for (const std::string& name : refused) {
@@ -262,9 +263,8 @@ class Recorder {
       }
     }
     std::fprintf(stderr,
-                 "\rteleop_record: t %6.1f s  %zu pair%s  master/slave: state %" PRIu64
-                 "/%" PRIu64 "  telemetry %" PRIu64 "/%" PRIu64 "  status %" PRIu64 "/%" PRIu64
-                 "  %s   ",
+                 "\rteleop_record: t %6.1f s  %zu pair%s  master/slave: state %" PRIu64 "/%" PRIu64
+                 "  telemetry %" PRIu64 "/%" PRIu64 "  status %" PRIu64 "/%" PRIu64 "  %s   ",
                  t_s, pairs, pairs == 1 ? "" : "s", n[0], n[1], n[2], n[3], n[4], n[5],
                  megabytes(bytes).c_str());
     status_printed_ = true;
@@ -403,11 +403,9 @@ int runRecorder(const RecordOptions& o) {
     return kExitBadInput;
   }
   // Tests and scripts wait for this line before starting the nodes.
-  const std::string which = o.pair.empty()
-                                ? std::string("every pair (DDS partition ") +
-                                      topics::kAllPairsPartition + ")"
-                                : "pair " + o.pair + " (DDS partition " +
-                                      dds::pairPartition(o.pair) + ")";
+  const std::string which =
+      o.pair.empty() ? std::string("every pair (DDS partition ") + topics::kAllPairsPartition + ")"
+                     : "pair " + o.pair + " (DDS partition " + dds::pairPartition(o.pair) + ")";
   std::fprintf(stderr, "teleop_record: ready: recording %zu topics of %s on DDS domain %u to %s\n",
                recorder->topicsPerPair(), which.c_str(), o.domain, o.out_path.c_str());
   try {

@@ -57,9 +57,8 @@ Qos inPartition(Qos qos, const std::string& partition) {
 }
 }  // namespace
 
-Participant::Participant(std::uint32_t domain, const std::string& profile,
-                         const std::string& name, const std::string& partition,
-                         fdds::DomainParticipantListener* listener)
+Participant::Participant(std::uint32_t domain, const std::string& profile, const std::string& name,
+                         const std::string& partition, fdds::DomainParticipantListener* listener)
     : partition_(partition) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos;
@@ -92,7 +91,8 @@ Participant::~Participant() {
 fdds::Publisher* Participant::makePublisher(const std::string& partition) {
   fdds::Publisher* p =
       participant_->create_publisher(inPartition(fdds::PUBLISHER_QOS_DEFAULT, partition));
-  if (p == nullptr) throw DdsError("cannot create a DDS publisher in partition '" + partition + "'");
+  if (p == nullptr)
+    throw DdsError("cannot create a DDS publisher in partition '" + partition + "'");
   return p;
 }
 

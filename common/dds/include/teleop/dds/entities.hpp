@@ -160,9 +160,9 @@ class Writer : private fdds::DataWriterListener, public MatchCounter {
   Writer(Participant& participant, fdds::Publisher* publisher, const std::string& topic,
          const std::string& profile)
       : publisher_(publisher) {
-    writer_ = publisher->create_datawriter_with_profile(
-        participant.topic<PubSubType>(topic), profile, this,
-        fdds::StatusMask::publication_matched());
+    writer_ =
+        publisher->create_datawriter_with_profile(participant.topic<PubSubType>(topic), profile,
+                                                  this, fdds::StatusMask::publication_matched());
     if (writer_ == nullptr) {
       throw DdsError("cannot create a writer on '" + topic + "' with profile '" + profile + "'");
     }
