@@ -222,7 +222,10 @@ std::uint16_t telemetryChannel(const mcap::Reader& r, const char* topic, const s
     throw BadRecording(std::string("no ") + topic + " channel of pair " + pair +
                        " (pairs: " + list + ")");
   }
-  throw BadRecording(std::string("no ") + topic + " channel (not a teleop_record recording?)");
+  // A recorder of every pair makes a pair's channels once it sees the pair: a recording of no
+  // pair has none.
+  throw BadRecording(std::string("no ") + topic +
+                     " messages (no channel: no pair recorded, or not a teleop_record recording)");
 }
 
 }  // namespace
