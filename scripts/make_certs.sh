@@ -16,8 +16,10 @@
 #                               profile "teleop_participant" of config/fastdds/loopback.xml
 #                               (UDPv4 on 127.0.0.1 only, no multicast, no SHM) plus the security
 #                               properties with absolute file: URIs. Use it with --dds-profile.
-# --partition NAME   every grant also requires the DDS partition "teleop.pair.NAME" (the pair's
-#                    partition; an entity without it is refused). NAME: [A-Za-z0-9_-], 1-64.
+# --partition NAME   every grant requires the DDS partition "teleop.pair.NAME" (the pair's
+#                    partition, --pair NAME on the nodes; an entity in another is refused).
+#                    NAME: [A-Za-z0-9_-], 1-32. Without it the grants allow any pair's
+#                    partition ("teleop.pair.*") and nothing outside the pairs.
 # --test-identities  also the identities of tests/integration/test_security.py, never needed
 #                    by a deployment:
 #   intruder/, intruder.xml     a valid identity whose permissions publish nothing
@@ -55,8 +57,8 @@ while (( $# )); do
         die "--domain '$2' is not a DDS domain id or range within 0-232" 2
       shift ;;
     --partition)
-      [[ $# -ge 2 && $2 =~ ^[A-Za-z0-9_-]{1,64}$ ]] ||
-        die "--partition needs a pair name of 1-64 characters [A-Za-z0-9_-]" 2
+      [[ $# -ge 2 && $2 =~ ^[A-Za-z0-9_-]{1,32}$ ]] ||
+        die "--partition needs a pair name of 1-32 characters [A-Za-z0-9_-]" 2
       partition=$2; shift ;;
     --test-identities) test_ids=1 ;;
     --protection)
@@ -226,13 +228,11 @@ topics_block() {
   echo "          <topics>"
   for t in "$@"; do echo "            <topic>$t</topic>"; done
   echo "          </topics>"
-  # --partition: the grant holds only for entities in the pair's partition (exactly that one
-  # name; an entity in no partition, or in another, is refused).
-  if [[ -n $partition ]]; then
-    echo "          <partitions>"
-    echo "            <partition>teleop.pair.$partition</partition>"
-    echo "          </partitions>"
-  fi
+  # The grant holds only for entities in a pair's partition: with --partition exactly that
+  # pair's, otherwise any pair's (the nodes always put their entities in teleop.pair.<NAME>).
+  echo "          <partitions>"
+  echo "            <partition>teleop.pair.${partition:-*}</partition>"
+  echo "          </partitions>"
   echo "        </$kind>"
 }
 
@@ -246,7 +246,7 @@ domains_xml() {
 }
 domain_text=$domain_min
 (( domain_min == domain_max )) || domain_text="$domain_min-$domain_max"
-partition_text=${partition:+in partition teleop.pair.$partition only}
+partition_text="in partition teleop.pair.${partition:-*} only"
 
 # permissions_xml ID SUBJECT CERT RULES_FUNCTION
 permissions_xml() {

@@ -247,10 +247,11 @@ class Security(unittest.TestCase):
             self.assertIn(f"{identity}.xml", made)
             with open(os.path.join(out, identity, "permissions.xml")) as f:
                 grants = re.sub(r"<!--.*?-->", "", f.read(), flags=re.S)
-            # Domain 0 only (the default), and no partition unless asked for.
+            # Domain 0 only (the default), and any pair's partition unless one is asked for.
             self.assertEqual(re.findall(r"<domains>\s*(.*?)\s*</domains>", grants, re.S),
                              ["<id>0</id>"])
-            self.assertNotIn("<partition", grants)
+            self.assertEqual(set(re.findall(r"<partition>(.*?)</partition>", grants)),
+                             {"teleop.pair.*"})
         for extra in ("intruder", "intruder.xml", "rogue", "rogue.xml", "rogue_ca"):
             self.assertNotIn(extra, made)
         # Bad arguments: one line naming the problem, exit 2.
@@ -485,12 +486,13 @@ class Security(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         prof = lambda who: os.path.join(out, f"{who}.xml")  # noqa: E731
 
-        def pair(domain):
+        def pair(domain, name="default"):
             """(reader's (well-formed, garbage, matched) or None if refused, writer's
-            (published, failed, matched) or None if refused)."""
-            reader = self.probe(prof("slave"), domain, "--subscribe", STATE[0], "--seconds", "6")
+            (published, failed, matched) or None if refused), both probes in pair `name`."""
+            reader = self.probe(prof("slave"), domain, "--subscribe", STATE[0], "--seconds", "6",
+                                "--pair", name)
             writer = self.probe(prof("master"), domain, "--publish", STATE[0], "--count", "50",
-                                "--match-wait", "4", "--seconds", "1")
+                                "--match-wait", "4", "--seconds", "1", "--pair", name)
             r, w = reader.report(), writer.report()
             return (readers(r)[STATE[0]] if created(r, "reader", STATE[0]) else None,
                     writers(w)[STATE[0]] if created(w, "writer", STATE[0]) else None)
@@ -500,7 +502,8 @@ class Security(unittest.TestCase):
         self.assertIn(reader, (None, (0, 0, 0)))   # refused, or never matched
         self.assertIn(writer, (None, (50, 0, 0)))
         # --partition NAME: the same grants, now for the pair's partition teleop.pair.NAME
-        # only (re-signed in place); entities in no partition (the probe's) get nothing on N.
+        # only (re-signed in place); entities of another pair (the probes' default) get nothing
+        # on N, those of pair NAME deliver.
         r = subprocess.run(["bash", MAKE_CERTS, out, "--domain", str(granted), "--partition",
                             "lab-1"], capture_output=True, text=True, timeout=300)
         self.assertEqual(r.returncode, 0, r.stderr)
@@ -511,6 +514,8 @@ class Security(unittest.TestCase):
         reader, writer = pair(granted)
         self.assertIn(reader, (None, (0, 0, 0)))
         self.assertIn(writer, (None, (50, 0, 0)))
+        self.assertEqual(pair(granted, "lab-1"), ((50, 0, 1), (50, 0, 1)))
+
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser()
