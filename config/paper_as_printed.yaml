@@ -29,6 +29,7 @@ master:
     initial_velocity_m_per_s: 0.0
   initial_position_m: 0.0      # the plant starts at rest at 0
   initial_velocity_m_per_s: 0.0
+  command_limit_N: 100.0       # |u_m| per axis (docs/safety.md); this run peaks at 29 N
   human:                       # 20 N sine, 2/3 rad/s, phase -pi/4
     profile: sine
     amplitude_N: 20.0
@@ -48,6 +49,7 @@ slave:
     initial_velocity_m_per_s: 0.0
   initial_position_m: 0.0
   initial_velocity_m_per_s: 0.0
+  command_limit_N: 500.0       # |u_s| per axis; this run peaks at 322 N
   controller:
     gain_Kg: 50.0
     boundary_layer_eps: 0.01   # <= Kg*Ts/2: relay-like (warned)

@@ -28,6 +28,7 @@ master:
     initial_velocity_m_per_s: 0.0
   initial_position_m: 0.0      # the plant starts at rest at 0
   initial_velocity_m_per_s: 0.0
+  command_limit_N: 100.0       # |u_m| per axis (docs/safety.md); this run peaks at 64 N
   human:                       # one profile per axis
     - { profile: sine, amplitude_N: 20.0, frequency_rad_per_s: 0.6666666666666666, phase_rad: -0.7853981633974483 }
     - { profile: sine, amplitude_N: 12.0, frequency_rad_per_s: 1.0, phase_rad: 0.0 }
@@ -46,6 +47,7 @@ slave:
     initial_velocity_m_per_s: 0.0
   initial_position_m: 0.0
   initial_velocity_m_per_s: 0.0
+  command_limit_N: 500.0       # |u_s| per axis; this run peaks at 270 N
   controller:
     gain_Kg: 50.0
     boundary_layer_eps: 0.05   # > Kg*Ts/2 = 0.025: smooth inside the layer

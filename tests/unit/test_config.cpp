@@ -981,20 +981,31 @@ TEST(ConfigRegression, DurationGivingNoTicksOrTooManyIsRejected) {
 // --------------------------------------------------------------------------------------------
 // Safety (docs/safety.md): side-level command limits and the device-error time.
 
-TEST(ConfigSafety, DefaultsAreUnlimitedAndHalfASecond) {
+TEST(ConfigSafety, ShippedLimitsAndHalfASecond) {
   const SystemConfig c = loadConfig(kPaper);
-  EXPECT_EQ(c.master.command_limit_N, std::vector<double>{0.0});
-  EXPECT_EQ(c.slave.command_limit_N, std::vector<double>{0.0});
+  EXPECT_EQ(c.master.command_limit_N, std::vector<double>{100.0});
+  EXPECT_EQ(c.slave.command_limit_N, std::vector<double>{500.0});
   EXPECT_DOUBLE_EQ(c.safety_device_error_s, 0.5);
   EXPECT_DOUBLE_EQ(c.safety_watchdog_s, 0.05);
+}
+
+// Without the key a side is limited to 100 N per axis: there is no unlimited default (one forged
+// in-range sample could otherwise command up to the wire's 1e6 N bound).
+TEST(ConfigSafety, AbsentCommandLimitsDefaultToAFiniteHundredNewtons) {
+  std::string text = replaced(paperText(), "  command_limit_N: 100.0", "  #");
+  text = replaced(text, "  command_limit_N: 500.0", "  #");
+  const SystemConfig c = loadConfigFromString(text, "test.yaml", {"axes=2"});
+  EXPECT_EQ(c.master.command_limit_N, (std::vector<double>{100.0, 100.0}));
+  EXPECT_EQ(c.slave.command_limit_N, (std::vector<double>{100.0, 100.0}));
+  EXPECT_EQ(c.simulation().master.command_limit_N, c.master.command_limit_N);
 }
 
 TEST(ConfigSafety, CommandLimitsAreScalarOrPerAxis) {
   const SystemConfig c =
       loadConfig(kPaper, {"axes=3", "master.command_limit_N=40",
-                          "slave.command_limit_N=[10, 0, 30]", "safety={device_error_s: 0.25}"});
+                          "slave.command_limit_N=[10, 20, 30]", "safety={device_error_s: 0.25}"});
   EXPECT_EQ(c.master.command_limit_N, (std::vector<double>{40.0, 40.0, 40.0}));
-  EXPECT_EQ(c.slave.command_limit_N, (std::vector<double>{10.0, 0.0, 30.0}));
+  EXPECT_EQ(c.slave.command_limit_N, (std::vector<double>{10.0, 20.0, 30.0}));
   EXPECT_DOUBLE_EQ(c.safety_device_error_s, 0.25);
   // The in-process run gets them too (teleop_sim and lock-step stay equal).
   EXPECT_EQ(c.simulation().slave.command_limit_N, c.slave.command_limit_N);
@@ -1002,6 +1013,12 @@ TEST(ConfigSafety, CommandLimitsAreScalarOrPerAxis) {
 
 TEST(ConfigSafety, BadValuesNameTheirKey) {
   expectSetError({"slave.command_limit_N=-1"}, "slave.command_limit_N", "must be >= 0, got -1");
+  // 0 meant unlimited before; now it is refused, as is an implausible limit.
+  expectSetError({"slave.command_limit_N=0"}, "slave.command_limit_N",
+                 "must be in (0, 10000] N per axis (there is no unlimited), got 0");
+  expectSetError({"axes=2", "master.command_limit_N=[50, 2e4]"}, "master.command_limit_N",
+                 "must be in (0, 10000] N per axis (there is no unlimited), got 20000");
+  expectSetError({"master.command_limit_N=.inf"}, "master.command_limit_N", "must be finite");
   expectSetError({"axes=2", "master.command_limit_N=[10, 10, 10]"}, "master.command_limit_N",
                  "expected a number or a list of 2 numbers (one per axis), got a list of 3");
   expectSetError({"master.command_limit_N=lots"}, "master.command_limit_N",

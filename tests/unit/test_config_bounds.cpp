@@ -236,6 +236,17 @@ TEST(ConfigBounds, PluginParamsAreBounded) {
                  "slave.device.params", "16384 bytes of names and values");
 }
 
+// A driver reads its params as C strings, so a NUL inside a name or value would cut it short
+// without a word: refused (a YAML double-quoted "\0" is the way to write one).
+TEST(ConfigBounds, PluginParamsWithNulBytesAreRefused) {
+  expectKeyError({R"(slave.device={driver: plugin, library: x.so, params: {a: "1\0 2"}})"},
+                 "slave.device.params", "must not contain NUL bytes");
+  expectKeyError({R"(slave.device={driver: plugin, library: x.so, params: {"a\0b": 1}})"},
+                 "slave.device.params", "must not contain NUL bytes");
+  EXPECT_NO_THROW((void)loadConfig(
+      kPaper, {R"(slave.device={driver: plugin, library: x.so, params: {a: "1 2"}})"}));
+}
+
 // A 100 MB YAML list took 2.5 GB: the file's size is checked before it is parsed.
 TEST_F(ConfigBoundsFiles, ConfigFileOfMoreThanOneMebibyteIsRefusedUnparsed) {
   const std::string padding = "# " + std::string(100, 'x') + "\n";

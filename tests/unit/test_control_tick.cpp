@@ -399,3 +399,85 @@ TEST(ReorderSlots, LateAndOutOfOrderSamplesAreFoundDuplicatesReplaceOldOnesAreRe
   EXPECT_EQ(slots.find(9)->value, 9.0);
   EXPECT_EQ(slots.find(1), nullptr);  // its slot now holds 9
 }
+
+namespace {
+
+/// The simulated device, keeping the largest |command| it was written and how many commands
+/// were not finite: what actually reached the actuator.
+class WriteWatcher final : public th::Device {
+ public:
+  WriteWatcher(const teleop::config::SystemConfig& c, th::Side side)
+      : inner_(th::SimulatedDevice::fromSystem(c, side)) {}
+  int axes() const override { return inner_.axes(); }
+  th::Result configure() override { return inner_.configure(); }
+  th::Result activate() override { return inner_.activate(); }
+  th::Result deactivate() override { return inner_.deactivate(); }
+  th::Result read(double t, double dt, th::Reading& out) override {
+    return inner_.read(t, dt, out);
+  }
+  th::Result write(double t, double dt, const teleop::core::AxisVector& u) override {
+    for (int i = 0; i < u.size(); ++i) {
+      if (!std::isfinite(u[i])) {
+        ++non_finite;
+      } else {
+        max_abs_N = std::max(max_abs_N, std::abs(u[i]));
+      }
+    }
+    return inner_.write(t, dt, u);
+  }
+
+  double max_abs_N = 0.0;
+  std::uint64_t non_finite = 0;
+
+ private:
+  th::SimulatedDevice inner_;
+};
+
+}  // namespace
+
+// Forged peer samples that the wire checks admit (every value 1e5, within their 1e6 bound, or
+// a NaN that got past them) must not reach the actuator as a huge or non-finite command: each side
+// writes at most its command_limit_N (paper.yaml: 100 N master, 500 N slave), and never a NaN.
+TEST(ControlTick, AForgedInRangePeerSampleCommandsAtMostTheSidesLimit) {
+  const auto cfg = paper();
+  using MasterTick = tc::ControlTick<tc::MasterPolicy>;
+  using SlaveTick = tc::ControlTick<tc::SlavePolicy>;
+  WriteWatcher md(cfg, th::Side::kMaster);
+  WriteWatcher sd(cfg, th::Side::kSlave);
+  ASSERT_TRUE(md.configure().ok() && md.activate().ok());
+  ASSERT_TRUE(sd.configure().ok() && sd.activate().ok());
+  MasterTick master(MasterTick::fromSystem(cfg, true, false), cfg.master, md);
+  SlaveTick slave(SlaveTick::fromSystem(cfg, true, false), cfg.slave, sd);
+  MasterTick::Record mr;
+  SlaveTick::Record sr;
+  master.prepare(mr);
+  slave.prepare(sr);
+  auto to_slave = teleop::core::MasterToSlave::zeros(1);
+  auto to_master = teleop::core::SlaveToMaster::zeros(1);
+  to_slave.valid = true;
+  to_master.valid = true;
+  auto keep = [](const auto&) { return true; };
+  for (std::uint64_t k = 0; k < 1500; ++k) {
+    // Honest zeros for 0.5 s, then forged: 1e5 N, then NaN, then 1e5 N again.
+    const double forged = k < 500 ? 0.0 : (k < 1000 || k >= 1200) ? 1e5 : std::nan("");
+    to_slave.seq = to_master.seq = k;
+    // Every field at once: with equal master masses F^_h alone has no weight in eq. (20).
+    to_slave.position_hat_m[0] = forged;
+    to_slave.velocity_hat_m_per_s[0] = forged;
+    to_slave.human_force_hat_N[0] = forged;
+    to_slave.injection_m_per_s2[0] = forged;
+    to_slave.env_force_hat_echo_N[0] = forged;
+    to_slave.echo_valid = true;
+    to_master.env_force_hat_N[0] = forged;
+    ASSERT_EQ(slave.tick(k, 0, {to_slave, true, 3U}, sr, keep), SlaveTick::Outcome::kContinue);
+    ASSERT_EQ(master.tick(k, 0, {to_master, true, 5U}, mr, keep), MasterTick::Outcome::kContinue);
+  }
+  EXPECT_EQ(sd.non_finite, 0U);
+  EXPECT_EQ(md.non_finite, 0U);
+  EXPECT_LE(sd.max_abs_N, cfg.slave.command_limit_N[0]);
+  EXPECT_LE(md.max_abs_N, cfg.master.command_limit_N[0]);
+  // The forgery did push: both sides were held at their limits (not merely quiet).
+  EXPECT_EQ(sd.max_abs_N, cfg.slave.command_limit_N[0]);
+  EXPECT_EQ(md.max_abs_N, cfg.master.command_limit_N[0]);
+  EXPECT_GT(slave.side().saturations(), 0U);
+}

@@ -2,12 +2,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "teleop/core/delay_line.hpp"
 #include "teleop/core/impedance_controller.hpp"
 #include "teleop/core/low_pass_filter.hpp"
 #include "teleop/core/plant.hpp"
+#include "teleop/core/sensor.hpp"
 #include "teleop/core/sides.hpp"
 #include "teleop/core/sliding_mode_controller.hpp"
 #include "teleop/core/world.hpp"
@@ -404,6 +406,47 @@ TEST(CommandLimit, ZeroOrAboveEveryCommandChangesNothing) {
   EXPECT_EQ(zero.saturations() + high.saturations(), 0U);
   EXPECT_THROW(tc::MasterSide(masterConfig({-1.0})), std::invalid_argument);
   EXPECT_THROW(tc::SlaveSide(slaveConfig({1.0, 2.0})), std::invalid_argument);
+}
+
+// A non-finite command never leaves the limit, whatever the limit (0 = unlimited included):
+// NaN and +-inf become 0 N and are counted, as a saturation and as non-finite.
+TEST(CommandLimit, NonFiniteCommandsBecomeZeroAndAreCounted) {
+  for (const double limit_N : {0.0, 20.0}) {
+    tc::ActuatorLimit limit({limit_N}, 1);
+    EXPECT_EQ(limit.apply(0, std::numeric_limits<double>::quiet_NaN()), 0.0) << limit_N;
+    EXPECT_EQ(limit.apply(0, std::numeric_limits<double>::infinity()), 0.0) << limit_N;
+    EXPECT_EQ(limit.apply(0, -std::numeric_limits<double>::infinity()), 0.0) << limit_N;
+    EXPECT_EQ(limit.apply(0, 3.0), 3.0) << limit_N;
+    EXPECT_EQ(limit.nonFinite(), 3U) << limit_N;
+    EXPECT_EQ(limit.saturations(), 3U) << limit_N;
+  }
+}
+
+// A NaN in the peer's sample (a forged or corrupted sample that got past the wire checks) makes
+// the controllers' output NaN; what the sides command is 0 N, and the observer integrates that.
+TEST(CommandLimit, ANanPeerSampleGivesTheSidesAZeroCommand) {
+  tc::SlaveSide slave(slaveConfig({0.0}));  // even without a limit
+  tc::SlaveSide::Result s_out;
+  tc::MasterToSlave from_master = tc::MasterToSlave::zeros(1);
+  from_master.valid = true;
+  from_master.human_force_hat_N[0] = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_EQ(slave.step(0, tc::zeroAxes(1), from_master, s_out), tc::StepStatus::kOk);
+  EXPECT_EQ(s_out.command_N[0], 0.0);
+  EXPECT_EQ(s_out.telemetry.command_N[0], 0.0);
+  EXPECT_EQ(slave.saturations(), 1U);
+
+  tc::MasterSide master(masterConfig({50.0}));
+  tc::MasterSide::Result m_out;
+  tc::SlaveToMaster from_slave = tc::SlaveToMaster::zeros(1);
+  from_slave.valid = true;
+  from_slave.env_force_hat_N[0] = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_EQ(master.step(0, tc::zeroAxes(1), from_slave, m_out), tc::StepStatus::kOk);
+  EXPECT_EQ(m_out.command_N[0], 0.0);
+  EXPECT_EQ(master.saturations(), 1U);
+  // The next tick's observer step integrated 0 N, not NaN: its estimate is still finite.
+  ASSERT_EQ(master.step(1, tc::zeroAxes(1), tc::SlaveToMaster{}, m_out), tc::StepStatus::kOk);
+  EXPECT_TRUE(std::isfinite(m_out.telemetry.position_hat_m[0]));
+  EXPECT_TRUE(std::isfinite(m_out.command_N[0]));
 }
 
 TEST(RestartObservers, AJoiningNodeStartsAtItsMeasurementWithoutTheStartTransient) {

@@ -114,6 +114,20 @@ core::Environment::Config readEnvironment(MapReader r, std::size_t axis) {
   return e;
 }
 
+/// A side's command_limit_N: in (0, kMaxCommandLimitN] per axis, kDefaultCommandLimitN when
+/// absent. 0 no longer means unlimited (it did before): refused with a message saying so.
+std::vector<double> commandLimit(MapReader& side) {
+  const std::vector<double> limit_N =
+      side.perAxis("command_limit_N", detail::kDefaultCommandLimitN, Constraint::kNonNegative);
+  for (const double l : limit_N) {
+    if (!(l > 0.0 && l <= detail::kMaxCommandLimitN)) {
+      side.fail("command_limit_N", "must be in (0, " + fmt(detail::kMaxCommandLimitN) +
+                                       "] N per axis (there is no unlimited), got " + fmt(l));
+    }
+  }
+  return limit_N;
+}
+
 DeviceConfig readDevice(MapReader& side, const Context& ctx) {
   DeviceConfig d;
   const auto axes = static_cast<std::size_t>(ctx.axes);
@@ -138,6 +152,11 @@ DeviceConfig readDevice(MapReader& side, const Context& ctx) {
       for (const auto& kv : params) {
         if (!kv.first.IsScalar() || !kv.second.IsScalar()) {
           r.fail("params", "names and values must be plain scalars");
+        }
+        // A driver reads its params as C strings: an embedded NUL would silently cut a value.
+        if (kv.first.Scalar().find('\0') != std::string::npos ||
+            kv.second.Scalar().find('\0') != std::string::npos) {
+          r.fail("params", "names and values must not contain NUL bytes");
         }
         text_bytes += kv.first.Scalar().size() + kv.second.Scalar().size();
         if (d.params.size() >= detail::kMaxPluginParams ||
@@ -316,9 +335,9 @@ SystemConfig build(YAML::Node root, Context& ctx) {
   const std::vector<double> vs0 = slave.perAxis("initial_velocity_m_per_s", 0.0);
   cfg.master_device = readDevice(master, ctx);
   cfg.slave_device = readDevice(slave, ctx);
-  // Side-level command limits (docs/safety.md): |u| <= limit per axis, 0 = unlimited.
-  cfg.master.command_limit_N = master.perAxis("command_limit_N", 0.0, Constraint::kNonNegative);
-  cfg.slave.command_limit_N = slave.perAxis("command_limit_N", 0.0, Constraint::kNonNegative);
+  // Side-level command limits (docs/safety.md): |u| <= limit per axis, always finite.
+  cfg.master.command_limit_N = commandLimit(master);
+  cfg.slave.command_limit_N = commandLimit(slave);
 
   std::vector<YAML::Node> human_nodes;
   if (master.has("human")) {

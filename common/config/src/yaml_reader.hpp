@@ -41,6 +41,13 @@ constexpr std::size_t kMaxOverrides = 256;                // --set options
 constexpr std::size_t kMaxOverrideBytes = 16u << 10;      // one --set's text
 constexpr std::size_t kMaxPluginParams = 64;              // device.params entries
 constexpr std::size_t kMaxPluginParamsBytes = 16u << 10;  // their names and values in total
+// Side-level command limits (docs/safety.md "Command limits"). There is no "unlimited": without a
+// finite bound one forged but in-range peer sample (the wire admits up to 1e6 N) would reach the
+// device. The default is a conservative bench-top value that every shipped config overrides with
+// its own (above that run's peak command, so the paper results are unchanged); the maximum is a
+// plausibility bound, far above any haptic device or the paper's robot.
+constexpr double kDefaultCommandLimitN = 100.0;
+constexpr double kMaxCommandLimitN = 1e4;
 
 inline std::string join(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;

@@ -199,6 +199,16 @@ class ControlTick {
       result_.command_N.setZero();  // nothing measured: no actuation
       result_.telemetry.command_N.setZero();
     }
+    // Last line before the actuator: a non-finite command never reaches a device. The side's
+    // command limit already zeroes and counts one (core::ActuatorLimit), so this only catches a
+    // side or policy that bypasses it; it is not a device error (the device is fine, and the
+    // count is the limit's), and the observer is told what was applied.
+    if (!result_.command_N.allFinite()) {
+      result_.command_N =
+          result_.command_N.unaryExpr([](double u_N) { return std::isfinite(u_N) ? u_N : 0.0; });
+      result_.telemetry.command_N = result_.command_N;
+      side_.setAppliedCommand(result_.command_N);
+    }
     const hw::Result wr = device_.write(t, config_.period_s, result_.command_N);
     if (!wr.ok() && (!supervised || wr.status == hw::Status::kDeactivate)) return stop(wr);
     last_write_ok_ = wr.ok();

@@ -2,6 +2,7 @@
 // ideal plant. Deterministic given the seed (the noise is a seeded pseudo-random sequence).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -41,10 +42,19 @@ class SensorModel {
 };
 
 /// Actuator force limit: |u| <= limit per axis (0 = unlimited); clipped commands are counted.
+/// A non-finite command (NaN or +-inf: a controller fed a poisoned sample, a driver's bad
+/// arithmetic) is never passed on, whatever the limit: it becomes 0 N, because no direction of
+/// force can be trusted from it, and it is counted both as a saturation (so the existing
+/// telemetry and node summary show it) and in nonFinite() (to tell the two apart).
 class ActuatorLimit {
  public:
   ActuatorLimit(std::vector<double> limit_N, int axes);
   double apply(int axis, double command_N) {
+    if (!std::isfinite(command_N)) {
+      ++saturations_;
+      ++non_finite_;
+      return 0.0;
+    }
     const double limit = limit_[static_cast<std::size_t>(axis)];
     if (limit > 0.0 && (command_N > limit || command_N < -limit)) {
       ++saturations_;
@@ -52,11 +62,15 @@ class ActuatorLimit {
     }
     return command_N;
   }
+  /// Commands changed here so far: clipped at the limit or zeroed for being non-finite.
   [[nodiscard]] std::uint64_t saturations() const { return saturations_; }
+  /// Of those, the non-finite commands replaced by 0 N.
+  [[nodiscard]] std::uint64_t nonFinite() const { return non_finite_; }
 
  private:
   std::vector<double> limit_;
   std::uint64_t saturations_ = 0;
+  std::uint64_t non_finite_ = 0;
 };
 
 }  // namespace teleop::core
