@@ -52,23 +52,39 @@ add_test(NAME mcap.validate_reference_reader
           ${CMAKE_CURRENT_BINARY_DIR}/mcap_validate ${_teleop_mcap_compressions})
 set_tests_properties(mcap.validate_reference_reader PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
 
-# Driver plugins for the loader tests: a good one, one built for another ABI version, one
-# without the entry point.
-foreach(variant "" _wrong_abi _no_entry)
+# Driver plugins for the loader tests (tests/plugins/test_plugins.cpp says what each is): a good
+# one, and one per way the loader must refuse a driver.
+# (The good one is the literal "": an empty element would be dropped from a list variable.)
+set(TELEOP_TEST_PLUGIN_REFUSED _wrong_abi _v1_entry _no_entry _old_string_abi _eigen_unaligned
+  _forged_eigen _null_name _null_create _null_destroy)
+foreach(variant "" ${TELEOP_TEST_PLUGIN_REFUSED})
   add_library(teleop_test_plugin${variant} MODULE plugins/test_plugins.cpp)
   target_link_libraries(teleop_test_plugin${variant} PRIVATE teleop::device_api)
   set_target_properties(teleop_test_plugin${variant} PROPERTIES PREFIX "lib"
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/plugins CXX_VISIBILITY_PRESET hidden)
 endforeach()
 target_compile_definitions(teleop_test_plugin_wrong_abi PRIVATE TEST_PLUGIN_ABI=999)
+target_compile_definitions(teleop_test_plugin_v1_entry PRIVATE TEST_PLUGIN_ABI=1
+  TEST_PLUGIN_V1_ENTRY)
 target_compile_definitions(teleop_test_plugin_no_entry PRIVATE TEST_PLUGIN_NO_ENTRY)
+# Really another layout: libstdc++'s pre-C++11 std::string, and Eigen without static alignment
+# (core::AxisVector 56 bytes instead of 64).
+target_compile_definitions(teleop_test_plugin_old_string_abi PRIVATE _GLIBCXX_USE_CXX11_ABI=0)
+target_compile_definitions(teleop_test_plugin_eigen_unaligned PRIVATE
+  EIGEN_MAX_STATIC_ALIGN_BYTES=0)
+target_compile_definitions(teleop_test_plugin_forged_eigen PRIVATE TEST_PLUGIN_FORGED_EIGEN)
+target_compile_definitions(teleop_test_plugin_null_name PRIVATE TEST_PLUGIN_NULL_NAME)
+target_compile_definitions(teleop_test_plugin_null_create PRIVATE TEST_PLUGIN_NULL_CREATE)
+target_compile_definitions(teleop_test_plugin_null_destroy PRIVATE TEST_PLUGIN_NULL_DESTROY)
 teleop_add_gtest(test_devices SOURCES unit/test_devices.cpp LIBS teleop::hw)
 target_compile_definitions(test_devices PRIVATE
   TELEOP_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/plugins"
   TELEOP_EMULATOR="$<TARGET_FILE:device_emulator>"
   TELEOP_UDP_PLUGIN="$<TARGET_FILE:teleop_udp_device>")
-add_dependencies(test_devices teleop_test_plugin teleop_test_plugin_wrong_abi
-  teleop_test_plugin_no_entry device_emulator teleop_udp_device)
+foreach(variant "" ${TELEOP_TEST_PLUGIN_REFUSED})
+  add_dependencies(test_devices teleop_test_plugin${variant})
+endforeach()
+add_dependencies(test_devices device_emulator teleop_udp_device)
 
 if(TELEOP_BUILD_DDS)
   # Header-only DDS-free parts of teleop::dds: no Fast DDS headers are compiled here.

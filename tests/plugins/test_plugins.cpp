@@ -1,6 +1,9 @@
 // Driver plugins for the loader and contract tests. One source, built into several libraries by
-// compile definitions: a good driver (a mass integrated in the plugin), one built for another
-// ABI version, and one without the entry point.
+// compile definitions (tests/CMakeLists.txt): a good driver (a mass integrated in the plugin);
+// one built for another ABI version, one with version 1's entry point, one without the entry
+// point; two really built with another layout of the shared types (the old std::string ABI,
+// Eigen without static alignment) and one whose descriptor forges the Eigen version; and one
+// each with a null name, create or destroy.
 //
 // The good driver's params (all optional):
 //   mass_kg, damping_Ns_per_m, stiffness_N_per_m   the plant, m x'' = u - b x' - k x
@@ -11,6 +14,7 @@
 //   fail_with: error|deactivate   what the failing call returns (default error)
 //   report_truth: true       report its state as ground truth (telemetry's true columns)
 //   fail_create, fail_configure: true   fail there instead
+//   fail_create: silently    create returns nullptr without a reason
 // Fault injection for the safe-mode tests: a real driver failing under a real node.
 #include <cmath>
 #include <cstdio>
@@ -144,6 +148,9 @@ Device* create(const DeviceParams& p, char* error, std::size_t n) {
     std::snprintf(error, n, "test driver told to fail create (param fail_create)");
     return nullptr;
   }
+  if (const std::string* f = p.find("fail_create"); f != nullptr && *f == "silently") {
+    return nullptr;
+  }
   const std::string* fc = p.find("fail_configure");
   Plant plant;
   double read_from = -1.0;
@@ -179,12 +186,39 @@ void destroy(Device* d) { delete d; }
 #define TEST_PLUGIN_ABI TELEOP_DEVICE_ABI_VERSION
 #endif
 
+#if defined(TEST_PLUGIN_NULL_NAME)
+const teleop::hw::DevicePlugin kPlugin{TEST_PLUGIN_ABI, nullptr, create, destroy};
+#elif defined(TEST_PLUGIN_NULL_CREATE)
+const teleop::hw::DevicePlugin kPlugin{TEST_PLUGIN_ABI, "test plant", nullptr, destroy};
+#elif defined(TEST_PLUGIN_NULL_DESTROY)
+const teleop::hw::DevicePlugin kPlugin{TEST_PLUGIN_ABI, "test plant", create, nullptr};
+#else
 const teleop::hw::DevicePlugin kPlugin{TEST_PLUGIN_ABI, "test plant", create, destroy};
+#endif
 
 }  // namespace
 
-#ifndef TEST_PLUGIN_NO_ENTRY
-TELEOP_DEVICE_PLUGIN(kPlugin)
-#else
+#if defined(TEST_PLUGIN_NO_ENTRY)
 extern "C" int not_the_entry_point() { return kPlugin.abi_version == 0 ? 1 : 0; }
+#elif defined(TEST_PLUGIN_V1_ENTRY)
+// Version 1's entry point returned the DevicePlugin itself (abi_version first).
+extern "C" __attribute__((visibility("default"))) const teleop::hw::DevicePlugin*
+teleop_device_plugin() {
+  return &kPlugin;
+}
+#elif defined(TEST_PLUGIN_FORGED_EIGEN)
+// Everything as built, except the Eigen version it claims: the loader must compare that field.
+extern "C" __attribute__((visibility("default"))) const teleop::hw::DevicePluginDescriptor*
+teleop_device_plugin() {
+  static const teleop::hw::DevicePluginDescriptor kDescriptor = [] {
+    teleop::hw::DevicePluginDescriptor d{TEST_PLUGIN_ABI,
+                                         sizeof(teleop::hw::DevicePluginDescriptor),
+                                         teleop::hw::thisBuildsAbiLayout(), &kPlugin};
+    d.layout.eigen_version += 1;
+    return d;
+  }();
+  return &kDescriptor;
+}
+#else
+TELEOP_DEVICE_PLUGIN(kPlugin)
 #endif

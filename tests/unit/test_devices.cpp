@@ -203,7 +203,9 @@ TEST(PluginLoader, EachFailureHasItsMessage) {
 
   const std::string abi = loadError(plugin("teleop_test_plugin_wrong_abi"));
   EXPECT_NE(abi.find("ABI version 999"), std::string::npos) << abi;
-  EXPECT_NE(abi.find("needs version 1"), std::string::npos) << abi;
+  EXPECT_NE(abi.find("needs version " + std::to_string(TELEOP_DEVICE_ABI_VERSION)),
+            std::string::npos)
+      << abi;
 
   const std::string symbol = loadError(plugin("teleop_test_plugin_no_entry"));
   EXPECT_NE(symbol.find("no teleop_device_plugin() entry point"), std::string::npos) << symbol;
@@ -216,6 +218,66 @@ TEST(PluginLoader, EachFailureHasItsMessage) {
   for (const std::string& m : {missing, abi, symbol, create}) {
     EXPECT_EQ(m.find('\n'), std::string::npos) << m;
   }
+}
+
+/// What a refusal must be: one line naming the library, the problem (`needle`), nothing else.
+static void expectRefused(const std::string& variant, const std::string& needle,
+                          std::vector<std::pair<std::string, std::string>> values = {}) {
+  SCOPED_TRACE(variant);
+  const std::string lib = plugin(variant);
+  const std::string m = loadError(lib, std::move(values));
+  EXPECT_EQ(m.rfind("device driver '" + lib + "'", 0), 0U) << m;
+  EXPECT_NE(m.find(needle), std::string::npos) << m << "\n  expected: " << needle;
+  EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+}
+
+// A driver built for version 1 returned its DevicePlugin (abi_version first): the loader reads
+// only that field and refuses by version, never the rest as a descriptor.
+TEST(PluginLoader, AVersionOneDriverIsRefusedByItsVersion) {
+  expectRefused("teleop_test_plugin_v1_entry",
+                "was built for driver ABI version 1, this build needs version 2");
+}
+
+// Drivers that really were built with another layout of the types that cross the boundary:
+// without the handshake they load, and read and write Reading/DeviceParams at wrong offsets.
+TEST(PluginLoader, ADriverBuiltWithAnotherLayoutIsRefusedNamingTheField) {
+  expectRefused("teleop_test_plugin_old_string_abi",
+                "another layout of the types it shares with the node: string ABI "
+                "(_GLIBCXX_USE_CXX11_ABI + 1, 0 = not libstdc++) is 1 there, 2 here");
+  expectRefused("teleop_test_plugin_eigen_unaligned",
+                "sizeof(core::AxisVector) is 56 there, 64 here");
+  expectRefused("teleop_test_plugin_forged_eigen",
+                "Eigen version (world*10000 + major*100 + minor) is " +
+                    std::to_string(th::thisBuildsAbiLayout().eigen_version + 1) + " there, " +
+                    std::to_string(th::thisBuildsAbiLayout().eigen_version) + " here");
+}
+
+TEST(PluginLoader, NullNameCreateOrDestroyIsRefused) {
+  expectRefused("teleop_test_plugin_null_name", "has a null name");
+  expectRefused("teleop_test_plugin_null_create", "has a null create function");
+  expectRefused("teleop_test_plugin_null_destroy", "has a null destroy function");
+}
+
+TEST(PluginLoader, ACreateReturningNullWithoutAReasonIsRefused) {
+  expectRefused("teleop_test_plugin", "(test plant) failed to create its device: no reason given",
+                {{"fail_create", "silently"}});
+}
+
+// The loader is a public API: it bounds params itself, as the config does, before any driver
+// code runs (a NUL would silently cut a value the driver reads as a C string).
+TEST(PluginLoader, HugeOrNulParamsAreRefusedBeforeTheDriverIsLoaded) {
+  expectRefused("teleop_test_plugin", "must not contain NUL bytes",
+                {{"mass_kg", std::string("2\0junk", 6)}});
+  expectRefused("teleop_test_plugin", "must not contain NUL bytes",
+                {{std::string("mass\0kg", 7), "2"}});
+  expectRefused("teleop_test_plugin", "at most 16384 bytes of names and values in total, got 20007",
+                {{"mass_kg", std::string(20000, '1')}});
+  std::vector<std::pair<std::string, std::string>> many(65, {"k", "1"});
+  expectRefused("teleop_test_plugin", "at most 64 params, got 65", many);
+  // At the bounds it still loads.
+  th::DeviceParams ok;
+  ok.values.assign(64, {"unused", std::string(200, 'x')});
+  EXPECT_NE(th::loadDevicePlugin(plugin("teleop_test_plugin"), ok), nullptr);
 }
 
 TEST(PluginLoader, FailingConfigureIsReportedByTheDevice) {
