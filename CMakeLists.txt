@@ -4,6 +4,10 @@ project(teleop_dds VERSION 0.1.0 DESCRIPTION "Bilateral teleoperation over DDS w
 option(TELEOP_BUILD_TESTS "Build the unit, scenario and integration tests" ON)
 option(TELEOP_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
 option(TELEOP_BUILD_DDS "Build the DDS layers, the nodes and the recorder (needs Fast DDS)" ON)
+# libFuzzer targets (tests/fuzz): clang only, in a build dir of their own (scripts/fuzz.sh). Every
+# target of that build is instrumented for coverage, ASan and UBSan, so configure it with
+# CMAKE_CXX_COMPILER=clang++ and build only the fuzz_* targets.
+option(TELEOP_BUILD_FUZZERS "Build the libFuzzer targets (needs clang; instruments everything)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -18,6 +22,18 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
 include(TeleopWarnings)
 include(TeleopData)
+
+if(TELEOP_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TELEOP_BUILD_FUZZERS needs clang (-DCMAKE_CXX_COMPILER=clang++), "
+                        "this is ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  # Coverage counters for libFuzzer in every library the targets link; any UB aborts, so the
+  # fuzzer sees it as a crash. The fuzz targets add -fsanitize=fuzzer (libFuzzer's main).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -49,6 +65,9 @@ endif()
 if(TELEOP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(TELEOP_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 if(TELEOP_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what teleop-dds needs to build, test and plot on Debian 12. Idempotent: packages
 # already present are not reinstalled and apt's index is refreshed only when something is
-# missing. Works as root or through sudo.
+# missing. Works as root or through sudo. clang and libclang-rt-14-dev (libFuzzer, ASan, UBSan
+# runtimes for clang 14) are for the fuzz targets (scripts/fuzz.sh).
 set -euo pipefail
 
 packages=(
@@ -11,6 +12,7 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless
   python3 python3-numpy python3-matplotlib
   iproute2 procps clang-format
+  clang libclang-rt-14-dev
   libzstd-dev liblz4-dev valgrind openssl time
 )
 

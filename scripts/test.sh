@@ -1,11 +1,33 @@
 #!/usr/bin/env bash
-# The test command: installs dependencies, configures, builds (Ninja) and runs every test.
+# The test command: installs dependencies, configures, builds (Ninja) and runs every test (the
+# fuzz test `fuzz.all` included: it builds its own clang build inside the build dir).
 #   scripts/test.sh [ctest args...]     e.g. scripts/test.sh -R scenario
-# BUILD_DIR (default build) and BUILD_TYPE (default Release) may be set in the environment.
+#   scripts/test.sh --sanitize [ctest args...]
+#       gcc with -fsanitize=address,undefined (any report fails the test) in build-sanitize/,
+#       then the unit, scenario and integration tests: ctest -LE fuzz, without the install tests
+#       (a consumer built without the sanitizers cannot link the instrumented libraries).
+# BUILD_DIR (default build, or build-sanitize) and BUILD_TYPE (default Release) may be set in
+# the environment.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-build=${BUILD_DIR:-$root/build}
 
+if [[ ${1:-} == --sanitize ]]; then
+  shift
+  build=${BUILD_DIR:-$root/build-sanitize}
+  "$root/scripts/install_deps.sh"
+  san="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g"
+  cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}" \
+    -DTELEOP_BUILD_TESTS=ON -DTELEOP_BUILD_BENCHMARKS=OFF \
+    -DCMAKE_CXX_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="$san" \
+    -DCMAKE_SHARED_LINKER_FLAGS="$san" -DCMAKE_MODULE_LINKER_FLAGS="$san"
+  cmake --build "$build" --parallel "$(nproc)"
+  export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1}
+  export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+  ctest --test-dir "$build" --output-on-failure --timeout 900 -LE fuzz -E '^install\.' "$@"
+  exit
+fi
+
+build=${BUILD_DIR:-$root/build}
 "$root/scripts/install_deps.sh"
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}" \
   -DTELEOP_BUILD_TESTS=ON -DTELEOP_BUILD_BENCHMARKS=ON
