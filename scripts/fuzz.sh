@@ -88,7 +88,7 @@ regressions() {
 # One fuzzing run; its exit status is libFuzzer's (non-zero on a crash, leak, timeout or OOM).
 run() {
   local t=$1 max_len=4096
-  [[ $t == fuzz_mcap_reader || $t == fuzz_config ]] && max_len=65536
+  [[ $t == fuzz_mcap_reader || $t == fuzz_config || $t == fuzz_dds_sample ]] && max_len=65536
   mkdir -p "$work/corpus/$t" "$work/artifacts/$t"
   mapfile -t dirs < <(seedDirs "$t")
   "$bin/$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=$max_len \
@@ -110,7 +110,7 @@ report() {  # $1 target, $2 exit status
     echo "fuzz.sh: $t: clean, $execs runs, corpus $(find "$work/corpus/$t" -type f | wc -l) files"
     return 0
   fi
-  grep -E 'ERROR|FINDING|SUMMARY|runtime error' "$work/logs/$t.log" | head -n 8 >&2 || true
+  grep -E 'ERROR|FINDING|SUMMARY|runtime error|terminate|what\(\)' "$work/logs/$t.log" | head -n 8 >&2 || true
   local a
   for a in "$work/artifacts/$t"/*; do
     [[ -e $a ]] && echo "fuzz.sh: $t: CRASH (exit $rc), reproducer: $a (rerun: $bin/$t $a)" >&2
