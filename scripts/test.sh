@@ -3,7 +3,8 @@
 # fuzz test `fuzz.all` included: it builds its own clang build inside the build dir).
 #   scripts/test.sh [ctest args...]     e.g. scripts/test.sh -R scenario
 #   scripts/test.sh --sanitize [ctest args...]
-#       gcc with -fsanitize=address,undefined (any report fails the test) in build-sanitize/,
+#       gcc with -fsanitize=address,undefined at -O1 (any report fails the test; -O3 made one
+#       CLI11-heavy file take 8 minutes to compile) in build-sanitize/,
 #       then the unit, scenario and integration tests: ctest -LE fuzz, without the install tests
 #       (a consumer built without the sanitizers cannot link the instrumented libraries).
 # BUILD_DIR (default build, or build-sanitize) and BUILD_TYPE (default Release) may be set in
@@ -18,7 +19,8 @@ if [[ ${1:-} == --sanitize ]]; then
   san="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g"
   cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}" \
     -DTELEOP_BUILD_TESTS=ON -DTELEOP_BUILD_BENCHMARKS=OFF \
-    -DCMAKE_CXX_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="$san" \
+    -DCMAKE_CXX_FLAGS="$san" -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" \
+    -DCMAKE_EXE_LINKER_FLAGS="$san" \
     -DCMAKE_SHARED_LINKER_FLAGS="$san" -DCMAKE_MODULE_LINKER_FLAGS="$san"
   cmake --build "$build" --parallel "$(nproc)"
   export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1}
