@@ -170,7 +170,9 @@ void decompress(std::string_view compression, const std::uint8_t* src, std::size
       throw std::runtime_error("uncompressed chunk has " + std::to_string(size) +
                                " record bytes but says " + std::to_string(uncompressed_size));
     }
-    std::memcpy(dst, src, size);
+    // An empty chunk has no buffer (dst may be null): memcpy with a null pointer is undefined
+    // even for 0 bytes (found by fuzz_mcap_reader).
+    if (size > 0) std::memcpy(dst, src, size);
     return;
   }
   if (compression == "zstd") {
