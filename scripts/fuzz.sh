@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (tests/fuzz, clang, ASan + UBSan) in their own build dir and runs
 # each for a time budget, two at a time; exits 1 on the first crash, printing its reproducer.
-#   scripts/fuzz.sh [--seconds N] [--jobs J] [target...]
+#   scripts/fuzz.sh [--seconds N] [--jobs J] [--build-only] [target...]
+# --build-only: build the fuzzers and stop (scripts/test.sh builds them before the test suite,
+# so that the suite's fuzz.all spends its time fuzzing).
 # Targets: fuzz_dds_sample fuzz_mcap_reader fuzz_config fuzz_force_table fuzz_plugin_params
 # (default: all). Each first re-runs its regression inputs (tests/fuzz/regressions/<target>/).
 # New corpus entries, logs and crash files go to the work dir, never into the repository.
@@ -12,9 +14,10 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${FUZZ_BUILD_DIR:-$root/build-fuzz}
 seconds=30
 jobs=2
+build_only=0
 targets=()
 
-usage() { echo "usage: scripts/fuzz.sh [--seconds N] [--jobs J] [target...]" >&2; exit 2; }
+usage() { echo "usage: scripts/fuzz.sh [--seconds N] [--jobs J] [--build-only] [target...]" >&2; exit 2; }
 while (($#)); do
   case $1 in
     --seconds) [[ ${2:-} =~ ^[0-9]+$ && $2 -ge 1 && $2 -le 86400 ]] || {
@@ -23,6 +26,7 @@ while (($#)); do
     --jobs) [[ ${2:-} =~ ^[0-9]+$ && $2 -ge 1 && $2 -le 64 ]] || {
         echo "fuzz.sh: --jobs needs a number in 1..64" >&2; exit 2; }
       jobs=$2; shift 2 ;;
+    --build-only) build_only=1; shift ;;
     -h|--help) usage ;;
     -*) echo "fuzz.sh: unknown option '$1'" >&2; exit 2 ;;
     *) targets+=("$1"); shift ;;
@@ -43,6 +47,7 @@ cmake --build "$build" --target fuzzers --parallel "$jobs" >"$build/fuzz-build.l
   echo "fuzz.sh: the fuzz build failed (log: $build/fuzz-build.log)" >&2
   exit 1
 }
+((build_only)) && exit 0
 mapfile -t known <"$build/fuzzers.txt"
 ((${#targets[@]})) || targets=("${known[@]}")
 for t in "${targets[@]}"; do

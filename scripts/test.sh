@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The test command: installs dependencies, configures, builds (Ninja) and runs every test (the
-# fuzz test `fuzz.all` included: it builds its own clang build inside the build dir).
+# fuzz test `fuzz.all` included: its clang build, <build>/fuzz, is made here before ctest).
 #   scripts/test.sh [ctest args...]     e.g. scripts/test.sh -R scenario
 #   scripts/test.sh --sanitize [ctest args...]
 #       gcc with -fsanitize=address,undefined at -O1 (any report fails the test; -O3 made one
@@ -34,4 +34,8 @@ build=${BUILD_DIR:-$root/build}
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}" \
   -DTELEOP_BUILD_TESTS=ON -DTELEOP_BUILD_BENCHMARKS=ON
 cmake --build "$build" --parallel "$(nproc)"
+# The fuzzers' clang build (77: no clang here, and fuzz.all will say it skipped).
+rc=0
+FUZZ_BUILD_DIR="$build/fuzz" bash "$root/scripts/fuzz.sh" --build-only --jobs "$(nproc)" || rc=$?
+((rc == 0 || rc == 77)) || exit "$rc"
 ctest --test-dir "$build" --output-on-failure --timeout 600 "$@"

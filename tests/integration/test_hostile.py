@@ -201,6 +201,45 @@ class Hostile(unittest.TestCase):
     def test_forged_max_seq_does_not_blind_the_slave(self):
         self.forged_run("max-seq")
 
+    def test_a_hostile_start_status_is_ignored_and_a_stop_signal_ends_every_wait(self):
+        # A probe plays the master: it reads the slave's state, publishes master states and a
+        # master status saying RUNNING with tick 0 eleven days ahead. The old slave took that
+        # start and slept in clock_nanosleep, deaf to SIGTERM. Now the status is ignored (a
+        # lead beyond 2 s), the slave keeps waiting for a real master, and SIGTERM ends it at
+        # once with exit 0.
+        domain = free_domain()
+        slave = self.w.start("slave_node", node_args(domain, "realtime", 5, None,
+                                                     ["--peer-timeout", "60"]))
+        probe = self.probe(["--domain", str(domain), "--subscribe", "teleop/slave_state",
+                            "--publish", "teleop/master_state", "--publish",
+                            "teleop/master_status", "--start-in", "950400", "--count", "4000",
+                            "--rate", "1000", "--match-wait", "10", "--seconds", "60"])
+        time.sleep(4.0)
+        self.assertIsNone(slave.p.poll(), slave.stderr())
+        slave.p.terminate()
+        t0 = time.monotonic()
+        self.assertEqual(slave.wait(10), 0, slave.stderr())
+        self.assertLess(time.monotonic() - t0, 2.0)
+        probe.finish()
+        err = slave.stderr()
+        self.assertNotIn("finished after", err)  # it never started a run
+        self.assertRegex(err, r"[1-9][0-9]* implausible peer status\(es\) ignored")
+
+    def test_a_real_pair_starts_and_runs_beside_a_hostile_start_status(self):
+        # The same hostile status beside a genuine master: the pair starts on the master's
+        # announcement and runs its 3 s.
+        domain = free_domain()
+        probe = self.probe(["--domain", str(domain), "--publish", "teleop/master_status",
+                            "--start-in", "950400", "--count", "3000", "--rate", "500",
+                            "--match-wait", "0", "--seconds", "30"])
+        time.sleep(1.0)
+        slave = self.w.start("slave_node", node_args(domain, "realtime", 3))
+        master = self.w.start("master_node", node_args(domain, "realtime", 3))
+        for p in (master, slave):
+            self.assert_node_ok(p, 3000)
+        probe.finish()
+        self.assertRegex(slave.stderr(), r"[1-9][0-9]* implausible peer status\(es\) ignored")
+
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser()

@@ -7,7 +7,7 @@
 //             [--pair NAME (default)]
 //             [--subscribe TOPIC]... [--publish TOPIC]... [--seconds S (5)]
 //             [--count M (200)] [--rate HZ (500)] [--garbage] [--match-wait S (3)]
-//             [--delay S (0)] [--raw | --forge future-stamp|max-seq]
+//             [--delay S (0)] [--raw | --forge future-stamp|max-seq | --start-in S]
 //
 // The type follows the topic name: *master_state MasterState, *slave_state SlaveState,
 // *master_state_batch MasterStateBatch, *slave_state_batch SlaveStateBatch (the lock-step
@@ -351,6 +351,28 @@ std::unique_ptr<Injector> makeInjector(tdds::Participant& p, const std::string& 
       topic + "'");
 }
 
+/// --start-in on a *_status topic: a node's status saying RUNNING with tick 0 announced
+/// `start_in_s` from now (a hostile start lead: a genuine master announces 0.1 s).
+class StatusInjector : public Injector {
+ public:
+  StatusInjector(tdds::Participant& p, const std::string& topic, std::uint32_t session,
+                 double start_in_s)
+      : writer_(p, topic, "status_writer") {
+    sample_.role(topic.find("master") != std::string::npos ? msg::Role::MASTER : msg::Role::SLAVE);
+    sample_.mode(msg::Mode::RUNNING);
+    sample_.session(session);
+    sample_.tick(0);
+    sample_.start_in_ns(static_cast<std::int64_t>(start_in_s * 1e9));
+  }
+  [[nodiscard]] int matched() const override { return writer_.matched(); }
+  bool publish(std::uint64_t /*k*/, bool /*garbage*/) override { return writer_.write(sample_); }
+  void waitForAcks() override { writer_.waitForAcks(std::chrono::milliseconds(1000)); }
+
+ private:
+  tdds::Writer<msg::StatusPubSubType> writer_;
+  msg::Status sample_;
+};
+
 /// --raw on one topic: cycles through the raw samples of the topic's type (dds_probe_raw.hpp).
 class RawInjector : public Injector {
  public:
@@ -468,6 +490,7 @@ int main(int argc, char** argv) {
   double delay = 0.0;
   bool raw_bytes = false;
   std::string forge_name;
+  double start_in_s = -1.0;
   std::string pair = teleop::config::kDefaultPair;
   app.add_option("--dds-profile", profile_file, "Fast DDS participant XML")->required();
   app.add_option("--dds-qos", qos_file, "Fast DDS QoS XML (default: config/fastdds/qos.xml)");
@@ -495,6 +518,10 @@ int main(int argc, char** argv) {
                  "live session) with a far-future stamp ('future-stamp') or seq 2^64-1 "
                  "('max-seq')")
       ->check(CLI::IsMember({"future-stamp", "max-seq"}));
+  app.add_option("--start-in", start_in_s,
+                 "also publish on *_status: a status saying RUNNING with tick 0 SECONDS from now "
+                 "(a hostile start lead; a genuine master announces 0.1 s)")
+      ->check(CLI::Range(0.0, 1e9));
   app.add_option("--match-wait", match_wait, "seconds to wait for a match before publishing")
       ->check(CLI::Range(0.0, 600.0));
   app.add_option("--delay", delay, "seconds to wait before publishing at all")
@@ -543,6 +570,7 @@ int main(int argc, char** argv) {
                    t.c_str());
       return kExitUsage;
     }
+    if (k == Kind::kStatus && start_in_s >= 0.0) continue;  // the hostile start status
     if (!raw_bytes && !canPublish(k)) {
       std::fprintf(stderr,
                    "dds_probe: can only publish on *master_state, *slave_state, "
@@ -594,7 +622,10 @@ int main(int argc, char** argv) {
         injectors.emplace_back(t, std::move(r));
         continue;
       }
-      if (forge == Forge::kFutureStamp || forge == Forge::kMaxSeq) {
+      if (kindOf(t) == Kind::kStatus) {
+        injectors.emplace_back(
+            t, std::make_unique<StatusInjector>(*participant, t, session, start_in_s));
+      } else if (forge == Forge::kFutureStamp || forge == Forge::kMaxSeq) {
         if (kindOf(t) == Kind::kMasterState) {
           injectors.emplace_back(t, std::make_unique<ForgeInjector<msg::MasterStatePubSubType>>(
                                         *participant, t, forge));

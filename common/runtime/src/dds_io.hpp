@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <optional>
 #include <string>
@@ -157,5 +158,21 @@ class StateReader {
   std::optional<dds::Reader<typename W::InWirePubSub>> tick_reader_;
   std::optional<dds::Reader<typename W::InBatchPubSub>> batch_reader_;
 };
+
+/// Real time reads the peer's state best effort (qos.xml state_reader_realtime): after a
+/// partition the first sample through is fresh, where a reliable reader delivers the whole
+/// repaired backlog first, in order (seen taking seconds after a 1 s partition). A QoS file
+/// without that profile falls back to the reliable one, with a warning naming `process`.
+inline std::string realtimeStateReaderProfile(dds::Participant& participant, const char* process) {
+  if (participant.hasReaderProfile(dds::profiles::kStateReaderRealtime)) {
+    return dds::profiles::kStateReaderRealtime;
+  }
+  std::fprintf(stderr,
+               "%s: warning: the QoS profiles have no data_reader 'state_reader_realtime'; "
+               "using 'state_reader' (reliable: after a partition the link returns only once "
+               "the backlog is repaired)\n",
+               process);
+  return dds::profiles::kStateReader;
+}
 
 }  // namespace teleop::runtime

@@ -4,9 +4,6 @@
 // docs/architecture.md says which thread owns what.
 #include "node.hpp"
 
-#include <sys/mman.h>
-#include <sys/prctl.h>
-
 #include <cerrno>
 #include <cinttypes>
 #include <cstdio>
@@ -27,23 +24,6 @@
 
 namespace teleop::runtime {
 namespace {
-
-/// Deactivates the device on every way out of a run.
-class Activation {
- public:
-  explicit Activation(hw::Device& d) : device_(d) {}
-  ~Activation() { release(); }
-  Activation(const Activation&) = delete;
-  Activation& operator=(const Activation&) = delete;
-  void release() {
-    if (active_) device_.deactivate();
-    active_ = false;
-  }
-
- private:
-  hw::Device& device_;
-  bool active_ = true;
-};
 
 std::string deviceName(const config::SystemConfig& cfg, hw::Side side) {
   const config::DeviceConfig& d = side == hw::Side::kMaster ? cfg.master_device : cfg.slave_device;
@@ -89,7 +69,7 @@ class Node {
         return kExitBadInput;
       }
     }
-    Activation activation(guard_);
+    hw::Activation activation(guard_);
     std::unique_ptr<telemetry::CsvWriter> csv;
     if (!opt_.csv_path.empty()) {
       // Before anything runs: an unwritable --csv is bad input, not a run without its record.
@@ -114,7 +94,8 @@ class Node {
                                      dds::profiles::kTelemetryBatchWriter, channel_.stuck);
     StatusPublisher status(participant, W::kOut.status, W::kRole, session_, published_);
     StateReader<W> state_reader(
-        participant, lockstep_, lockstep_ ? std::string() : stateReaderProfile(participant),
+        participant, lockstep_,
+        lockstep_ ? std::string() : realtimeStateReaderProfile(participant, W::kProcess),
         [this](const typename W::InWire& s, bool last) { inbox_.onSample(s, last); },
         [this] { inbox_.rejected.fetch_add(1, std::memory_order_relaxed); });
     StartHandshake<W> handshake(participant, opt_, session_);
@@ -145,7 +126,7 @@ class Node {
     const std::int64_t wall_start = monotonicNs();
     bool completed = false;
     if (realtime_driver_) {
-      prepareRealtime(io.nativeHandle());
+      prepareRealtime(W::kProcess, opt_.rt_priority, io.nativeHandle());
       const std::int64_t start = handshake.startNs();
       completed = realtime_driver_->run(start > 0 ? start : monotonicNs(), ticks, step);
     } else {
@@ -164,7 +145,7 @@ class Node {
     }
     const bool csv_ok = io.finish();
     // The run's result is known: say it before the middleware's shutdown, which can hang.
-    const std::string error = completed ? std::string() : failure();
+    const std::string error = completed ? silentPeer() : failure();
     RunFacts f = facts(completed, wall_ns);
     f.malformed = state_reader.malformed() + handshake.malformed();
     f.ignored_status = handshake.ignored();
@@ -209,50 +190,20 @@ class Node {
     return realtime_driver_ ? realtime_driver_->health() : lockstep_driver_->health();
   }
 
-  /// Real time reads the peer's state best effort (qos.xml state_reader_realtime): after a
-  /// partition the first sample through is fresh, where a reliable reader delivers the whole
-  /// repaired backlog first, in order (seen taking seconds after a 1 s partition). A QoS file
-  /// without that profile falls back to the reliable one, with a warning.
-  std::string stateReaderProfile(dds::Participant& participant) const {
-    if (participant.hasReaderProfile(dds::profiles::kStateReaderRealtime)) {
-      return dds::profiles::kStateReaderRealtime;
-    }
-    std::fprintf(stderr,
-                 "%s: warning: the QoS profiles have no data_reader 'state_reader_realtime'; "
-                 "using 'state_reader' (reliable: after a partition the link returns only once "
-                 "the backlog is repaired)\n",
-                 W::kProcess);
-    return dds::profiles::kStateReader;
-  }
-
-  /// Timer slack, and with --rt-priority SCHED_FIFO, mlockall and the I/O thread pinned beside
-  /// the loop (a cross-CPU wake-up per tick costs several times a same-CPU one: BENCHMARKS.md
-  /// section 3).
-  void prepareRealtime(pthread_t io_thread) const {
-    prctl(PR_SET_TIMERSLACK, 1UL);  // wake up within 1 ns of the deadline, not 50 us
-    if (opt_.rt_priority <= 0) return;
-    sched_param sp{};
-    sp.sched_priority = opt_.rt_priority;
-    if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
-      std::fprintf(stderr,
-                   "%s: warning: SCHED_FIFO %d not permitted (%s); running with the default "
-                   "scheduler\n",
-                   W::kProcess, opt_.rt_priority, std::strerror(errno));
-    } else if (pinBesideCaller(io_thread) < 0) {
-      std::fprintf(stderr, "%s: warning: could not pin the I/O thread beside the loop (%s)\n",
-                   W::kProcess, std::strerror(errno));
-    }
-    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
-      std::fprintf(stderr, "%s: warning: mlockall not permitted (%s)\n", W::kProcess,
-                   std::strerror(errno));
-    }
-  }
-
   /// Lock-step's writers are KEEP_ALL: a reader that is alive but does not acknowledge (a
   /// recorder whose disk hangs, a tool that stopped taking samples) makes them refuse writes.
   static std::string stuckReaderText() {
     return std::string("a reader of ") + W::kOut.state_batch + " or " + W::kOut.telemetry_batch +
            " does not acknowledge (a stuck recorder or tool?)";
+  }
+
+  /// A real-time run that completed without a single sample from the peer (long enough for
+  /// one to arrive: the delay and a watchdog period) had no peer: a failure, not "finished".
+  std::string silentPeer() const {
+    if (lockstep_ || health().received() > 0) return {};
+    const double needed_s = W::inDelayS(cfg_) + cfg_.safety_watchdog_s;
+    if (static_cast<double>(tick_.ticksDone()) * cfg_.control_period_s <= needed_s) return {};
+    return std::string("no sample from ") + W::kPeer + " was received during the run";
   }
 
   /// Why a run that did not complete ended (empty: a stop signal).

@@ -76,4 +76,22 @@ class GuardedDevice final : public Device {
   char message_[320] = {};
 };
 
+/// Deactivates an activated device on every way out of a run (an early return, an exception).
+class Activation {
+ public:
+  explicit Activation(Device& d) : device_(d) {}
+  ~Activation() { release(); }
+  Activation(const Activation&) = delete;
+  Activation& operator=(const Activation&) = delete;
+  /// Deactivates now (once).
+  void release() {
+    if (active_) device_.deactivate();
+    active_ = false;
+  }
+
+ private:
+  Device& device_;
+  bool active_ = true;
+};
+
 }  // namespace teleop::hw

@@ -3,8 +3,13 @@
 
 #include <pthread.h>
 #include <sched.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
 
+#include <cerrno>
 #include <cstddef>
+#include <cstdio>
+#include <cstring>
 
 namespace teleop::runtime {
 
@@ -29,6 +34,30 @@ inline int pinBesideCaller(pthread_t helper) {
     return -1;
   }
   return cpu;
+}
+
+/// A real-time node's set-up: timer slack of 1 ns, and with `rt_priority` > 0 SCHED_FIFO at
+/// that priority, the I/O thread pinned beside the loop and mlockall. What is not permitted is a
+/// warning on stderr naming `process`, not a failure: the node then runs on the default
+/// scheduler.
+inline void prepareRealtime(const char* process, int rt_priority, pthread_t io_thread) {
+  prctl(PR_SET_TIMERSLACK, 1UL);  // wake up within 1 ns of the deadline, not 50 us
+  if (rt_priority <= 0) return;
+  sched_param sp{};
+  sp.sched_priority = rt_priority;
+  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+    std::fprintf(stderr,
+                 "%s: warning: SCHED_FIFO %d not permitted (%s); running with the default "
+                 "scheduler\n",
+                 process, rt_priority, std::strerror(errno));
+  } else if (pinBesideCaller(io_thread) < 0) {
+    std::fprintf(stderr, "%s: warning: could not pin the I/O thread beside the loop (%s)\n",
+                 process, std::strerror(errno));
+  }
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    std::fprintf(stderr, "%s: warning: mlockall not permitted (%s)\n", process,
+                 std::strerror(errno));
+  }
 }
 
 }  // namespace teleop::runtime
