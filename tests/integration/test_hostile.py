@@ -208,8 +208,7 @@ class Hostile(unittest.TestCase):
         # lead beyond 2 s), the slave keeps waiting for a real master, and SIGTERM ends it at
         # once with exit 0.
         domain = free_domain()
-        slave = self.w.start("slave_node", node_args(domain, "realtime", 5, None,
-                                                     ["--peer-timeout", "60"]))
+        slave = self.w.start("slave_node", node_args(domain, "realtime", 5, peer_timeout=60))
         probe = self.probe(["--domain", str(domain), "--subscribe", "teleop/slave_state",
                             "--publish", "teleop/master_state", "--publish",
                             "teleop/master_status", "--start-in", "950400", "--count", "4000",
@@ -222,7 +221,7 @@ class Hostile(unittest.TestCase):
         self.assertLess(time.monotonic() - t0, 2.0)
         probe.finish()
         err = slave.stderr()
-        self.assertNotIn("finished after", err)  # it never started a run
+        self.assertNotIn(" ticks (", err)  # it never entered a run (no summary)
         self.assertRegex(err, r"[1-9][0-9]* implausible peer status\(es\) ignored")
 
     def test_a_real_pair_starts_and_runs_beside_a_hostile_start_status(self):
