@@ -221,7 +221,8 @@ class Hostile(unittest.TestCase):
         self.assertLess(time.monotonic() - t0, 2.0)
         probe.finish()
         err = slave.stderr()
-        self.assertNotIn(" ticks (", err)  # it never entered a run (no summary)
+        self.assertIn("stopped by signal after 0 ticks", err)  # no tick ever ran
+        self.assertIn("mode at exit: waiting for peer", err)
         self.assertRegex(err, r"[1-9][0-9]* implausible peer status\(es\) ignored")
 
     def test_a_real_pair_starts_and_runs_beside_a_hostile_start_status(self):
