@@ -75,6 +75,10 @@ def main():
             ("driver built for another ABI", slave, ["--config", PAPER] + dev("libteleop_test_plugin_wrong_abi.so"), "ABI version 999"),
             ("driver without the entry point", slave, ["--config", PAPER] + dev("libteleop_test_plugin_no_entry.so"), "entry point"),
             ("driver create fails", slave, ["--config", PAPER] + dev("libteleop_test_plugin.so", "fail_create: true"), "failed to create"),
+            ("unwritable --csv", master, ["--config", PAPER, "--csv", os.path.join(tmp, "no", "dir", "m.csv")], "m.csv"),
+            ("bad --pair", master, ["--config", PAPER, "--pair", "a.b"], "--pair"),
+            ("command limit 0 (unlimited is refused)", master, ["--config", PAPER, "--set", "master.command_limit_N=0"], "command_limit_N"),
+            ("driver built with another layout", slave, ["--config", PAPER] + dev("libteleop_test_plugin_forged_eigen.so"), "layout"),
             ("driver configure fails", slave, ["--config", PAPER] + dev("libteleop_test_plugin.so", "fail_configure: true"), "device configure failed"),
         ]
         for what, exe, args, word in cases:

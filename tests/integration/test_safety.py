@@ -380,6 +380,29 @@ class DeviceErrors(unittest.TestCase):
         self.assertIn("aborted after 1000 ticks", s_err)
 
 
+class SilentPeer(unittest.TestCase):
+    """A real-time run whose peer's samples never arrive (the master's link loses all but one
+    in 1e9 of them) is a failure, not "finished": exit 1, one line naming it. The slave,
+    whose link works, finishes."""
+
+    def setUp(self):
+        self.w = Workdir()
+
+    def tearDown(self):
+        self.w.cleanup()
+
+    def test_a_run_that_never_heard_its_peer_fails(self):
+        domain = free_domain()
+        slave = self.w.start("slave_node", node_args(domain, "realtime", 2))
+        master = self.w.start("master_node", node_args(
+            domain, "realtime", 2, extra=["--set", "link.loss_probability=0.999999999"]))
+        self.assertEqual(master.wait(60), 1, master.stderr())
+        self.assertEqual(slave.wait(60), 0, slave.stderr())
+        last = master.stderr().strip().splitlines()[-1]
+        self.assertEqual(last, "master_node: no sample from slave_node was received during the "
+                               "run")
+
+
 class CommandLimits(unittest.TestCase):
     """master.command_limit_N / slave.command_limit_N clip in the side, before the device write,
     so the lock-step pair still equals teleop_sim with the same limits; clipped commands are

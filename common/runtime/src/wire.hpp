@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
 
 #include "teleop.h"
 #include "teleop/config/config.hpp"
@@ -14,62 +15,44 @@
 
 namespace teleop::runtime {
 
-/// What only one side has: its types and its telemetry fields.
-template <hw::Side S>
-struct SideTypes;
-
-template <>
-struct SideTypes<hw::Side::kMaster> {
-  using Policy = control::MasterPolicy;
-  using State = msg::MasterState;
-  using StatePubSub = msg::MasterStatePubSubType;
-  using BatchPubSub = msg::MasterStateBatchPubSubType;
-  static constexpr msg::Role kRole = msg::Role::MASTER;
-  static constexpr telemetry::CsvColumns kColumns = telemetry::CsvColumns::kMaster;
-
-  static void fillTelemetry(const Policy::Side::Telemetry& t, msg::Telemetry& m) {
-    dds::put(t.position_hat_m, m.position_hat_m());
-    dds::put(t.velocity_hat_m_per_s, m.velocity_hat_m_per_s());
-    dds::put(t.human_force_hat_N, m.force_hat_N());
-    dds::put(t.env_force_hat_delayed_N, m.peer_force_N());
-    dds::put(t.command_N, m.command_N());
-    m.sliding_variable().fill(0.0);
-  }
-};
-
-template <>
-struct SideTypes<hw::Side::kSlave> {
-  using Policy = control::SlavePolicy;
-  using State = msg::SlaveState;
-  using StatePubSub = msg::SlaveStatePubSubType;
-  using BatchPubSub = msg::SlaveStateBatchPubSubType;
-  static constexpr msg::Role kRole = msg::Role::SLAVE;
-  static constexpr telemetry::CsvColumns kColumns = telemetry::CsvColumns::kSlave;
-
-  static void fillTelemetry(const Policy::Side::Telemetry& t, msg::Telemetry& m) {
-    dds::put(t.position_hat_m, m.position_hat_m());
-    dds::put(t.velocity_hat_m_per_s, m.velocity_hat_m_per_s());
-    dds::put(t.env_force_hat_N, m.force_hat_N());
-    m.peer_force_N().fill(0.0);
-    dds::put(t.master_position_hat_delayed_m, m.reference_position_m());
-    dds::put(t.command_N, m.command_N());
-    dds::put(t.sliding_variable, m.sliding_variable());
-  }
-};
+/// Each side's telemetry fields (what differs between the two telemetry samples).
+inline void fillTelemetry(const core::MasterSide::Telemetry& t, msg::Telemetry& m) {
+  dds::put(t.position_hat_m, m.position_hat_m());
+  dds::put(t.velocity_hat_m_per_s, m.velocity_hat_m_per_s());
+  dds::put(t.human_force_hat_N, m.force_hat_N());
+  dds::put(t.env_force_hat_delayed_N, m.peer_force_N());
+  dds::put(t.command_N, m.command_N());
+  m.sliding_variable().fill(0.0);
+}
+inline void fillTelemetry(const core::SlaveSide::Telemetry& t, msg::Telemetry& m) {
+  dds::put(t.position_hat_m, m.position_hat_m());
+  dds::put(t.velocity_hat_m_per_s, m.velocity_hat_m_per_s());
+  dds::put(t.env_force_hat_N, m.force_hat_N());
+  m.peer_force_N().fill(0.0);
+  dds::put(t.master_position_hat_delayed_m, m.reference_position_m());
+  dds::put(t.command_N, m.command_N());
+  dds::put(t.sliding_variable, m.sliding_variable());
+}
 
 /// A node's side on the wire: what it sends is its own state, what it receives its peer's.
 template <hw::Side S>
-struct Wire : SideTypes<S> {
-  using Own = SideTypes<S>;
-  using Peer = SideTypes<hw::peerOf(S)>;
-  using OutWire = typename Own::State;
-  using OutWirePubSub = typename Own::StatePubSub;
-  using OutBatchPubSub = typename Own::BatchPubSub;
-  using InWire = typename Peer::State;
-  using InWirePubSub = typename Peer::StatePubSub;
-  using InBatchPubSub = typename Peer::BatchPubSub;
+struct Wire {
   static constexpr hw::Side kSide = S;
   static constexpr bool kMaster = S == hw::Side::kMaster;
+  /// `M` for the master, `Sl` for the slave.
+  template <class M, class Sl>
+  using Pick = std::conditional_t<kMaster, M, Sl>;
+
+  using Policy = Pick<control::MasterPolicy, control::SlavePolicy>;
+  using OutWire = Pick<msg::MasterState, msg::SlaveState>;
+  using OutWirePubSub = Pick<msg::MasterStatePubSubType, msg::SlaveStatePubSubType>;
+  using OutBatchPubSub = Pick<msg::MasterStateBatchPubSubType, msg::SlaveStateBatchPubSubType>;
+  using InWire = Pick<msg::SlaveState, msg::MasterState>;
+  using InWirePubSub = Pick<msg::SlaveStatePubSubType, msg::MasterStatePubSubType>;
+  using InBatchPubSub = Pick<msg::SlaveStateBatchPubSubType, msg::MasterStateBatchPubSubType>;
+  static constexpr msg::Role kRole = kMaster ? msg::Role::MASTER : msg::Role::SLAVE;
+  static constexpr telemetry::CsvColumns kColumns =
+      kMaster ? telemetry::CsvColumns::kMaster : telemetry::CsvColumns::kSlave;
   static constexpr const char* kName = hw::toString(S);
   static constexpr const char* kProcess = kMaster ? "master_node" : "slave_node";
   static constexpr const char* kPeer = kMaster ? "slave_node" : "master_node";
@@ -78,6 +61,9 @@ struct Wire : SideTypes<S> {
   static constexpr dds::topics::SideTopics kIn =
       kMaster ? dds::topics::kSlave : dds::topics::kMaster;
 
+  static void fillTelemetry(const typename Policy::Side::Telemetry& t, msg::Telemetry& m) {
+    runtime::fillTelemetry(t, m);
+  }
   /// The delay of what this side receives.
   static std::uint32_t inDelayTicks(const config::SystemConfig& c) {
     return kMaster ? c.delaySlaveToMasterTicks() : c.delayMasterToSlaveTicks();
