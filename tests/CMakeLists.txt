@@ -168,7 +168,7 @@ if(TELEOP_BUILD_DDS)
   # (tests/tools/dds_probe) can neither read nor inject. Skipped (77) only without openssl.
   add_executable(dds_probe tools/dds_probe.cpp)
   # teleop::config: its header-only pair-name rule (--pair).
-  target_link_libraries(dds_probe PRIVATE teleop::dds teleop::idl teleop::config CLI11::CLI11
+  target_link_libraries(dds_probe PRIVATE teleop::dds teleop::idl teleop::config teleop::app CLI11::CLI11
     teleop_warnings)
   target_compile_definitions(dds_probe PRIVATE
     TELEOP_DDS_CONFIG_DIR="${TELEOP_BUILD_DATA_DIR}/config/fastdds")

@@ -75,6 +75,7 @@ def main():
             ("driver built for another ABI", slave, ["--config", PAPER] + dev("libteleop_test_plugin_wrong_abi.so"), "ABI version 999"),
             ("driver without the entry point", slave, ["--config", PAPER] + dev("libteleop_test_plugin_no_entry.so"), "entry point"),
             ("driver create fails", slave, ["--config", PAPER] + dev("libteleop_test_plugin.so", "fail_create: true"), "failed to create"),
+            ("teleop_sim --duration shorter than a period", sim, ["--config", PAPER, "--duration", "1e-7", "--csv", os.path.join(tmp, "s.csv")], "timing.duration_s: must be between one control period"),
             ("unwritable --csv", master, ["--config", PAPER, "--csv", os.path.join(tmp, "no", "dir", "m.csv")], "m.csv"),
             ("bad --pair", master, ["--config", PAPER, "--pair", "a.b"], "--pair"),
             ("command limit 0 (unlimited is refused)", master, ["--config", PAPER, "--set", "master.command_limit_N=0"], "command_limit_N"),

@@ -66,10 +66,12 @@
 
 #include "dds_probe_raw.hpp"
 #include "teleop.h"
+#include "teleop/app/exit_codes.hpp"
 #include "teleop/config/pair_name.hpp"
 #include "teleop/dds/convert.hpp"
 #include "teleop/dds/entities.hpp"
 #include "teleop/dds/shutdown_watchdog.hpp"
+#include "teleop/dds/topics.hpp"
 #include "teleopPubSubTypes.h"
 
 namespace {
@@ -77,9 +79,10 @@ namespace {
 namespace tdds = teleop::dds;
 namespace msg = teleop::msg;
 namespace raw = dds_probe::raw;
+namespace profiles = teleop::dds::profiles;
 
-constexpr int kExitOk = 0;
-constexpr int kExitUsage = 2;
+constexpr int kExitOk = teleop::app::kExitOk;
+constexpr int kExitUsage = teleop::app::kExitBadInput;
 constexpr int kExitNoParticipant = 3;
 
 std::atomic<bool> g_stop{false};
@@ -197,20 +200,23 @@ class TypedListener : public Listener {
 std::unique_ptr<Listener> makeListener(tdds::Participant& p, const std::string& topic) {
   switch (kindOf(topic)) {
     case Kind::kMasterState:
-      return std::make_unique<TypedListener<msg::MasterStatePubSubType>>(p, topic, "state_reader");
+      return std::make_unique<TypedListener<msg::MasterStatePubSubType>>(p, topic,
+                                                                         profiles::kStateReader);
     case Kind::kSlaveState:
-      return std::make_unique<TypedListener<msg::SlaveStatePubSubType>>(p, topic, "state_reader");
+      return std::make_unique<TypedListener<msg::SlaveStatePubSubType>>(p, topic,
+                                                                        profiles::kStateReader);
     case Kind::kMasterStateBatch:
-      return std::make_unique<TypedListener<msg::MasterStateBatchPubSubType>>(p, topic,
-                                                                              "state_batch_reader");
+      return std::make_unique<TypedListener<msg::MasterStateBatchPubSubType>>(
+          p, topic, profiles::kStateBatchReader);
     case Kind::kSlaveStateBatch:
-      return std::make_unique<TypedListener<msg::SlaveStateBatchPubSubType>>(p, topic,
-                                                                             "state_batch_reader");
+      return std::make_unique<TypedListener<msg::SlaveStateBatchPubSubType>>(
+          p, topic, profiles::kStateBatchReader);
     case Kind::kTelemetry:
       return std::make_unique<TypedListener<msg::TelemetryPubSubType>>(p, topic,
-                                                                       "telemetry_reader");
+                                                                       profiles::kTelemetryReader);
     case Kind::kStatus:
-      return std::make_unique<TypedListener<msg::StatusPubSubType>>(p, topic, "status_reader");
+      return std::make_unique<TypedListener<msg::StatusPubSubType>>(p, topic,
+                                                                    profiles::kStatusReader);
     case Kind::kUnknown:
       break;
   }
@@ -310,7 +316,7 @@ class TypedInjector : public Injector {
   using Sample = typename PubSub::type;
 
   TypedInjector(tdds::Participant& p, const std::string& topic, std::uint32_t session)
-      : writer_(p, topic, kIsBatch<Sample> ? "state_batch_writer" : "state_writer") {
+      : writer_(p, topic, kIsBatch<Sample> ? profiles::kStateBatchWriter : profiles::kStateWriter) {
     tickOf(sample_).session(session);
   }
   [[nodiscard]] int matched() const override { return writer_.matched(); }
@@ -357,7 +363,7 @@ class StatusInjector : public Injector {
  public:
   StatusInjector(tdds::Participant& p, const std::string& topic, std::uint32_t session,
                  double start_in_s)
-      : writer_(p, topic, "status_writer") {
+      : writer_(p, topic, profiles::kStatusWriter) {
     sample_.role(topic.find("master") != std::string::npos ? msg::Role::MASTER : msg::Role::SLAVE);
     sample_.mode(msg::Mode::RUNNING);
     sample_.session(session);
@@ -392,19 +398,19 @@ std::unique_ptr<RawInjector> makeRawInjector(tdds::Participant& p, const std::st
   };
   switch (kindOf(topic)) {
     case Kind::kMasterState:
-      return make(raw::makeRawWriter<msg::MasterStatePubSubType>(p, topic, "state_writer"));
+      return make(raw::makeRawWriter<msg::MasterStatePubSubType>(p, topic, profiles::kStateWriter));
     case Kind::kSlaveState:
-      return make(raw::makeRawWriter<msg::SlaveStatePubSubType>(p, topic, "state_writer"));
+      return make(raw::makeRawWriter<msg::SlaveStatePubSubType>(p, topic, profiles::kStateWriter));
     case Kind::kMasterStateBatch:
-      return make(
-          raw::makeRawWriter<msg::MasterStateBatchPubSubType>(p, topic, "state_batch_writer"));
+      return make(raw::makeRawWriter<msg::MasterStateBatchPubSubType>(p, topic,
+                                                                      profiles::kStateBatchWriter));
     case Kind::kSlaveStateBatch:
-      return make(
-          raw::makeRawWriter<msg::SlaveStateBatchPubSubType>(p, topic, "state_batch_writer"));
+      return make(raw::makeRawWriter<msg::SlaveStateBatchPubSubType>(p, topic,
+                                                                     profiles::kStateBatchWriter));
     case Kind::kTelemetry:
       return make(raw::makeRawWriter<msg::TelemetryPubSubType>(p, topic, "telemetry_writer"));
     case Kind::kStatus:
-      return make(raw::makeRawWriter<msg::StatusPubSubType>(p, topic, "status_writer"));
+      return make(raw::makeRawWriter<msg::StatusPubSubType>(p, topic, profiles::kStatusWriter));
     case Kind::kUnknown:
       break;
   }
@@ -423,13 +429,14 @@ class ForgeInjector : public Injector {
   using Sample = typename PubSub::type;
   ForgeInjector(tdds::Participant& p, const std::string& topic, Forge forge)
       : forge_(forge),
-        writer_(p, topic, "state_writer"),
-        reader_(p, topic, "state_reader", [this](const Sample& s, const tdds::fdds::SampleInfo&) {
-          const std::lock_guard<std::mutex> lock(mutex_);
-          latest_ = s;
-          session_ = s.session();
-          seen_ = true;
-        }) {}
+        writer_(p, topic, profiles::kStateWriter),
+        reader_(p, topic, profiles::kStateReader,
+                [this](const Sample& s, const tdds::fdds::SampleInfo&) {
+                  const std::lock_guard<std::mutex> lock(mutex_);
+                  latest_ = s;
+                  session_ = s.session();
+                  seen_ = true;
+                }) {}
   [[nodiscard]] int matched() const override { return writer_.matched(); }
   /// Whether a genuine sample was seen (its session is known).
   [[nodiscard]] bool ready() const override {

@@ -333,7 +333,8 @@ TEST(TestPlugin, InjectedWriteFailureForGoodOrAsADeactivationRequest) {
   }
   EXPECT_EQ(failed, "..dddd");
   const std::string bad = loadError(plugin("teleop_test_plugin"), {{"fail_with", "maybe"}});
-  EXPECT_NE(bad.find("fail_with must be error or deactivate"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("fail_with must be error, deactivate, nan or throw"), std::string::npos)
+      << bad;
   const std::string neg = loadError(plugin("teleop_test_plugin"), {{"mass_kg", "-5"}});
   EXPECT_NE(neg.find("param mass_kg must be a number"), std::string::npos) << neg;
 }
