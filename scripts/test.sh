@@ -23,7 +23,10 @@ if [[ ${1:-} == --sanitize ]]; then
     -DCMAKE_EXE_LINKER_FLAGS="$san" \
     -DCMAKE_SHARED_LINKER_FLAGS="$san" -DCMAKE_MODULE_LINKER_FLAGS="$san"
   cmake --build "$build" --parallel "$(nproc)"
-  export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1}
+  # new_delete_type_mismatch=0: Debian's Fast DDS 2.9.1 itself deletes an RTPSReader member
+  # through the wrong type (in ~RTPSReader, reported at every reader's deletion); that is the
+  # middleware's, not ours, and would end every DDS test at its first reader's deletion.
+  export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:new_delete_type_mismatch=0}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
   ctest --test-dir "$build" --output-on-failure --timeout 900 -LE fuzz -E '^install\.' "$@"
   exit

@@ -71,8 +71,12 @@ Child loadInChild(const std::string& path, const Overrides& overrides = {}) {
   if (pid < 0) throw std::runtime_error("fork failed");
   if (pid == 0) {
     ::close(fds[0]);
+#if !defined(__SANITIZE_ADDRESS__)
+    // (Not under AddressSanitizer: it reserves terabytes of address space for its shadow, so
+    // no address-space limit leaves it room; the time limit and the asserts still hold.)
     const rlimit as{std::uint64_t{1} << 30, std::uint64_t{1} << 30};
     ::setrlimit(RLIMIT_AS, &as);
+#endif
     ::alarm(10);
     std::string report;
     int code = 4;
