@@ -8,6 +8,14 @@ option(TELEOP_BUILD_DDS "Build the DDS layers, the nodes and the recorder (needs
 # target of that build is instrumented for coverage, ASan and UBSan, so configure it with
 # CMAKE_CXX_COMPILER=clang++ and build only the fuzz_* targets.
 option(TELEOP_BUILD_FUZZERS "Build the libFuzzer targets (needs clang; instruments everything)" OFF)
+# tests/interop/cyclone: programs generated from idl/teleop.idl by Eclipse Cyclone DDS's own idlc
+# that read and write our topics (docs/interop.md); on by default where Cyclone DDS is installed
+# (Debian's cyclonedds-dev, cyclonedds-tools), and the test is skipped where it is not.
+if(TELEOP_BUILD_TESTS AND TELEOP_BUILD_DDS)
+  find_package(CycloneDDS QUIET)
+endif()
+option(TELEOP_BUILD_CYCLONE_INTEROP "Build the Cyclone DDS interoperability test programs"
+  ${CycloneDDS_FOUND})
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

@@ -230,3 +230,20 @@ if(TELEOP_BUILD_DDS)
   set_tests_properties(fuzz.all PROPERTIES LABELS fuzz TIMEOUT 900 SKIP_RETURN_CODE 77
     RUN_SERIAL TRUE)
 endif()
+
+if(TELEOP_BUILD_DDS)
+  # Another vendor's DDS on our topics (docs/interop.md): programs built by Eclipse Cyclone DDS's
+  # idlc from idl/teleop.idl read a real-time pair's state and telemetry (equal to the node CSVs)
+  # and play the master, handshake included, to a real slave_node. Cyclone on loopback only
+  # (interop/cyclone/loopback.xml). Skipped (77) only where Cyclone DDS is not built.
+  set(_teleop_cyclone_args)
+  if(TELEOP_BUILD_CYCLONE_INTEROP)
+    add_subdirectory(interop/cyclone)
+    set(_teleop_cyclone_args --cyclone-reader $<TARGET_FILE:cyclone_reader>
+                             --cyclone-master $<TARGET_FILE:cyclone_master>)
+  endif()
+  add_test(NAME interop.cyclone
+    COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/interop/test_cyclone.py
+            --bin-dir ${PROJECT_BINARY_DIR} ${_teleop_cyclone_args})
+  set_tests_properties(interop.cyclone PROPERTIES TIMEOUT 90 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+endif()

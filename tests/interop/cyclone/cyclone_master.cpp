@@ -1,0 +1,282 @@
+// cyclone_master: a Cyclone DDS program that plays the master to a real slave_node: the start
+// handshake as master_node plays it (common/runtime/src/handshake.hpp), then MasterState at
+// 1 kHz with a sine reference, reading the slave's SlaveState and writing it to CSV.
+//
+// Usage: cyclone_master --domain N [--pair NAME] [--duration S] --out FILE
+//                       [--amplitude M] [--frequency HZ] [--peer-timeout S]
+//
+// The handshake, as the slave expects it:
+//  1. Status WAITING_FOR_PEER (tick 0). The slave learns from its sender which participant is
+//     its peer, and waits until its own state reader and writer have matched that participant.
+//  2. The slave says READY. We wait for it and for our own MasterState writer and SlaveState
+//     reader to have matched (else tick 0 goes out before anyone reads it).
+//  3. Status RUNNING with start_in_ns = "our tick 0 is this far ahead", repeated every 10 ms
+//     over a 100 ms lead; the slave starts at receipt + start_in_ns on its own clock.
+//  4. While running: status RUNNING with the ticks done at 10 Hz; at the end STOPPED, finished.
+// Joining a slave already in its loop (its status has tick > 0) would skip 3: it is not used
+// here, because the slave then starts "joined late" (held in place and ramped in), which is
+// not the start this test is about.
+//
+// What is sent is what a master that tracks A sin(2 pi f t) exactly would send: position and
+// velocity, and the operator force its target impedance (mbar, bbar, kbar of
+// config/paper.yaml) implies, F_h = mbar x'' + bbar x' + kbar x + F^_e^d, with the observer's
+// injection z2 = F_h / m (F^_h = m z2, eq. 36) so that the slave's law (eq. 21) sees a
+// self-consistent master.
+#include <cmath>
+
+#include "cyclone_common.hpp"
+
+namespace {
+
+constexpr const char* kProg = "cyclone_master";
+constexpr std::int64_t kPeriodNs = 1000000;          // 1 kHz, config/paper.yaml's period
+constexpr std::int64_t kStartLeadNs = 100000000;     // as master_node: 100 ms
+constexpr std::int64_t kStatusPeriodNs = 100000000;  // status at 10 Hz while running
+constexpr double kPi = 3.14159265358979323846;
+
+// config/paper.yaml's master: plant mass and target impedance.
+constexpr double kMassKg = 5.0;
+constexpr double kTargetMassKg = 5.0;
+constexpr double kTargetDampingNsPerM = 50.0;
+constexpr double kTargetStiffnessNPerM = 125.0;
+
+struct Options {
+  interop::CommonOptions common;
+  double amplitude_m = 0.05;  // stays clear of paper.yaml's wall at 0.1 m
+  double frequency_hz = 0.5;
+  double peer_timeout_s = 20.0;
+};
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    if (interop::parseCommon(kProg, argc, argv, i, o.common)) continue;
+    const std::string a = argv[i];
+    if (a != "--amplitude" && a != "--frequency" && a != "--peer-timeout") {
+      interop::usageError(kProg, "unknown option '" + a.substr(0, 40) +
+                                     "' (expected --domain, --pair, --duration, --out, "
+                                     "--amplitude, --frequency, --peer-timeout)");
+    }
+    if (i + 1 >= argc) interop::usageError(kProg, a + ": needs a value");
+    const char* v = argv[++i];
+    if (a == "--amplitude") o.amplitude_m = interop::parseNumber(kProg, "--amplitude", v, 0, 1);
+    if (a == "--frequency") o.frequency_hz = interop::parseNumber(kProg, "--frequency", v, 0, 50);
+    if (a == "--peer-timeout") {
+      o.peer_timeout_s = interop::parseNumber(kProg, "--peer-timeout", v, 0.1, 600);
+    }
+  }
+  if (o.common.out.empty()) interop::usageError(kProg, "--out FILE is required");
+  return o;
+}
+
+void sleepUntil(std::int64_t t_ns) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(t_ns / 1000000000LL);
+  ts.tv_nsec = static_cast<long>(t_ns % 1000000000LL);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR &&
+         !interop::g_stop.load()) {
+  }
+}
+
+class Master {
+ public:
+  explicit Master(const Options& o)
+      : o_(o), ep_(kProg, o.common), session_(static_cast<std::uint32_t>(interop::monotonicNs())) {
+    namespace tp = teleop::dds::topics;
+    interop::Qos wq;
+    interop::stateWriterQos(wq.get());
+    state_writer_ = create(dds_create_writer(
+        ep_.publisher, ep_.topic(kProg, &teleop_msg_MasterState_desc, tp::kMasterState), wq.get(),
+        nullptr));
+    interop::Qos rq;
+    interop::deepReaderQos(rq.get());
+    state_reader_ = create(dds_create_reader(
+        ep_.subscriber, ep_.topic(kProg, &teleop_msg_SlaveState_desc, tp::kSlaveState), rq.get(),
+        nullptr));
+    interop::Qos sw;
+    interop::statusWriterQos(sw.get());
+    status_writer_ = create(dds_create_writer(
+        ep_.publisher, ep_.topic(kProg, &teleop_msg_Status_desc, tp::kMasterStatus), sw.get(),
+        nullptr));
+    interop::Qos sr;
+    interop::statusReaderQos(sr.get());
+    status_reader_ = create(dds_create_reader(
+        ep_.subscriber, ep_.topic(kProg, &teleop_msg_Status_desc, tp::kSlaveStatus), sr.get(),
+        nullptr));
+    if (session_ == 0) session_ = 1;
+    csv_ = std::fopen(o.common.out.c_str(), "w");
+    if (csv_ == nullptr) {
+      interop::usageError(
+          kProg, "cannot open '" + o.common.out + "' for writing: " + std::strerror(errno));
+    }
+    std::fputs("seq,stamp_ns,session,axes,env_force_hat_N,position_hat_m,velocity_hat_m_per_s\n",
+               csv_);
+  }
+  ~Master() { std::fclose(csv_); }
+  Master(const Master&) = delete;
+  Master& operator=(const Master&) = delete;
+
+  int run() {
+    publishStatus(teleop_msg_WAITING_FOR_PEER, 0, 0, false);
+    if (!waitForReadySlave()) {
+      if (interop::g_stop.load()) return 0;
+      std::fprintf(stderr,
+                   "%s: no slave_node said READY on DDS domain %u, partition %s within %g s\n",
+                   kProg, o_.common.domain, ep_.partition.c_str(), o_.peer_timeout_s);
+      return 1;
+    }
+    const std::int64_t start_ns = interop::monotonicNs() + kStartLeadNs;
+    while (interop::monotonicNs() < start_ns - kStartLeadNs / 10) {
+      publishStatus(teleop_msg_RUNNING, 0, start_ns - interop::monotonicNs(), false);
+      sleepUntil(interop::monotonicNs() + kStartLeadNs / 10);
+    }
+    const auto ticks = static_cast<std::uint64_t>(o_.common.duration_s * 1e9 / kPeriodNs);
+    std::uint64_t k = 0;
+    std::int64_t next_status = start_ns;
+    for (; k < ticks && !interop::g_stop.load() && !slave_finished_; ++k) {
+      sleepUntil(start_ns + static_cast<std::int64_t>(k) * kPeriodNs);
+      takeSlaveStates();
+      publishState(k);
+      if (interop::monotonicNs() >= next_status) {
+        publishStatus(teleop_msg_RUNNING, k + 1, 0, false);
+        next_status += kStatusPeriodNs;
+        takeSlaveStatus();
+      }
+    }
+    publishStatus(teleop_msg_STOPPED, k, 0, true);
+    dds_wait_for_acks(status_writer_, DDS_MSECS(1000));
+    std::fprintf(
+        stderr, "%s: %llu ticks published; %llu SlaveState received (seq %llu..%llu); slave %s\n",
+        kProg, static_cast<unsigned long long>(k), static_cast<unsigned long long>(received_),
+        static_cast<unsigned long long>(first_seq_), static_cast<unsigned long long>(last_seq_),
+        slave_finished_ ? "finished" : "still running");
+    if (received_ == 0 && !interop::g_stop.load()) {
+      std::fprintf(stderr, "%s: no SlaveState was received during the run\n", kProg);
+      return 1;
+    }
+    return 0;
+  }
+
+ private:
+  dds_entity_t create(dds_entity_t e) { return interop::check(kProg, e, "endpoint"); }
+
+  void publishStatus(teleop_msg_Mode mode, std::uint64_t tick, std::int64_t start_in_ns,
+                     bool finished) {
+    teleop_msg_Status s{};
+    s.role = teleop_msg_MASTER;
+    s.mode = mode;
+    s.session = session_;
+    s.tick = tick;
+    s.start_in_ns = start_in_ns;
+    s.state_published = published_;
+    s.telemetry_published = 0;
+    s.finished = finished;
+    dds_write(status_writer_, &s);
+  }
+
+  /// The slave's statuses so far: READY (or RUNNING) once it is ready, finished at its end.
+  void takeSlaveStatus() {
+    void* samples[16] = {};
+    dds_sample_info_t infos[16];
+    const dds_return_t n = dds_take(status_reader_, samples, infos, 16, 16);
+    for (int i = 0; i < n; ++i) {
+      if (!infos[i].valid_data) continue;
+      const auto* s = static_cast<const teleop_msg_Status*>(samples[i]);
+      slave_ready_ = slave_ready_ || s->mode == teleop_msg_READY || s->mode == teleop_msg_RUNNING;
+      slave_finished_ = slave_finished_ || s->finished;
+    }
+    if (n > 0) dds_return_loan(status_reader_, samples, n);
+  }
+
+  bool waitForReadySlave() {
+    const std::int64_t deadline =
+        interop::monotonicNs() + static_cast<std::int64_t>(o_.peer_timeout_s * 1e9);
+    while (!interop::g_stop.load() && interop::monotonicNs() < deadline) {
+      takeSlaveStatus();
+      dds_publication_matched_status_t w{};
+      dds_subscription_matched_status_t r{};
+      dds_get_publication_matched_status(state_writer_, &w);
+      dds_get_subscription_matched_status(state_reader_, &r);
+      if (slave_ready_ && w.current_count >= 1 && r.current_count >= 1) return true;
+      sleepUntil(interop::monotonicNs() + 1000000);
+    }
+    return false;
+  }
+
+  void takeSlaveStates() {
+    void* samples[64] = {};
+    dds_sample_info_t infos[64];
+    for (;;) {
+      for (void*& p : samples) p = nullptr;
+      const dds_return_t n = dds_take(state_reader_, samples, infos, 64, 64);
+      if (n <= 0) return;
+      for (int i = 0; i < n; ++i) {
+        if (!infos[i].valid_data) continue;
+        const auto* s = static_cast<const teleop_msg_SlaveState*>(samples[i]);
+        const int axes = s->axes > 6 ? 6 : s->axes;
+        std::fprintf(csv_, "%llu,%lld,%u,%u", static_cast<unsigned long long>(s->seq),
+                     static_cast<long long>(s->stamp_ns), s->session, s->axes);
+        interop::putArray(csv_, s->env_force_hat_N, axes);
+        interop::putArray(csv_, s->position_hat_m, axes);
+        interop::putArray(csv_, s->velocity_hat_m_per_s, axes);
+        std::fputc('\n', csv_);
+        if (received_ == 0) first_seq_ = s->seq;
+        last_seq_ = s->seq;
+        ++received_;
+        latest_ = *s;
+        have_latest_ = true;
+      }
+      dds_return_loan(state_reader_, samples, n);
+    }
+  }
+
+  void publishState(std::uint64_t k) {
+    const double w = 2.0 * kPi * o_.frequency_hz;
+    const double t = static_cast<double>(k) * static_cast<double>(kPeriodNs) * 1e-9;
+    const double x = o_.amplitude_m * std::sin(w * t);
+    const double v = o_.amplitude_m * w * std::cos(w * t);
+    const double a = -w * w * x;
+    const double fe_d = have_latest_ ? latest_.env_force_hat_N[0] : 0.0;  // F^_e^d, reflected
+    const double fh =
+        kTargetMassKg * a + kTargetDampingNsPerM * v + kTargetStiffnessNPerM * x + fe_d;
+    teleop_msg_MasterState m{};
+    m.seq = k;
+    m.stamp_ns = interop::monotonicNs();  // real time: the sender's CLOCK_MONOTONIC
+    m.session = session_;
+    m.axes = 1;
+    m.position_hat_m[0] = x;
+    m.velocity_hat_m_per_s[0] = v;
+    m.human_force_hat_N[0] = fh;
+    m.injection_m_per_s2[0] = fh / kMassKg;
+    m.env_force_hat_echo_N[0] = fe_d;
+    m.echo_seq = have_latest_ ? latest_.seq : 0;
+    m.echo_valid = have_latest_;
+    if (dds_write(state_writer_, &m) == DDS_RETCODE_OK) ++published_;
+  }
+
+  const Options& o_;
+  interop::Endpoints ep_;
+  std::uint32_t session_;
+  dds_entity_t state_writer_ = 0;
+  dds_entity_t state_reader_ = 0;
+  dds_entity_t status_writer_ = 0;
+  dds_entity_t status_reader_ = 0;
+  std::FILE* csv_ = nullptr;
+  bool slave_ready_ = false;
+  bool slave_finished_ = false;
+  std::uint64_t published_ = 0;
+  std::uint64_t received_ = 0;
+  std::uint64_t first_seq_ = 0;
+  std::uint64_t last_seq_ = 0;
+  teleop_msg_SlaveState latest_{};
+  bool have_latest_ = false;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options o = parse(argc, argv);
+  interop::installSignals();
+  Master m(o);
+  return m.run();
+}
