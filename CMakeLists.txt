@@ -4,6 +4,9 @@ project(teleop_dds VERSION 0.1.0 DESCRIPTION "Bilateral teleoperation over DDS w
 option(TELEOP_BUILD_TESTS "Build the unit, scenario and integration tests" ON)
 option(TELEOP_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
 option(TELEOP_BUILD_DDS "Build the DDS layers, the nodes and the recorder (needs Fast DDS)" ON)
+# teleop::mujoco (common/mujoco): core::DynamicsModel from MuJoCo; built only where
+# find_package(mujoco) succeeds (Debian's libmujoco-dev, scripts/install_deps.sh).
+option(TELEOP_BUILD_MUJOCO "Build teleop::mujoco when MuJoCo is found" ON)
 # libFuzzer targets (tests/fuzz): clang only, in a build dir of their own (scripts/fuzz.sh). Every
 # target of that build is instrumented for coverage, ASan and UBSan, so configure it with
 # CMAKE_CXX_COMPILER=clang++ and build only the fuzz_* targets.
@@ -46,6 +49,14 @@ add_subdirectory(common/telemetry)
 add_subdirectory(common/mcap)
 add_subdirectory(common/hw)
 add_subdirectory(common/control)
+if(TELEOP_BUILD_MUJOCO)
+  find_package(mujoco CONFIG QUIET)
+  if(mujoco_FOUND)
+    add_subdirectory(common/mujoco)
+  else()
+    message(STATUS "MuJoCo not found: teleop::mujoco and its tests are not built")
+  endif()
+endif()
 add_subdirectory(tools/teleop_sim)
 add_subdirectory(examples/drivers/udp_device)
 

@@ -2,7 +2,9 @@
 # Installs what teleop-dds needs to build, test and plot on Debian 12. Idempotent: packages
 # already present are not reinstalled and apt's index is refreshed only when something is
 # missing. Works as root or through sudo. clang and libclang-rt-14-dev (libFuzzer, ASan, UBSan
-# runtimes for clang 14) are for the fuzz targets (scripts/fuzz.sh).
+# runtimes for clang 14) are for the fuzz targets (scripts/fuzz.sh); libmujoco-dev (MuJoCo 2.2)
+# for teleop::mujoco (common/mujoco), with libqhull-dev: Debian's mujocoConfig.cmake names
+# /usr/include/libqhull_r, which libmujoco-dev does not depend on.
 set -euo pipefail
 
 packages=(
@@ -14,6 +16,7 @@ packages=(
   iproute2 procps clang-format
   clang libclang-rt-14-dev
   libzstd-dev liblz4-dev valgrind openssl time
+  libmujoco-dev libqhull-dev
 )
 
 missing=()

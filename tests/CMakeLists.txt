@@ -19,6 +19,13 @@ endfunction()
 teleop_add_gtest(test_core_blocks SOURCES unit/test_core_blocks.cpp LIBS teleop::core)
 teleop_add_gtest(test_observer SOURCES unit/test_observer.cpp LIBS teleop::core)
 teleop_add_gtest(test_observer_substep SOURCES unit/test_observer_substep.cpp LIBS teleop::core)
+# core::DynamicsModel: LinearDynamics, and MujocoDynamics on config/mujoco where teleop::mujoco
+# is built. Interposes malloc to count allocations, so it links nothing else.
+teleop_add_gtest(test_dynamics SOURCES unit/test_dynamics.cpp LIBS teleop::core)
+if(TARGET teleop::mujoco)
+  target_link_libraries(test_dynamics PRIVATE teleop::mujoco)
+  target_compile_definitions(test_dynamics PRIVATE TELEOP_HAVE_MUJOCO=1)
+endif()
 teleop_add_gtest(test_property SOURCES unit/test_property.cpp LIBS teleop::control TIMEOUT 120)
 teleop_add_gtest(test_scenario SOURCES scenario/test_scenario.cpp
   LIBS teleop::control teleop::config TIMEOUT 300)

@@ -1,0 +1,97 @@
+#include "teleop/mujoco/mujoco_dynamics.hpp"
+
+#include <mujoco/mujoco.h>
+
+#include <stdexcept>
+#include <string>
+
+namespace teleop::mujoco {
+
+namespace {
+
+mjModel* load(const std::string& path) {
+  char error[1000] = "";
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
+  if (m == nullptr) {
+    throw std::runtime_error("MujocoDynamics: cannot load '" + path + "': " + error);
+  }
+  std::string why;
+  if (m->nq != m->nv) {
+    why = "only hinge and slide joints are supported (nq " + std::to_string(m->nq) + " != nv " +
+          std::to_string(m->nv) + ")";
+  } else if (m->nv < 1 || m->nv > core::kMaxAxes) {
+    why = "needs 1.." + std::to_string(core::kMaxAxes) + " degrees of freedom, has " +
+          std::to_string(m->nv);
+  } else if (m->ntendon != 0) {
+    why = "tendons are not supported";
+  } else {
+    for (int i = 0; i < m->nv; ++i) {
+      if (m->dof_frictionloss[i] != 0.0) why = "frictionloss (dry friction) is not modelled";
+    }
+  }
+  if (!why.empty()) {
+    mj_deleteModel(m);
+    throw std::invalid_argument("MujocoDynamics: '" + path + "': " + why);
+  }
+  return m;
+}
+
+}  // namespace
+
+MujocoDynamics::MujocoDynamics(const Config& config)
+    : MujocoDynamics(config, load(config.mjcf_path)) {}
+
+MujocoDynamics::MujocoDynamics(const Config& config, mjModel* model)
+    : core::DynamicsModel(model->nv),
+      config_(config),
+      model_(model),
+      data_(mj_makeData(model)),
+      spring_(core::JointVector::Zero(model->nv)) {
+  if (data_ == nullptr) {
+    mj_deleteModel(model_);
+    throw std::runtime_error("MujocoDynamics: mj_makeData failed for '" + config.mjcf_path + "'");
+  }
+  update(core::JointVector::Zero(model->nv), core::JointVector::Zero(model->nv));
+}
+
+MujocoDynamics::~MujocoDynamics() {
+  mj_deleteData(data_);
+  mj_deleteModel(model_);
+}
+
+void MujocoDynamics::update(const core::JointVector& q, const core::JointVector& qd) {
+  const int n = dof();
+  for (int i = 0; i < n; ++i) {
+    data_->qpos[i] = q(i);
+    data_->qvel[i] = 0.0;
+  }
+  // Position stage: M(q) (composite rigid body), dense, factorised.
+  mj_kinematics(model_, data_);
+  mj_comPos(model_, data_);
+  mj_crb(model_, data_);
+  mj_fullM(model_, mass_.data(), data_->qM);  // row-major n x n; M is symmetric
+  factorise();
+  // g(q): the bias and the passive force at q' = 0 (gravity, joint springs).
+  mj_comVel(model_, data_);
+  mj_rne(model_, data_, 0, data_->qfrc_bias);
+  mj_passive(model_, data_);
+  for (int i = 0; i < n; ++i) {
+    spring_(i) = -data_->qfrc_passive[i];
+    gravity_(i) = data_->qfrc_bias[i] + spring_(i);
+  }
+  updateVelocity(qd);
+}
+
+void MujocoDynamics::updateVelocity(const core::JointVector& qd) {
+  const int n = dof();
+  for (int i = 0; i < n; ++i) data_->qvel[i] = qd(i);
+  mj_comVel(model_, data_);
+  mj_rne(model_, data_, 0, data_->qfrc_bias);  // c(q, q') + gravity, zero acceleration
+  mj_passive(model_, data_);                   // -(spring + damping)
+  for (int i = 0; i < n; ++i) {
+    bias_(i) = data_->qfrc_bias[i] + spring_(i);
+    damping_(i) = -data_->qfrc_passive[i] - spring_(i);
+  }
+}
+
+}  // namespace teleop::mujoco
