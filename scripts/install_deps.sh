@@ -4,7 +4,9 @@
 # missing. Works as root or through sudo. clang and libclang-rt-14-dev (libFuzzer, ASan, UBSan
 # runtimes for clang 14) are for the fuzz targets (scripts/fuzz.sh); cyclonedds-dev and
 # cyclonedds-tools (Eclipse Cyclone DDS and its idlc) for the interoperability test
-# (tests/interop, docs/interop.md).
+# (tests/interop, docs/interop.md); libmujoco-dev (MuJoCo 2.2) for teleop::mujoco
+# (common/mujoco), with libqhull-dev: Debian's mujocoConfig.cmake names /usr/include/libqhull_r,
+# which libmujoco-dev does not depend on.
 set -euo pipefail
 
 packages=(
@@ -17,6 +19,7 @@ packages=(
   clang libclang-rt-14-dev
   libzstd-dev liblz4-dev valgrind openssl time
   cyclonedds-dev cyclonedds-tools
+  libmujoco-dev libqhull-dev
 )
 
 missing=()
