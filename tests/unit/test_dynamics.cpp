@@ -32,11 +32,17 @@
 namespace {
 std::atomic<long> g_allocations{0};
 std::atomic<bool> g_counting{false};
-void countOne() {
+[[maybe_unused]] void countOne() {
   if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
 }
 }  // namespace
 
+// Under AddressSanitizer malloc is the sanitizer's: nothing is interposed and the counting
+// tests skip (scripts/test.sh --sanitize); everywhere else every allocation is counted.
+#if defined(__SANITIZE_ADDRESS__)
+#define TELEOP_SKIP_UNDER_ASAN() GTEST_SKIP() << "AddressSanitizer owns malloc here"
+#else
+#define TELEOP_SKIP_UNDER_ASAN() (void)0
 // glibc's own entry points, so every C allocation of the process (Eigen's, MuJoCo's) is counted.
 extern "C" {
 void* __libc_malloc(std::size_t n);
@@ -67,6 +73,7 @@ void* operator new(std::size_t n) {
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#endif
 
 namespace tc = teleop::core;
 
@@ -200,6 +207,7 @@ long allocationsIn(tc::DynamicsModel& dyn) {
 }
 
 TEST(NoAllocation, CounterSeesCppAndEigenAllocations) {
+  TELEOP_SKIP_UNDER_ASAN();
   // The counter is live for both paths a regression would take.
   long cpp = 0;
   long eigen = 0;
@@ -220,6 +228,7 @@ TEST(NoAllocation, CounterSeesCppAndEigenAllocations) {
 }
 
 TEST(NoAllocation, LinearDynamics) {
+  TELEOP_SKIP_UNDER_ASAN();
   tc::LinearDynamics dyn(threeAxes());
   EXPECT_EQ(allocationsIn(dyn), 0);
 }
@@ -389,6 +398,7 @@ TEST(MujocoDynamics, RefusesWhatItDoesNotModel) {
 }
 
 TEST(NoAllocation, MujocoDynamics) {
+  TELEOP_SKIP_UNDER_ASAN();
   long loading = 0;
   {
     Counting counting;  // MuJoCo's own C allocations (mj_loadXML, mj_makeData) are seen
