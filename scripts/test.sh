@@ -27,6 +27,8 @@ if [[ ${1:-} == --sanitize ]]; then
   # through the wrong type (in ~RTPSReader, reported at every reader's deletion); that is the
   # middleware's, not ours, and would end every DDS test at its first reader's deletion.
   export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:new_delete_type_mismatch=0}
+  # Leaks inside third-party libraries only (scripts/lsan.supp says which and why).
+  export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$root/scripts/lsan.supp:print_suppressions=0}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
   ctest --test-dir "$build" --output-on-failure --timeout 900 -LE fuzz -E '^install\.' "$@"
   exit
