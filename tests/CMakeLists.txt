@@ -26,6 +26,13 @@ if(TARGET teleop::mujoco)
   target_link_libraries(test_dynamics PRIVATE teleop::mujoco)
   target_compile_definitions(test_dynamics PRIVATE TELEOP_HAVE_MUJOCO=1)
 endif()
+# The rigid_body path's observer and controllers: reductions to the linear equations, the
+# reaching law per joint, and (with MuJoCo) the arm and the per-period evaluation's cost.
+teleop_add_gtest(test_joint_space SOURCES unit/test_joint_space.cpp LIBS teleop::core)
+if(TARGET teleop::mujoco)
+  target_link_libraries(test_joint_space PRIVATE teleop::mujoco)
+  target_compile_definitions(test_joint_space PRIVATE TELEOP_HAVE_MUJOCO=1)
+endif()
 teleop_add_gtest(test_property SOURCES unit/test_property.cpp LIBS teleop::control TIMEOUT 120)
 teleop_add_gtest(test_scenario SOURCES scenario/test_scenario.cpp
   LIBS teleop::control teleop::config TIMEOUT 300)

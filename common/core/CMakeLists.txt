@@ -3,6 +3,8 @@ add_library(teleop_core
   src/dynamics.cpp
   src/impedance.cpp
   src/impedance_controller.cpp
+  src/joint_controllers.cpp
+  src/joint_observer.cpp
   src/low_pass_filter.cpp
   src/plant.cpp
   src/sides.cpp

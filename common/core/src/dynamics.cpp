@@ -10,6 +10,7 @@ DynamicsModel::DynamicsModel(int dof)
       bias_(JointVector::Zero(dof < 1 ? 1 : dof)),
       gravity_(JointVector::Zero(dof < 1 ? 1 : dof)),
       damping_(JointVector::Zero(dof < 1 ? 1 : dof)),
+      viscous_(JointVector::Zero(dof < 1 ? 1 : dof)),
       dof_(dof) {
   if (dof < 1 || dof > kMaxAxes) {
     throw std::invalid_argument("DynamicsModel: dof must be in 1.." + std::to_string(kMaxAxes) +
@@ -51,6 +52,7 @@ LinearDynamics::LinearDynamics(const Config& config)
   }
   // M = diag(m) does not depend on q: formed and factorised once.
   mass_ = mass_kg_.asDiagonal();
+  viscous_ = damping_Ns_per_m_;
   factorise();
 }
 

@@ -52,6 +52,18 @@ SideBase<Controller>::SideBase(const Config& config, const char* who)
     controllers_.emplace_back(a.controller);
   }
   last_command_N_ = zeroAxes(config.axes);
+  if (!config.make_dynamics) return;
+  model_ = config.make_dynamics();
+  if (!model_ || model_->dof() != config.axes) {
+    throw std::invalid_argument(std::string(who) + ": the dynamics model has " +
+                                std::to_string(model_ ? model_->dof() : 0) + " joints, axes is " +
+                                std::to_string(config.axes));
+  }
+  JointSpaceObserver::Config oc;
+  for (const AxisConfig& a : config.axis) oc.joint.push_back(a.observer);
+  oc.evaluation = config.model_evaluation;
+  oc.friction = config.model_friction;
+  joint_observer_ = std::make_unique<JointSpaceObserver>(oc, *model_);
 }
 
 template <class Controller>
@@ -64,6 +76,10 @@ void SideBase<Controller>::restartObserversAt(const AxisVector& measured_positio
                                               const AxisVector& velocity_m_per_s) {
   restartObservers(observers_, config_.axes, measured_position_m, velocity_m_per_s,
                    last_command_N_);
+  if (joint_observer_ && measurementOk(measured_position_m, config_.axes) &&
+      measurementOk(velocity_m_per_s, config_.axes)) {
+    joint_observer_->restartAt(measured_position_m, velocity_m_per_s);
+  }
 }
 
 template <class Controller>
@@ -95,6 +111,52 @@ SlaveSide::Result SlaveSide::Result::zeros(int axes) {
 template class SideBase<ImpedanceController>;
 template class SideBase<SlidingModeController>;
 
+namespace {
+
+/// The per-axis controller blocks of a side's config, for the joint-space controllers.
+template <class AxisConfigs>
+auto controllerConfigs(const AxisConfigs& axis) {
+  std::vector<decltype(axis.front().controller)> blocks;
+  for (const auto& a : axis) blocks.push_back(a.controller);
+  return blocks;
+}
+
+}  // namespace
+
+MasterSide::MasterSide(const Config& config) : SideBase(config, "MasterSide") {
+  if (model_) {
+    joint_controller_ = std::make_unique<JointImpedanceController>(controllerConfigs(config.axis));
+  }
+}
+
+SlaveSide::SlaveSide(const Config& config) : SideBase(config, "SlaveSide") {
+  if (model_) {
+    joint_controller_ =
+        std::make_unique<JointSlidingModeController>(controllerConfigs(config.axis));
+  }
+}
+
+// Both paths end in the same per-axis bookkeeping: the limited command (which the observer
+// integrates next period) and what is published and logged.
+
+void MasterSide::emitAxis(int i, double u, double position_m, double velocity_m_per_s,
+                          double human_force_N, double injection_m_per_s2, double fe_d_N,
+                          Result& out) {
+  u = limit_.apply(i, u);
+  last_command_N_[i] = u;
+  out.command_N[i] = u;
+  out.to_slave.position_hat_m[i] = position_m;
+  out.to_slave.velocity_hat_m_per_s[i] = velocity_m_per_s;
+  out.to_slave.human_force_hat_N[i] = human_force_N;  // F^_h = m z2, eq. (36)
+  out.to_slave.injection_m_per_s2[i] = injection_m_per_s2;
+  out.to_slave.env_force_hat_echo_N[i] = fe_d_N;
+  out.telemetry.position_hat_m[i] = position_m;
+  out.telemetry.velocity_hat_m_per_s[i] = velocity_m_per_s;
+  out.telemetry.human_force_hat_N[i] = human_force_N;
+  out.telemetry.env_force_hat_delayed_N[i] = fe_d_N;
+  out.telemetry.command_N[i] = u;
+}
+
 StepStatus MasterSide::step(std::uint64_t tick, const AxisVector& measured_position_m,
                             const SlaveToMaster& from_slave, Result& out) {
   const int n = config_.axes;
@@ -102,25 +164,19 @@ StepStatus MasterSide::step(std::uint64_t tick, const AxisVector& measured_posit
   out.telemetry.tick = tick;
   if (!measured) return StepStatus::kRejectedMeasurement;
   const bool peer = from_slave.valid && from_slave.env_force_hat_N.size() == n;
-  for (int i = 0; i < n; ++i) {
-    const auto ui = static_cast<std::size_t>(i);
-    const SlidingModeObserver::Output est =
-        observers_[ui].step(measured_position_m[i], last_command_N_[i]);
-    const double fe_d = peer ? from_slave.env_force_hat_N[i] : 0.0;  // F^_e^d
-    const double u = limit_.apply(i, controllers_[ui].command(est.position_m, est.velocity_m_per_s,
-                                                              est.unknown_input_N, fe_d));  // (18)
-    last_command_N_[i] = u;
-    out.command_N[i] = u;
-    out.to_slave.position_hat_m[i] = est.position_m;
-    out.to_slave.velocity_hat_m_per_s[i] = est.velocity_m_per_s;
-    out.to_slave.human_force_hat_N[i] = est.unknown_input_N;  // F^_h = m z2, eq. (36)
-    out.to_slave.injection_m_per_s2[i] = est.injection_m_per_s2;
-    out.to_slave.env_force_hat_echo_N[i] = fe_d;
-    out.telemetry.position_hat_m[i] = est.position_m;
-    out.telemetry.velocity_hat_m_per_s[i] = est.velocity_m_per_s;
-    out.telemetry.human_force_hat_N[i] = est.unknown_input_N;
-    out.telemetry.env_force_hat_delayed_N[i] = fe_d;
-    out.telemetry.command_N[i] = u;
+  if (joint_controller_) {
+    stepJoint(measured_position_m, from_slave, peer, out);
+  } else {
+    for (int i = 0; i < n; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      const SlidingModeObserver::Output est =
+          observers_[ui].step(measured_position_m[i], last_command_N_[i]);
+      const double fe_d = peer ? from_slave.env_force_hat_N[i] : 0.0;  // F^_e^d
+      const double u = controllers_[ui].command(est.position_m, est.velocity_m_per_s,
+                                                est.unknown_input_N, fe_d);  // eq. (18)
+      emitAxis(i, u, est.position_m, est.velocity_m_per_s, est.unknown_input_N,
+               est.injection_m_per_s2, fe_d, out);
+    }
   }
   out.to_slave.valid = true;
   out.to_slave.seq = tick;
@@ -131,6 +187,41 @@ StepStatus MasterSide::step(std::uint64_t tick, const AxisVector& measured_posit
   return StepStatus::kOk;
 }
 
+void MasterSide::stepJoint(const AxisVector& measured_position_m, const SlaveToMaster& from_slave,
+                           bool peer, Result& out) {
+  const int n = config_.axes;
+  const JointSpaceObserver::Output& est =
+      joint_observer_->step(measured_position_m, last_command_N_);
+  const JointVector fe_d = peer ? from_slave.env_force_hat_N : zeroAxes(n);  // tau^_e^d
+  // The controller's model terms at the estimates (x^1, x^2), as eq. (18) uses them.
+  model_->update(est.position, est.velocity);
+  JointVector u(n);
+  joint_controller_->command(*model_, joint_observer_->frictionForce(est.velocity), est.position,
+                             est.velocity, est.unknown_input, fe_d, u);
+  for (int i = 0; i < n; ++i) {
+    emitAxis(i, u[i], est.position[i], est.velocity[i], est.unknown_input[i], est.injection[i],
+             fe_d[i], out);
+  }
+}
+
+void SlaveSide::emitAxis(int i, double u, double position_m, double velocity_m_per_s, double fe_N,
+                         double sliding_variable, double position_error_m,
+                         double master_position_d_m, Result& out) {
+  u = limit_.apply(i, u);
+  last_command_N_[i] = u;
+  out.command_N[i] = u;
+  out.to_master.env_force_hat_N[i] = fe_N;
+  out.to_master.position_hat_m[i] = position_m;
+  out.to_master.velocity_hat_m_per_s[i] = velocity_m_per_s;
+  out.telemetry.position_hat_m[i] = position_m;
+  out.telemetry.velocity_hat_m_per_s[i] = velocity_m_per_s;
+  out.telemetry.env_force_hat_N[i] = fe_N;
+  out.telemetry.command_N[i] = u;
+  out.telemetry.sliding_variable[i] = sliding_variable;
+  out.telemetry.position_error_m[i] = position_error_m;
+  out.telemetry.master_position_hat_delayed_m[i] = master_position_d_m;
+}
+
 StepStatus SlaveSide::step(std::uint64_t tick, const AxisVector& measured_position_m,
                            const MasterToSlave& from_master, Result& out) {
   const int n = config_.axes;
@@ -138,42 +229,59 @@ StepStatus SlaveSide::step(std::uint64_t tick, const AxisVector& measured_positi
   out.telemetry.tick = tick;
   if (!measured) return StepStatus::kRejectedMeasurement;
   const bool peer = from_master.valid && from_master.position_hat_m.size() == n;
-  for (int i = 0; i < n; ++i) {
-    const auto ui = static_cast<std::size_t>(i);
-    const SlidingModeObserver::Output est =
-        observers_[ui].step(measured_position_m[i], last_command_N_[i]);
-    SlidingModeController::Inputs in;
-    in.slave_position_hat_m = est.position_m;
-    in.slave_velocity_hat_m_per_s = est.velocity_m_per_s;
-    in.env_force_hat_N = -est.unknown_input_N;  // F^_e = -m_s z2_s, eq. (36)
-    in.slave_injection_m_per_s2 = est.injection_m_per_s2;
-    if (peer) {
-      in.master_position_hat_d_m = from_master.position_hat_m[i];
-      in.master_velocity_hat_d_m_per_s = from_master.velocity_hat_m_per_s[i];
-      in.human_force_hat_d_N = from_master.human_force_hat_N[i];
-      in.master_injection_d_m_per_s2 = from_master.injection_m_per_s2[i];
-      in.env_force_hat_dd_N = from_master.echo_valid ? from_master.env_force_hat_echo_N[i] : 0.0;
+  if (joint_controller_) {
+    stepJoint(measured_position_m, from_master, peer, out);
+  } else {
+    for (int i = 0; i < n; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      const SlidingModeObserver::Output est =
+          observers_[ui].step(measured_position_m[i], last_command_N_[i]);
+      SlidingModeController::Inputs in;
+      in.slave_position_hat_m = est.position_m;
+      in.slave_velocity_hat_m_per_s = est.velocity_m_per_s;
+      in.env_force_hat_N = -est.unknown_input_N;  // F^_e = -m_s z2_s, eq. (36)
+      in.slave_injection_m_per_s2 = est.injection_m_per_s2;
+      if (peer) {
+        in.master_position_hat_d_m = from_master.position_hat_m[i];
+        in.master_velocity_hat_d_m_per_s = from_master.velocity_hat_m_per_s[i];
+        in.human_force_hat_d_N = from_master.human_force_hat_N[i];
+        in.master_injection_d_m_per_s2 = from_master.injection_m_per_s2[i];
+        in.env_force_hat_dd_N = from_master.echo_valid ? from_master.env_force_hat_echo_N[i] : 0.0;
+      }
+      const SlidingModeController::Output ctl = controllers_[ui].step(in);
+      emitAxis(i, ctl.command_N, est.position_m, est.velocity_m_per_s, in.env_force_hat_N,
+               ctl.sliding_variable, ctl.position_error_m, in.master_position_hat_d_m, out);
     }
-    const SlidingModeController::Output ctl = controllers_[ui].step(in);
-    const double u = limit_.apply(i, ctl.command_N);
-    last_command_N_[i] = u;
-    out.command_N[i] = u;
-    out.to_master.env_force_hat_N[i] = in.env_force_hat_N;
-    out.to_master.position_hat_m[i] = est.position_m;
-    out.to_master.velocity_hat_m_per_s[i] = est.velocity_m_per_s;
-    out.telemetry.position_hat_m[i] = est.position_m;
-    out.telemetry.velocity_hat_m_per_s[i] = est.velocity_m_per_s;
-    out.telemetry.env_force_hat_N[i] = in.env_force_hat_N;
-    out.telemetry.command_N[i] = u;
-    out.telemetry.sliding_variable[i] = ctl.sliding_variable;
-    out.telemetry.position_error_m[i] = ctl.position_error_m;
-    out.telemetry.master_position_hat_delayed_m[i] = in.master_position_hat_d_m;
   }
   out.to_master.valid = true;
   out.to_master.seq = tick;
   out.to_master.stamp_s = static_cast<double>(tick) * config_.control_period_s;
   out.telemetry.peer_valid = peer;
   return StepStatus::kOk;
+}
+
+void SlaveSide::stepJoint(const AxisVector& measured_position_m, const MasterToSlave& from_master,
+                          bool peer, Result& out) {
+  const int n = config_.axes;
+  const JointSpaceObserver::Output& est =
+      joint_observer_->step(measured_position_m, last_command_N_);
+  const JointVector zeros = zeroAxes(n);
+  JointSlidingModeController::Inputs in;
+  in.slave_position_hat = est.position;
+  in.slave_velocity_hat = est.velocity;
+  in.env_force_hat = -est.unknown_input;  // tau^_e = -M_s z2_s, eq. (36)
+  in.slave_injection = est.injection;
+  in.master_position_hat_d = peer ? from_master.position_hat_m : zeros;
+  in.master_velocity_hat_d = peer ? from_master.velocity_hat_m_per_s : zeros;
+  in.human_force_hat_d = peer ? from_master.human_force_hat_N : zeros;
+  in.env_force_hat_dd = peer && from_master.echo_valid ? from_master.env_force_hat_echo_N : zeros;
+  model_->update(est.position, est.velocity);  // the law's model terms at the estimates
+  JointSlidingModeController::Output ctl;
+  joint_controller_->step(*model_, joint_observer_->frictionForce(est.velocity), in, ctl);
+  for (int i = 0; i < n; ++i) {
+    emitAxis(i, ctl.command[i], est.position[i], est.velocity[i], in.env_force_hat[i],
+             ctl.sliding_variable[i], ctl.position_error[i], in.master_position_hat_d[i], out);
+  }
 }
 
 }  // namespace teleop::core

@@ -51,6 +51,7 @@ MujocoDynamics::MujocoDynamics(const Config& config, mjModel* model)
     mj_deleteModel(model_);
     throw std::runtime_error("MujocoDynamics: mj_makeData failed for '" + config.mjcf_path + "'");
   }
+  for (int i = 0; i < model->nv; ++i) viscous_(i) = model->dof_damping[i];
   update(core::JointVector::Zero(model->nv), core::JointVector::Zero(model->nv));
 }
 

@@ -54,10 +54,17 @@ class DynamicsModel {
   [[nodiscard]] const JointVector& gravity() const { return gravity_; }
   /// f(q'): the modelled joint damping.
   [[nodiscard]] const JointVector& damping() const { return damping_; }
+  /// B: the viscous part of f, f = B q' + (the rest), per joint (diagonal; constant). The
+  /// observer integrates B x^2 exactly at every sub-step and holds only the rest over a period.
+  [[nodiscard]] const JointVector& viscous() const { return viscous_; }
 
   /// x = M(q)^-1 rhs with the factorisation of the last update() (no allocation). `x` may not
   /// alias `rhs`.
   void solveM(const JointVector& rhs, JointVector& x) const { x = ldlt_.solve(rhs); }
+  /// M(q)^-1 from the same factorisation (n solves; no allocation).
+  void inverseM(JointMatrix& inverse) const {
+    inverse = ldlt_.solve(JointMatrix::Identity(dof_, dof_));
+  }
   /// False when the last factorisation failed or M was not positive definite.
   [[nodiscard]] bool massPositiveDefinite() const { return mass_ok_; }
 
@@ -71,6 +78,7 @@ class DynamicsModel {
   JointVector bias_;
   JointVector gravity_;
   JointVector damping_;
+  JointVector viscous_;
 
  private:
   int dof_;

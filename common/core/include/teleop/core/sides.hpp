@@ -2,10 +2,15 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <vector>
 
 #include "teleop/core/axes.hpp"
+#include "teleop/core/dynamics.hpp"
 #include "teleop/core/impedance_controller.hpp"
+#include "teleop/core/joint_controllers.hpp"
+#include "teleop/core/joint_observer.hpp"
 #include "teleop/core/messages.hpp"
 #include "teleop/core/sensor.hpp"
 #include "teleop/core/sliding_mode_controller.hpp"
@@ -39,6 +44,15 @@ class SideBase {
     /// observer integrates the command actually sent); empty or 0: unlimited. Clipped commands
     /// are counted (saturations()).
     std::vector<double> command_limit_N;
+    /// The rigid_body path (docs/manipulators.md): makes this side's dynamics model (called
+    /// once, at construction). Then the observer and the controller are the joint-space ones
+    /// over all axes at once (JointSpaceObserver, JointImpedanceController /
+    /// JointSlidingModeController) and the per-axis plant m, b, k are not used. Empty: the
+    /// per-axis linear path of eqs. (14)-(21), unchanged.
+    std::function<std::unique_ptr<DynamicsModel>()> make_dynamics;
+    ModelEvaluation model_evaluation = ModelEvaluation::kPerPeriod;
+    /// Friction the model adds to the dynamics model's own (rigid_body path only).
+    JointFriction model_friction;
   };
 
   /// A node joining a peer that is already running starts its observers on its first
@@ -58,6 +72,9 @@ class SideBase {
   [[nodiscard]] const SlidingModeObserver& observer(int axis) const {
     return observers_[static_cast<std::size_t>(axis)];
   }
+  /// The rigid_body path's observer and model; null on the linear path.
+  [[nodiscard]] const JointSpaceObserver* jointObserver() const { return joint_observer_.get(); }
+  [[nodiscard]] const DynamicsModel* dynamics() const { return model_.get(); }
   /// Commands clipped at command_limit_N so far (one per axis and tick).
   [[nodiscard]] std::uint64_t saturations() const { return limit_.saturations(); }
 
@@ -85,6 +102,9 @@ class SideBase {
   std::vector<SlidingModeObserver> observers_;
   std::vector<Controller> controllers_;
   AxisVector last_command_N_;
+  // rigid_body path (on the heap: the observer keeps a reference to the model).
+  std::unique_ptr<DynamicsModel> model_;
+  std::unique_ptr<JointSpaceObserver> joint_observer_;
 };
 
 /// The master (operator) side: observer -> impedance controller (eq. 18), per axis.
@@ -110,7 +130,7 @@ class MasterSide : public SideBase<ImpedanceController> {
   };
 
   /// Throws std::invalid_argument for a bad axis count or a bad per-axis block.
-  explicit MasterSide(const Config& config) : SideBase(config, "MasterSide") {}
+  explicit MasterSide(const Config& config);
 
   /// One control period: the observer integrates the period that ended with
   /// `measured_position_m` (under the previous command), then the controller computes the next
@@ -119,6 +139,14 @@ class MasterSide : public SideBase<ImpedanceController> {
   /// as zeros.
   [[nodiscard]] StepStatus step(std::uint64_t tick, const AxisVector& measured_position_m,
                                 const SlaveToMaster& from_slave, Result& out);
+
+ private:
+  void stepJoint(const AxisVector& measured_position_m, const SlaveToMaster& from_slave, bool peer,
+                 Result& out);
+  void emitAxis(int i, double u, double position_m, double velocity_m_per_s, double human_force_N,
+                double injection_m_per_s2, double fe_d_N, Result& out);
+
+  std::unique_ptr<JointImpedanceController> joint_controller_;
 };
 
 /// The slave (robot) side: observer -> sliding-mode controller (eqs. 20-21), per axis.
@@ -143,11 +171,20 @@ class SlaveSide : public SideBase<SlidingModeController> {
     static Result zeros(int axes);
   };
 
-  explicit SlaveSide(const Config& config) : SideBase(config, "SlaveSide") {}
+  explicit SlaveSide(const Config& config);
 
   /// As MasterSide::step, with the sliding-mode controller.
   [[nodiscard]] StepStatus step(std::uint64_t tick, const AxisVector& measured_position_m,
                                 const MasterToSlave& from_master, Result& out);
+
+ private:
+  void stepJoint(const AxisVector& measured_position_m, const MasterToSlave& from_master, bool peer,
+                 Result& out);
+  void emitAxis(int i, double u, double position_m, double velocity_m_per_s, double fe_N,
+                double sliding_variable, double position_error_m, double master_position_d_m,
+                Result& out);
+
+  std::unique_ptr<JointSlidingModeController> joint_controller_;
 };
 
 extern template class SideBase<ImpedanceController>;
