@@ -49,3 +49,13 @@ if(TARGET teleop::mujoco)
   target_compile_definitions(bench_dynamics PRIVATE TELEOP_HAVE_MUJOCO=1
     TELEOP_MUJOCO_MODEL_DIR="${PROJECT_SOURCE_DIR}/config/mujoco")
 endif()
+
+# bench_joint_side: one control period of a whole side on the rigid_body path (1, 2, 3, 6 DOF)
+# beside the linear path in the same run (bench_joint_side.cpp's top). Needs MuJoCo.
+if(TARGET teleop::mujoco)
+  add_executable(bench_joint_side bench_joint_side.cpp)
+  target_link_libraries(bench_joint_side PRIVATE teleop::core teleop::mujoco teleop::app
+    benchmark::benchmark teleop_warnings)
+  target_compile_definitions(bench_joint_side PRIVATE
+    TELEOP_MUJOCO_MODEL_DIR="${PROJECT_SOURCE_DIR}/config/mujoco")
+endif()

@@ -38,6 +38,11 @@ teleop_add_gtest(test_scenario SOURCES scenario/test_scenario.cpp
   LIBS teleop::control teleop::config TIMEOUT 300)
 teleop_add_gtest(test_reference_trace SOURCES scenario/test_reference_trace.cpp
   LIBS teleop::control teleop::config TIMEOUT 120)
+if(TARGET teleop::mujoco)
+  # The rigid_body path closed-loop on MuJoCo's model of the paper's plant.
+  teleop_add_gtest(test_rigid_body SOURCES scenario/test_rigid_body.cpp
+    LIBS teleop::control teleop::config TIMEOUT 300)
+endif()
 teleop_add_gtest(test_mass_mismatch SOURCES scenario/test_mass_mismatch.cpp
   LIBS teleop::control teleop::config TIMEOUT 120)
 teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config teleop::control)

@@ -7,3 +7,7 @@ target_include_directories(teleop_mujoco PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 # MuJoCo stays private: the public header only forward-declares mjModel_/mjData_.
 target_link_libraries(teleop_mujoco PUBLIC teleop::core PRIVATE mujoco::mujoco teleop_warnings)
+# Exported because teleop::config (static) links it.
+install(TARGETS teleop_mujoco EXPORT teleopTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

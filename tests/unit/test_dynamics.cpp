@@ -12,13 +12,16 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <new>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "teleop/core/dynamics.hpp"
 #include "teleop/core/plant.hpp"
+#include "teleop/core/sides.hpp"
 #if TELEOP_HAVE_MUJOCO
 #include <unistd.h>
 
@@ -410,6 +413,63 @@ TEST(NoAllocation, MujocoDynamics) {
   tm::MujocoDynamics chain({model("chain6.xml")});
   EXPECT_EQ(allocationsIn(arm), 0);
   EXPECT_EQ(allocationsIn(chain), 0);
+}
+
+/// A side on the rigid_body path, one axis block per joint of `file`.
+template <class Side>
+Side rigidSide(const std::string& file, int dof, tc::ObserverMode mode) {
+  typename Side::AxisConfig a;
+  a.observer.mass_kg = 1.0;
+  a.observer.lambda1_m_per_s = 10.0;
+  a.observer.lambda2_m_per_s2 = 200.0;
+  a.observer.w1_rad_per_s = 628.0;
+  a.observer.w2_rad_per_s = 30.0;
+  a.observer.substep_s = 1e-5;
+  a.observer.substeps_per_period = 100;
+  a.observer.mode = mode;
+  if constexpr (std::is_same_v<Side, tc::MasterSide>) {
+    a.controller = {{1.0, 1.0, 1.0}, {1.0, 10.0, 50.0}};
+  } else {
+    a.controller.slave_plant = {1.0, 1.0, 1.0};
+    a.controller.slave_desired = {1.0, 10.0, 50.0};
+    a.controller.master_desired = {1.0, 10.0, 50.0};
+    a.controller.master_mass_kg = 1.0;
+    a.controller.gain_Kg = 20.0;
+    a.controller.boundary_layer_eps = 0.05;
+    a.controller.dt_s = 1e-3;
+  }
+  typename Side::Config c{
+      dof, 1e-3, std::vector<typename Side::AxisConfig>(static_cast<std::size_t>(dof), a), {}, {},
+      {},  {}};
+  c.make_dynamics = [file] {
+    return std::make_unique<tm::MujocoDynamics>(tm::MujocoDynamics::Config{model(file.c_str())});
+  };
+  c.model_friction.coulomb = tc::JointVector::Constant(dof, 0.1);
+  return Side(c);
+}
+
+TEST(NoAllocation, RigidBodySides) {
+  // Both sides' whole step on the rigid_body path (observer, model, controller, limits), both
+  // observer modes, with a Coulomb term: nothing allocates.
+  TELEOP_SKIP_UNDER_ASAN();
+  for (tc::ObserverMode mode : {tc::ObserverMode::kPaper, tc::ObserverMode::kImproved}) {
+    auto master = rigidSide<tc::MasterSide>("chain6.xml", 6, mode);
+    auto slave = rigidSide<tc::SlaveSide>("chain6.xml", 6, mode);
+    tc::MasterSide::Result mr = tc::MasterSide::Result::zeros(6);
+    tc::SlaveSide::Result sr = tc::SlaveSide::Result::zeros(6);
+    tc::JointVector q = tc::JointVector::Constant(6, 0.1);
+    ASSERT_EQ(master.step(0, q, sr.to_master, mr), tc::StepStatus::kOk);
+    ASSERT_EQ(slave.step(0, q, mr.to_slave, sr), tc::StepStatus::kOk);
+    Counting counting;
+    for (std::uint64_t k = 1; k < 50; ++k) {
+      q(0) += 1e-4;
+      if (master.step(k, q, sr.to_master, mr) != tc::StepStatus::kOk) break;
+      if (slave.step(k, q, mr.to_slave, sr) != tc::StepStatus::kOk) break;
+    }
+    master.restartObserversAt(q);
+    EXPECT_EQ(counting.count(), 0);
+    EXPECT_TRUE(mr.command_N.allFinite() && sr.command_N.allFinite());
+  }
 }
 #endif
 

@@ -69,8 +69,7 @@ EstimateComparison compareWithScalar(tc::ObserverMode mode) {
   tc::PlantSimulator plant({kPlant, 1e-4, 10, {}});
   tc::SlidingModeObserver scalar(paperObserver(mode));
   tc::LinearDynamics model(linearModel({kPlant}));
-  tc::JointSpaceObserver joint({{paperObserver(mode)}, tc::ModelEvaluation::kPerPeriod, {}},
-                               model);
+  tc::JointSpaceObserver joint({{paperObserver(mode)}, tc::ModelEvaluation::kPerPeriod, {}}, model);
   EstimateComparison c;
   double sum_s = 0.0, sum_j = 0.0, window_s = 0.0, window_j = 0.0;
   int count = 0;
@@ -114,8 +113,8 @@ TEST(JointSpaceObserver, ReducesToTheScalarObserverForTheLinearModel) {
   for (tc::ObserverMode mode : {tc::ObserverMode::kPaper, tc::ObserverMode::kImproved}) {
     const EstimateComparison c = compareWithScalar(mode);
     const char* name = mode == tc::ObserverMode::kPaper ? "paper" : "improved";
-    std::printf("%s: RMS error scalar %.4f N, joint %.4f N, 1 s averages differ <= %.4f N\n",
-                name, c.rms_scalar_N, c.rms_joint_N, c.max_average_gap_N);
+    std::printf("%s: RMS error scalar %.4f N, joint %.4f N, 1 s averages differ <= %.4f N\n", name,
+                c.rms_scalar_N, c.rms_joint_N, c.max_average_gap_N);
     EXPECT_NEAR(c.rms_joint_N, c.rms_scalar_N, 0.05 * c.rms_scalar_N + 0.01) << name;
     EXPECT_LT(c.max_average_gap_N, mode == tc::ObserverMode::kPaper ? 0.08 : 0.03) << name;
   }
@@ -414,10 +413,11 @@ TEST(JointSpaceObserver, PerPeriodModelEvaluationCostsLittleAccuracyOnTheArm) {
   // than 0.05 N m RMS. The figures go to docs/manipulators.md.
   const TorqueError per_period = torqueEstimateError(tc::ModelEvaluation::kPerPeriod);
   const TorqueError per_substep = torqueEstimateError(tc::ModelEvaluation::kPerSubstep);
-  std::printf("torque estimate RMS error (raw / 20 ms averages): per period %.4f / %.4f N m, "
-              "per sub-step %.4f / %.4f N m\n",
-              per_period.raw_rms_Nm, per_period.averaged_rms_Nm, per_substep.raw_rms_Nm,
-              per_substep.averaged_rms_Nm);
+  std::printf(
+      "torque estimate RMS error (raw / 20 ms averages): per period %.4f / %.4f N m, "
+      "per sub-step %.4f / %.4f N m\n",
+      per_period.raw_rms_Nm, per_period.averaged_rms_Nm, per_substep.raw_rms_Nm,
+      per_substep.averaged_rms_Nm);
   EXPECT_LT(per_substep.averaged_rms_Nm, 0.3);
   EXPECT_LT(per_period.averaged_rms_Nm, 0.3);
   EXPECT_LT(std::abs(per_period.averaged_rms_Nm - per_substep.averaged_rms_Nm), 0.05);

@@ -10,6 +10,12 @@
 
 #include "teleop/config/pair_name.hpp"
 #include "yaml_reader.hpp"
+#if TELEOP_HAVE_MUJOCO
+#include <memory>
+#include <stdexcept>
+
+#include "teleop/mujoco/mujoco_dynamics.hpp"
+#endif
 
 namespace teleop::config {
 namespace {
@@ -188,6 +194,66 @@ DeviceConfig readDevice(MapReader& side, const Context& ctx) {
   return d;
 }
 
+/// Key `dynamics` of a side: which model its observer and controller use
+/// (docs/manipulators.md). `linear` (default) is the per-axis plant of eqs. (8)-(11); `rigid_body`
+/// is an MJCF model computed by MuJoCo, loaded here once to check it (file, joints, axis count).
+template <class SideConfig>
+void readDynamics(MapReader& side, const Context& ctx, SideConfig& out) {
+  if (!side.has("dynamics")) {
+    side.allow("dynamics");
+    return;
+  }
+  MapReader r = side.child("dynamics");
+  const std::string model = r.choice("model", {"linear", "rigid_body"}, "linear");
+  if (model == "linear") {
+    for (const char* key : {"mjcf", "evaluation", "friction"}) {
+      if (r.has(key)) r.fail(key, "applies to model: rigid_body only");
+      r.allow(key);
+    }
+    r.finish();
+    return;
+  }
+  const YAML::Node file = r.get("mjcf");
+  if (!file.IsScalar() || file.Scalar().empty()) r.fail("mjcf", "expected an MJCF file name");
+  const std::string path =
+      file.Scalar().front() == '/' ? file.Scalar() : ctx.base_dir + "/" + file.Scalar();
+  out.model_evaluation =
+      r.choice("evaluation", {"per_period", "per_substep"}, "per_period") == "per_substep"
+          ? core::ModelEvaluation::kPerSubstep
+          : core::ModelEvaluation::kPerPeriod;
+  if (r.has("friction")) {
+    MapReader f = r.child("friction");
+    const std::vector<double> viscous = f.perAxis("viscous", 0.0, Constraint::kNonNegative);
+    const std::vector<double> coulomb = f.perAxis("coulomb", 0.0, Constraint::kNonNegative);
+    out.model_friction.viscous = Eigen::Map<const core::JointVector>(
+        viscous.data(), static_cast<Eigen::Index>(viscous.size()));
+    out.model_friction.coulomb = Eigen::Map<const core::JointVector>(
+        coulomb.data(), static_cast<Eigen::Index>(coulomb.size()));
+    f.finish();
+  } else {
+    r.allow("friction");
+  }
+#if TELEOP_HAVE_MUJOCO
+  try {
+    const mujoco::MujocoDynamics probe({path});
+    if (probe.dof() != ctx.axes) {
+      r.fail("mjcf", "the model has " + std::to_string(probe.dof()) + " joints, axes is " +
+                         std::to_string(ctx.axes));
+    }
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {
+    r.fail("mjcf", e.what());
+  }
+  out.make_dynamics = [path]() -> std::unique_ptr<core::DynamicsModel> {
+    return std::make_unique<mujoco::MujocoDynamics>(mujoco::MujocoDynamics::Config{path});
+  };
+#else
+  r.fail("model", "rigid_body needs MuJoCo, and this build has none (libmujoco-dev)");
+#endif
+  r.finish();
+}
+
 core::PlantSimulator::Config plantSim(const core::Impedance& plant, const Timing& t, double x0,
                                       double v0) {
   core::PlantSimulator::Config p;
@@ -345,6 +411,8 @@ SystemConfig build(YAML::Node root, Context& ctx) {
   const std::vector<double> vs0 = slave.perAxis("initial_velocity_m_per_s", 0.0);
   cfg.master_device = readDevice(master, ctx);
   cfg.slave_device = readDevice(slave, ctx);
+  readDynamics(master, ctx, cfg.master);
+  readDynamics(slave, ctx, cfg.slave);
   // Side-level command limits (docs/safety.md): |u| <= limit per axis, always finite.
   cfg.master.command_limit_N = commandLimit(master);
   cfg.slave.command_limit_N = commandLimit(slave);

@@ -37,10 +37,9 @@ void JointImpedanceController::command(const DynamicsModel& model, const JointVe
                                        const JointVector& env_force_hat_delayed,
                                        JointVector& command) const {
   // The target acceleration Mbar^-1 (tau_h - tau_e^d - Bbar x' - Kbar x), eq. (18) generalised.
-  const JointVector target_accel =
-      inv_mass_.cwiseProduct(human_force_hat - env_force_hat_delayed -
-                             damping_.cwiseProduct(velocity_hat) -
-                             stiffness_.cwiseProduct(position_hat));
+  const JointVector target_accel = inv_mass_.cwiseProduct(human_force_hat - env_force_hat_delayed -
+                                                          damping_.cwiseProduct(velocity_hat) -
+                                                          stiffness_.cwiseProduct(position_hat));
   command = model.bias() + model.damping() + n_extra - human_force_hat;
   command.noalias() += model.massMatrix() * target_accel;
 }
@@ -71,14 +70,13 @@ JointSlidingModeController::JointSlidingModeController(
 
 void JointSlidingModeController::step(const DynamicsModel& model, const JointVector& n_extra,
                                       const Inputs& in, Output& out) {
-  out.position_error = in.slave_position_hat - in.master_position_hat_d;                // e^r1
-  const JointVector er2 = in.slave_velocity_hat - in.master_velocity_hat_d;           // e^r2
-  out.sliding_variable = er2 + integral_;                                             // (20)
+  out.position_error = in.slave_position_hat - in.master_position_hat_d;     // e^r1
+  const JointVector er2 = in.slave_velocity_hat - in.master_velocity_hat_d;  // e^r2
+  out.sliding_variable = er2 + integral_;                                    // (20)
   // The surface's integrand Mbar_s^-1 (Bbar_s e^r2 + Kbar_s e^r1 + sigma tau^_e).
-  const JointVector integrand =
-      slave_inv_mass_.cwiseProduct(slave_damping_.cwiseProduct(er2) +
-                                   slave_stiffness_.cwiseProduct(out.position_error) +
-                                   sigma_.cwiseProduct(in.env_force_hat));
+  const JointVector integrand = slave_inv_mass_.cwiseProduct(
+      slave_damping_.cwiseProduct(er2) + slave_stiffness_.cwiseProduct(out.position_error) +
+      sigma_.cwiseProduct(in.env_force_hat));
   // The delayed master's closed-loop acceleration without its tau_h / M_m part (which cancels
   // against z2_m, see the class comment), with the sign it has in e''.
   const JointVector master_accel_terms =

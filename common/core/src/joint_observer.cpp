@@ -64,7 +64,8 @@ JointSpaceObserver::JointSpaceObserver(const Config& config, DynamicsModel& mode
   for (int i = 0; i < dof_; ++i) {
     const SlidingModeObserver::Config& j = config.joint[static_cast<std::size_t>(i)];
     if (j.substeps_per_period != substeps_ || j.substep_s != h_s_ || j.mode != j0.mode) {
-      fail("joint " + std::to_string(i) + ": substep, sub-step count and mode must equal joint 0's");
+      fail("joint " + std::to_string(i) +
+           ": substep, sub-step count and mode must equal joint 0's");
     }
     requirePositive(j.lambda1_m_per_s, "lambda1", i);
     requirePositive(j.lambda2_m_per_s2, "lambda2", i);
@@ -175,8 +176,8 @@ void JointSpaceObserver::integrate(const JointVector& y, const JointVector& u) {
     model_accel(x1, x2, accel);
     const JointVector accel_hat = accel + z2;
     JointVector y_end = y_start;
-    JointVector y_step = (y - y_start) / static_cast<double>(substeps_) -
-                         0.5 * h * (period_s - h) * accel_hat;
+    JointVector y_step =
+        (y - y_start) / static_cast<double>(substeps_) - 0.5 * h * (period_s - h) * accel_hat;
     const JointVector y_growth = h * h * accel_hat;
     for (int k = 1; k <= substeps_; ++k) {
       y_end += y_step;

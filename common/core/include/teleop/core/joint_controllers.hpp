@@ -52,20 +52,20 @@ class JointImpedanceController {
 class JointSlidingModeController {
  public:
   struct Inputs {
-    JointVector slave_position_hat;          ///< x^s1
-    JointVector slave_velocity_hat;          ///< x^s2
-    JointVector env_force_hat;               ///< tau^_e = -M_s z2_s
-    JointVector slave_injection;             ///< z2_s
-    JointVector master_position_hat_d;       ///< x^m1^d
-    JointVector master_velocity_hat_d;       ///< x^m2^d
-    JointVector human_force_hat_d;           ///< tau^_h^d
-    JointVector env_force_hat_dd;            ///< tau^_e^dd
+    JointVector slave_position_hat;     ///< x^s1
+    JointVector slave_velocity_hat;     ///< x^s2
+    JointVector env_force_hat;          ///< tau^_e = -M_s z2_s
+    JointVector slave_injection;        ///< z2_s
+    JointVector master_position_hat_d;  ///< x^m1^d
+    JointVector master_velocity_hat_d;  ///< x^m2^d
+    JointVector human_force_hat_d;      ///< tau^_h^d
+    JointVector env_force_hat_dd;       ///< tau^_e^dd
   };
 
   struct Output {
     JointVector command;
-    JointVector sliding_variable;   ///< s^
-    JointVector position_error;     ///< e^r1
+    JointVector sliding_variable;  ///< s^
+    JointVector position_error;    ///< e^r1
   };
 
   /// One block per joint (only the targets, Kg, eps, sigma and dt are used).
@@ -73,8 +73,7 @@ class JointSlidingModeController {
 
   /// `model` evaluated at (x^s1, x^s2); `n_extra` the friction the model lacks. Computes u_s
   /// from s^ at this tick, then advances the surface integral by one period. No allocation.
-  void step(const DynamicsModel& model, const JointVector& n_extra, const Inputs& in,
-            Output& out);
+  void step(const DynamicsModel& model, const JointVector& n_extra, const Inputs& in, Output& out);
 
   [[nodiscard]] const JointVector& integral() const { return integral_; }
   [[nodiscard]] int dof() const { return dof_; }

@@ -100,8 +100,8 @@ class JointSpaceObserver {
   JointVector z1_gain_;   // a1 / h
   JointVector z2_keep_;   // 1 - a2
   JointVector a2_;
-  JointVector v2_max_;  // lambda2
-  JointVector band_;    // E1 gate band; < 0 where the gate is off
+  JointVector v2_max_;   // lambda2
+  JointVector band_;     // E1 gate band; < 0 where the gate is off
   JointVector viscous_;  // model B + friction.viscous
   JointVector coulomb_;
   bool has_coulomb_;
