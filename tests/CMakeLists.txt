@@ -37,6 +37,7 @@ teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config te
 # Bounds on every config time, tick count, size and count (a FIFO or /dev/zero loaded in a
 # forked child under a 1 GiB address-space limit).
 teleop_add_gtest(test_config_bounds SOURCES unit/test_config_bounds.cpp LIBS teleop::config)
+teleop_add_gtest(test_discovery_address SOURCES unit/test_discovery_address.cpp LIBS teleop::config)
 teleop_add_gtest(test_mcap SOURCES unit/test_mcap.cpp LIBS teleop::mcap)
 # Hostile files (a 4 GB claim in 97 bytes, zstd bombs, huge records, a FIFO) read in forked
 # children under a 1 GiB address-space limit; peak RSS asserted.

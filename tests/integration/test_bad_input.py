@@ -78,6 +78,8 @@ def main():
             ("teleop_sim --duration shorter than a period", sim, ["--config", PAPER, "--duration", "1e-7", "--csv", os.path.join(tmp, "s.csv")], "timing.duration_s: must be between one control period"),
             ("unwritable --csv", master, ["--config", PAPER, "--csv", os.path.join(tmp, "no", "dir", "m.csv")], "m.csv"),
             ("bad --pair", master, ["--config", PAPER, "--pair", "a.b"], "--pair"),
+            ("--discovery-server port out of range", master, ["--config", PAPER, "--discovery-server", "10.0.0.1:99999"], "--discovery-server: expected a discovery server as IPV4[:PORT]"),
+            ("--discovery-server host name", slave, ["--config", PAPER, "--discovery-server", "10.0.0.1:11811,ds.example"], "got 'ds.example'"),
             ("command limit 0 (unlimited is refused)", master, ["--config", PAPER, "--set", "master.command_limit_N=0"], "command_limit_N"),
             ("driver built with another layout", slave, ["--config", PAPER] + dev("libteleop_test_plugin_forged_eigen.so"), "layout"),
             ("driver configure fails", slave, ["--config", PAPER] + dev("libteleop_test_plugin.so", "fail_configure: true"), "device configure failed"),

@@ -45,6 +45,9 @@ int run(int argc, char** argv) {
                              "participant profile name in that file (default: "
                              "teleop_record_participant in the default file, teleop_participant "
                              "in another)");
+  app::addDiscoveryServers(app, o.discovery_servers,
+                           "discover through these Fast DDS Discovery Servers "
+                           "(docs/discovery.md; a SUPER_CLIENT when recording every pair)");
   app.add_option("--compression", compression, "chunk compression")
       ->check(CLI::IsMember({"none", "zstd", "lz4"}));
   app.add_option("--flush-interval", o.flush_interval_s,

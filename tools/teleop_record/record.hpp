@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "teleop/app/exit_codes.hpp"
 #include "teleop/mcap/format.hpp"
@@ -33,6 +34,9 @@ struct RecordOptions {
   std::string dds_qos;  ///< empty: qos.xml in the data directory
   /// Empty: "teleop_record_participant" with the default profile, else "teleop_participant".
   std::string participant_profile;
+  /// --discovery-server: a client of these Discovery Servers (SUPER_CLIENT when recording
+  /// every pair, so that it learns every pair's partitions); empty: the profile's discovery.
+  std::vector<std::string> discovery_servers;
   mcap::Compression compression = mcap::Compression::None;
   bool quiet = false;
   double status_interval_s = 1.0;

@@ -388,8 +388,9 @@ int runRecorder(const RecordOptions& o) {
     const std::string profile = !o.participant_profile.empty() ? o.participant_profile
                                 : o.dds_profile.empty()        ? kRecorderParticipant
                                                                : profiles::kParticipant;
+    dds::DiscoveryClient client{o.discovery_servers, o.pair.empty()};
     participant = std::make_unique<dds::Participant>(o.domain, profile, "teleop_record",
-                                                     std::string(), discovery.get());
+                                                     std::string(), discovery.get(), client);
     recorder = std::make_unique<Recorder>(o, *participant, writer, discovery.get());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "teleop_record: %s\n", e.what());

@@ -5,6 +5,7 @@
 #include <exception>
 
 #include "teleop/app/exit_codes.hpp"
+#include "teleop/config/discovery_server.hpp"
 #include "teleop/config/pair_name.hpp"
 
 namespace teleop::app {
@@ -62,6 +63,13 @@ CLI::Option* addPair(CLI::App& app, std::string& name, const std::string& help) 
   static const CLI::Validator validator(
       [](const std::string& text) { return config::pairNameProblem(text); }, "NAME");
   return app.add_option("--pair", name, help)->check(validator);
+}
+
+CLI::Option* addDiscoveryServers(CLI::App& app, std::vector<std::string>& servers,
+                                 const std::string& help) {
+  static const CLI::Validator validator(
+      [](const std::string& text) { return config::discoveryServerProblem(text); }, "IPV4[:PORT]");
+  return app.add_option("--discovery-server", servers, help)->delimiter(',')->check(validator);
 }
 
 CLI::Option* addQuiet(CLI::App& app, bool& quiet, const std::string& help) {

@@ -1,7 +1,11 @@
 #include "teleop/dds/entities.hpp"
 
+#include "teleop/config/discovery_server.hpp"
 #include "teleop/dds/topics.hpp"
 
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/common/Locator.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/log/StdoutErrConsumer.hpp>
@@ -55,10 +59,39 @@ Qos inPartition(Qos qos, const std::string& partition) {
   if (!partition.empty()) qos.partition().push_back(partition.c_str());
   return qos;
 }
+
+// The participant as a client of `discovery.servers` (entities.hpp, DiscoveryClient).
+void applyDiscoveryClient(fdds::DomainParticipantQos& qos, const DiscoveryClient& discovery) {
+  namespace rtps = eprosima::fastrtps::rtps;
+  if (discovery.servers.empty()) return;
+  auto& builtin = qos.wire_protocol().builtin;
+  auto& config = builtin.discovery_config;
+  config.discoveryProtocol = discovery.super_client ? rtps::DiscoveryProtocol_t::SUPER_CLIENT
+                             : config.discoveryProtocol == rtps::DiscoveryProtocol_t::SUPER_CLIENT
+                                 ? rtps::DiscoveryProtocol_t::SUPER_CLIENT
+                                 : rtps::DiscoveryProtocol_t::CLIENT;
+  config.m_DiscoveryServers.clear();
+  builtin.initialPeersList.clear();
+  for (std::size_t id = 0; id < discovery.servers.size(); ++id) {
+    const auto address = config::parseDiscoveryServer(discovery.servers[id]);
+    if (!address) throw DdsError(config::discoveryServerProblem(discovery.servers[id]));
+    rtps::RemoteServerAttributes server;
+    if (!eprosima::fastdds::rtps::get_server_client_default_guidPrefix(static_cast<int>(id),
+                                                                       server.guidPrefix)) {
+      throw DdsError("no Discovery Server id " + std::to_string(id) +
+                     ": too many --discovery-server addresses");
+    }
+    rtps::Locator_t locator(LOCATOR_KIND_UDPv4, address->port);
+    rtps::IPLocator::setIPv4(locator, address->ipv4);
+    server.metatrafficUnicastLocatorList.push_back(locator);
+    config.m_DiscoveryServers.push_back(server);
+  }
+}
 }  // namespace
 
 Participant::Participant(std::uint32_t domain, const std::string& profile, const std::string& name,
-                         const std::string& partition, fdds::DomainParticipantListener* listener)
+                         const std::string& partition, fdds::DomainParticipantListener* listener,
+                         const DiscoveryClient& discovery)
     : partition_(partition) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos;
@@ -66,6 +99,7 @@ Participant::Participant(std::uint32_t domain, const std::string& profile, const
     throw DdsError("no participant profile '" + profile + "' in the loaded DDS profiles");
   }
   qos.name(name);
+  applyDiscoveryClient(qos, discovery);
   // Discovery callbacks are not gated by the mask; none of the status callbacks is wanted.
   participant_ = factory->create_participant(domain, qos, listener, fdds::StatusMask::none());
   if (participant_ == nullptr) {

@@ -34,6 +34,9 @@ int nodeMain(hw::Side side, int argc, char** argv) {
                  "Fast DDS QoS XML, writer/reader profiles (default: qos.xml beside "
                  "loopback.xml)");
   app::addParticipantProfile(app, o.participant_profile, "participant profile name in that file");
+  app::addDiscoveryServers(app, o.discovery_servers,
+                           "discover the peer through these Fast DDS Discovery Servers instead "
+                           "of the profile's discovery (docs/discovery.md)");
   app::addCsv(app, o.csv_path, "write this node's telemetry (teleop_sim's columns)");
   app::addOverrides(app, o.overrides);
   app.add_option("--peer-timeout", o.peer_timeout_s, "seconds to wait for the peer")

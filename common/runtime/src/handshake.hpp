@@ -66,10 +66,13 @@ class StartHandshake {
     const std::int64_t deadline =
         monotonicNs() + static_cast<std::int64_t>(opt_.peer_timeout_s * 1e9);
     auto timedOut = [&] {
+      // Through a Discovery Server, the likelier cause is a server that is not reachable.
+      const char* hint = opt_.discovery_servers.empty()
+                             ? "--domain and --dds-profile"
+                             : "--domain and --discovery-server, and check that the server runs";
       std::fprintf(stderr,
-                   "%s: no %s found on DDS domain %u within %g s (start it with the same "
-                   "--domain and --dds-profile)\n",
-                   W::kProcess, W::kPeer, opt_.domain, opt_.peer_timeout_s);
+                   "%s: no %s found on DDS domain %u within %g s (start it with the same %s)\n",
+                   W::kProcess, W::kPeer, opt_.domain, opt_.peer_timeout_s, hint);
       return kExitRuntimeError;
     };
     auto waitUntil = [&](auto&& done) {

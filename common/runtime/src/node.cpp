@@ -85,7 +85,8 @@ class Node {
     // Every publisher and subscriber of this node (handshake included) in its pair's partition.
     const std::string& pair = opt_.pair.empty() ? cfg_.pair : opt_.pair;
     dds::Participant participant(opt_.domain, opt_.participant_profile,
-                                 std::string("teleop_") + W::kName, dds::pairPartition(pair));
+                                 std::string("teleop_") + W::kName, dds::pairPartition(pair),
+                                 nullptr, dds::DiscoveryClient{opt_.discovery_servers, false});
     StateWriter state_writer(participant, W::kOut.state, W::kOut.state_batch, lockstep_,
                              dds::profiles::kStateWriter, dds::profiles::kStateBatchWriter,
                              channel_.stuck);

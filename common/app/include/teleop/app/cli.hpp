@@ -35,6 +35,11 @@ CLI::Option* addCsv(CLI::App& app, std::string& path, const std::string& help);
 /// --pair NAME: which pair this process belongs to (teleop/config/pair_name.hpp's rule; the
 /// DDS partition "teleop.pair.NAME"); `help` says what the default is.
 CLI::Option* addPair(CLI::App& app, std::string& name, const std::string& help);
+/// --discovery-server IPV4[:PORT] (repeatable, or comma-separated): the Fast DDS Discovery
+/// Servers this process is a client of, the n-th being server id n-1 (`fastdds discovery -i`),
+/// teleop/config/discovery_server.hpp's rule. `help` says what kind of client.
+CLI::Option* addDiscoveryServers(CLI::App& app, std::vector<std::string>& servers,
+                                 const std::string& help);
 /// --quiet: no live status or progress lines on stderr.
 CLI::Option* addQuiet(CLI::App& app, bool& quiet, const std::string& help = "no live status line");
 

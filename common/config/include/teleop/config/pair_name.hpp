@@ -25,14 +25,20 @@ inline constexpr std::size_t kMaxPairNameLength = 32;
   return true;
 }
 
+/// User input as a one-line message shows it: cut to 40 characters, unprintable ones as '?'.
+[[nodiscard]] inline std::string shownInMessage(const std::string& text) {
+  std::string shown;
+  for (const char c : text.substr(0, 40)) shown += (c >= 0x20 && c < 0x7f) ? c : '?';
+  if (text.size() > 40) shown += "...";
+  return shown;
+}
+
 /// The problem with `name`, for a one-line message; empty when the name is valid. A hostile
 /// name is shown cut to 40 characters, so the message stays one short line.
 [[nodiscard]] inline std::string pairNameProblem(const std::string& name) {
   if (validPairName(name)) return {};
-  std::string shown;
-  for (const char c : name.substr(0, 40)) shown += (c >= 0x20 && c < 0x7f) ? c : '?';
-  if (name.size() > 40) shown += "...";
-  return "expected a pair name of 1 to 32 characters from A-Z a-z 0-9 _ -, got '" + shown + "'";
+  return "expected a pair name of 1 to 32 characters from A-Z a-z 0-9 _ -, got '" +
+         shownInMessage(name) + "'";
 }
 
 }  // namespace teleop::config

@@ -52,6 +52,18 @@ void loadProfiles(const std::string& xml_path);
 /// The DDS partition of the pair `name`: topics::kPairPartitionPrefix + name.
 [[nodiscard]] std::string pairPartition(const std::string& name);
 
+/// Makes a participant a client of Fast DDS Discovery Servers (docs/discovery.md), whatever
+/// discovery its profile has: the profile's transport stays, its initial peers go.
+struct DiscoveryClient {
+  /// "IPV4[:PORT]" each (teleop/config/discovery_server.hpp); the n-th is the server started
+  /// with `fastdds discovery -i n-1` (its GUID prefix 44.53.<n-1>.5f.45.50.52.4f.53.49.4d.41).
+  /// Empty: the profile's own discovery.
+  std::vector<std::string> servers;
+  /// SUPER_CLIENT instead of CLIENT: the servers send this participant every participant's
+  /// discovery data, not only that of the topics it uses (a recorder of every pair).
+  bool super_client = false;
+};
+
 /// Owns a DomainParticipant with its default publisher and subscriber (and any made with
 /// makePublisher/makeSubscriber); deleting it deletes every entity it contains (so no
 /// shared-memory segments or ports are left behind).
@@ -61,9 +73,11 @@ class Participant {
   /// A non-empty `partition` puts the default publisher and subscriber, and so every Writer
   /// and Reader made on them, in that DDS partition (a pair's: pairPartition()); empty: the
   /// default partition. `listener` (may be null) gets the participant's discovery callbacks.
+  /// A `discovery` with servers replaces the profile's discovery (DiscoveryClient).
   Participant(std::uint32_t domain, const std::string& profile, const std::string& name,
               const std::string& partition = {},
-              fdds::DomainParticipantListener* listener = nullptr);
+              fdds::DomainParticipantListener* listener = nullptr,
+              const DiscoveryClient& discovery = {});
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;

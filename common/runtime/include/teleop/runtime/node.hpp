@@ -38,6 +38,8 @@ struct NodeOptions {
   std::string dds_profile;  ///< transport/participant XML; empty: config/fastdds/loopback.xml
   std::string dds_qos;      ///< QoS XML (writer/reader profiles); empty: config/fastdds/qos.xml
   std::string participant_profile = "teleop_participant";
+  /// --discovery-server: a client of these Discovery Servers; empty: the profile's discovery.
+  std::vector<std::string> discovery_servers;
   std::string csv_path;          ///< this node's telemetry, teleop_sim's column names for its side
   double peer_timeout_s = 30.0;  ///< how long to wait for the peer (start, and lock-step data)
   int rt_priority = 0;           ///< > 0: SCHED_FIFO at this priority and mlockall (warn if denied)
