@@ -85,6 +85,19 @@ class LockStep(unittest.TestCase):
         self.assert_equal_to_sim(m_csv, s_csv, out)
         self.assertIn("xs_2", read_csv(s_csv)[0])
 
+    def test_no_peer_message_names_ros_discovery_server_when_it_is_set(self):
+        # Fast DDS makes a default-discovery participant a client of that variable's server
+        # (docs/discovery.md): with none there, the pair cannot meet, and the message says why.
+        os.environ["ROS_DISCOVERY_SERVER"] = "127.0.0.1:9"
+        try:
+            master = self.w.start("master_node", node_args(free_domain(), "lockstep", 1,
+                                                           peer_timeout=1))
+        finally:
+            del os.environ["ROS_DISCOVERY_SERVER"]
+        self.assertEqual(master.wait(20), 1, master.stderr())
+        self.assertIn("no slave_node found", master.stderr())
+        self.assertIn("ROS_DISCOVERY_SERVER is set", master.stderr())
+
     def test_a_killed_peer_is_reported_not_waited_for_forever(self):
         domain = free_domain()
         master = self.w.start("master_node", node_args(domain, "lockstep", 600, peer_timeout=2))

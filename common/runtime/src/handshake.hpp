@@ -16,6 +16,7 @@
 #include <cinttypes>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -66,10 +67,15 @@ class StartHandshake {
     const std::int64_t deadline =
         monotonicNs() + static_cast<std::int64_t>(opt_.peer_timeout_s * 1e9);
     auto timedOut = [&] {
-      // Through a Discovery Server, the likelier cause is a server that is not reachable.
-      const char* hint = opt_.discovery_servers.empty()
-                             ? "--domain and --dds-profile"
-                             : "--domain and --discovery-server, and check that the server runs";
+      // Through a Discovery Server, the likelier cause is a server that is not reachable;
+      // Fast DDS makes a default-discovery participant a client of ROS_DISCOVERY_SERVER's.
+      const char* env = std::getenv("ROS_DISCOVERY_SERVER");
+      const char* hint = !opt_.discovery_servers.empty()
+                             ? "--domain and --discovery-server, and check that the server runs"
+                         : env != nullptr && *env != '\0'
+                             ? "--domain and --dds-profile; ROS_DISCOVERY_SERVER is set: with a "
+                               "default-discovery profile Fast DDS discovers through that server"
+                             : "--domain and --dds-profile";
       std::fprintf(stderr,
                    "%s: no %s found on DDS domain %u within %g s (start it with the same %s)\n",
                    W::kProcess, W::kPeer, opt_.domain, opt_.peer_timeout_s, hint);

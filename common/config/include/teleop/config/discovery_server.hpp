@@ -26,8 +26,7 @@ inline bool readNumber(const std::string& text, std::size_t& pos, std::size_t ma
                        unsigned long max, unsigned long& value) {
   const std::size_t start = pos;
   value = 0;
-  while (pos < text.size() && text[pos] >= '0' && text[pos] <= '9' &&
-         pos - start < max_digits) {
+  while (pos < text.size() && text[pos] >= '0' && text[pos] <= '9' && pos - start < max_digits) {
     value = value * 10 + static_cast<unsigned long>(text[pos] - '0');
     ++pos;
   }
