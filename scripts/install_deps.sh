@@ -6,14 +6,16 @@
 # cyclonedds-tools (Eclipse Cyclone DDS and its idlc) for the interoperability test
 # (tests/interop, docs/interop.md); libmujoco-dev (MuJoCo 2.2) for teleop::mujoco
 # (common/mujoco), with libqhull-dev: Debian's mujocoConfig.cmake names /usr/include/libqhull_r,
-# which libmujoco-dev does not depend on.
+# which libmujoco-dev does not depend on. fastdds-tools (`fastdds discovery`,
+# fast-discovery-server) is Fast DDS's Discovery Server, for the discovery-server test
+# (tests/integration/test_discovery_server.py, docs/discovery.md).
 set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless
+  libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless fastdds-tools
   python3 python3-numpy python3-matplotlib
   iproute2 procps clang-format
   clang libclang-rt-14-dev

@@ -165,6 +165,15 @@ if(TELEOP_BUILD_DDS)
             --bin-dir ${PROJECT_BINARY_DIR})
   set_tests_properties(integration.two_hosts PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
     RUN_SERIAL TRUE)
+  # A site through a Fast DDS Discovery Server (docs/discovery.md), in network namespaces (one
+  # for the server, one per process): no discovery without the server; two pairs and a recorder
+  # through it; the server SIGKILLed and restarted under a running real-time pair, which sees
+  # no fault. Skipped (77) without root, iproute2 or fastdds-tools.
+  add_test(NAME integration.discovery_server
+    COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_discovery_server.py
+            --bin-dir ${PROJECT_BINARY_DIR})
+  set_tests_properties(integration.discovery_server PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77
+    RUN_SERIAL TRUE)
   # teleop_record against real nodes: a lock-step recording exported equal to teleop_sim, 60 s
   # at 1 kHz without loss, a SIGKILLed recording recovered, bad input (validate.mjs where node is).
   add_test(NAME integration.recorder
