@@ -10,12 +10,10 @@
   (192.0.2.0/24 is a documentation range: the file does nothing useful until edited.)
   The server, on SERVER_HOST (Debian's fastdds-tools):
     fastdds discovery -i 0 -l 192.0.2.1 -p 11811 -x discovery_server.xml
-  The nodes, on any host, each pair under its own name:
-    master_node - -config config/paper.yaml - -dds-profile discovery-client.xml - -pair cell3
-    slave_node  - -config config/paper.yaml - -dds-profile discovery-client.xml - -pair cell3
-  (two dashes; XML comments cannot hold them). - -discovery-server IPV4[:PORT], repeatable,
-  replaces the server list below at run time and works with any transport profile (lan.xml,
-  loopback.xml). The RemoteServer prefix is the GUID prefix `fastdds discovery -i 0` gives its
+  The nodes and recorders, on any host, take this file as their DDS profile, each pair under
+  its own pair name (docs/discovery.md has the command lines). Their discovery-server option
+  (IPV4[:PORT], repeatable) replaces the server list below at run time, and works with any
+  transport profile (lan.xml, loopback.xml). The RemoteServer prefix is the GUID prefix `fastdds discovery -i 0` gives its
   server: 44.53.<id in hex>.5f.45.50.52.4f.53.49.4d.41. For a second, redundant server add a
   RemoteServer with id 01 (44.53.01...) at its address. Open UDP 11811 to the server and UDP
   7400-7700 between the hosts. QoS profiles are in qos.xml.
