@@ -6,7 +6,8 @@
 # cyclonedds-tools (Eclipse Cyclone DDS and its idlc) for the interoperability test
 # (tests/interop, docs/interop.md); libmujoco-dev (MuJoCo 2.2) for teleop::mujoco
 # (common/mujoco), with libqhull-dev: Debian's mujocoConfig.cmake names /usr/include/libqhull_r,
-# which libmujoco-dev does not depend on.
+# which libmujoco-dev does not depend on; libwebsocketpp-dev on standalone asio (libasio-dev,
+# which Fast DDS needs too) and nlohmann-json3-dev for teleop_record's live view (--serve).
 set -euo pipefail
 
 packages=(
@@ -20,14 +21,19 @@ packages=(
   libzstd-dev liblz4-dev valgrind openssl time
   cyclonedds-dev cyclonedds-tools
   libmujoco-dev libqhull-dev
+  libwebsocketpp-dev libasio-dev nlohmann-json3-dev
 )
 
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-# The MCAP reference reader (npm) that the recorder tests validate files with.
-npm_deps() { bash "$(dirname "${BASH_SOURCE[0]}")/../tests/mcap/install.sh"; }
+# The MCAP reference reader (npm) that the recorder tests validate files with, and the Foxglove
+# WebSocket client and decoder of the live-view test.
+npm_deps() {
+  bash "$(dirname "${BASH_SOURCE[0]}")/../tests/mcap/install.sh"
+  bash "$(dirname "${BASH_SOURCE[0]}")/../tests/liveview/install.sh"
+}
 
 # Node.js for the reference MCAP reader: the machine's own when present (do not replace it),
 # Debian's otherwise.

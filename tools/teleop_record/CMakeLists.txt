@@ -12,10 +12,12 @@ add_custom_command(
   COMMENT "embedding teleop.idl into teleop_record"
   VERBATIM)
 
+add_subdirectory(live)
+
 add_executable(teleop_record main.cpp recorder.cpp recorder_topic.hpp inspect.cpp ${_idl_header})
 target_include_directories(teleop_record PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(teleop_record PRIVATE teleop::dds teleop::idl teleop::mcap teleop::telemetry
-  teleop::runtime teleop::core teleop::app Threads::Threads teleop_warnings)
+  teleop::runtime teleop::core teleop::app teleop::live_server Threads::Threads teleop_warnings)
 # Its default participant profile, found at run time in the data directory beside the DDS
 # profiles (teleop::app's dataDir()).
 teleop_data(DESTINATION config/fastdds FILES ${CMAKE_CURRENT_SOURCE_DIR}/recorder_loopback.xml)

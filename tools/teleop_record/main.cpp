@@ -51,6 +51,17 @@ int run(int argc, char** argv) {
                  "write the open chunk out at least this often, in seconds (default 1)")
       ->check(app::positiveSeconds());
   app::addQuiet(app, o.quiet);
+  app.add_option("--serve", o.serve,
+                 "[ADDR:]PORT: also serve the live view, a Foxglove WebSocket server "
+                 "(foxglove.websocket.v1) for Foxglove or Lichtblick; ADDR defaults to "
+                 "127.0.0.1 (give 0.0.0.0 to serve other hosts), PORT 0 picks a free one "
+                 "(e.g. --serve 8765); --out may then be left out")
+      ->expected(0, 1)
+      ->default_str("8765");
+  app.add_option("--serve-rate", o.serve_rate_hz,
+                 "live view: at most this many samples per second per channel (default 50: the "
+                 "1 kHz topics decimated, viewers warn above 60 Hz); 0: full rate")
+      ->check(CLI::Range(0.0, 100000.0));
 
   std::string in_path;
   std::string csv_path;
@@ -72,8 +83,11 @@ int run(int argc, char** argv) {
 
   if (exp->parsed()) return teleop::record::runExport(in_path, csv_path, period_s, export_pair);
   if (info->parsed()) return teleop::record::runInfo(in_path);
-  if (o.out_path.empty()) {
-    std::fprintf(stderr, "teleop_record: --out FILE is required to record (see --help)\n");
+  if (app.count("--serve") > 0 && o.serve.empty()) o.serve = "8765";  // bare --serve
+  if (o.out_path.empty() && o.serve.empty()) {
+    std::fprintf(stderr,
+                 "teleop_record: --out FILE (or --serve for a live view) is required to record "
+                 "(see --help)\n");
     return kExitBadInput;
   }
   o.compression = compression == "zstd"  ? teleop::mcap::Compression::Zstd

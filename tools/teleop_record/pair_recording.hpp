@@ -18,6 +18,7 @@
 #include "record.hpp"
 #include "recorder_topic.hpp"
 #include "teleop.h"
+#include "teleop/config/pair_name.hpp"
 #include "teleop/dds/entities.hpp"
 #include "teleop/dds/topics.hpp"
 #include "teleop/mcap/writer.hpp"
@@ -91,9 +92,10 @@ class PairRecording {
   [[nodiscard]] std::size_t topicCount() const { return topics_.size(); }
   [[nodiscard]] const Topic& topic(std::size_t i) const { return *topics_[i]; }
 
-  /// Writer thread, before the pair's first drain: its channels, the schemas shared by name.
+  /// Writer thread, before the pair's first drain: its channels, the schemas shared by name;
+  /// and with a live view (`live`), the same channels there (live/live_feed.hpp).
   void addChannels(mcap::Writer& writer, std::map<std::string, std::uint16_t>& schema_ids,
-                   std::string_view idl) {
+                   std::string_view idl, live::LiveFeed* live) {
     for (auto& t : topics_) {
       if (!t->ownChannel()) continue;
       auto it = schema_ids.find(t->typeName());
@@ -108,7 +110,20 @@ class PairRecording {
       metadata["pair"] = name_;
       metadata["dds_partition"] = partition_;
       t->setChannel(writer.addChannel(it->second, t->name(), "cdr", metadata));
+      if (live != nullptr) {
+        live::ChannelInfo info;
+        info.topic = liveTopic(t->name());
+        info.schema_name = t->typeName();
+        info.schema = std::string(idl);
+        t->setLive(live, live->addChannel(info, t->maxPayload()));
+      }
     }
+  }
+
+  /// A topic's name in the live view: as in the MCAP file for the default pair (so one layout
+  /// opens both), "NAME/<topic>" for another pair (a viewer keys channels by topic name).
+  [[nodiscard]] std::string liveTopic(const std::string& topic) const {
+    return name_ == config::kDefaultPair ? topic : name_ + "/" + topic;
   }
 
   /// Writer thread: writes at most `max` samples per topic; returns how many were popped.

@@ -44,6 +44,11 @@ struct RecordOptions {
   /// After both nodes said finished: stop once the counts match, or after this long without a
   /// new sample (and report the loss).
   double settle_s = 5.0;
+  /// --serve [ADDR:]PORT: the live view, a Foxglove WebSocket server (live/live_server.hpp);
+  /// empty: none. With it, --out may be left out (nothing is written, the loss check still runs).
+  std::string serve;
+  /// --serve-rate: samples per second per channel sent to viewers; 0: full rate.
+  double serve_rate_hz = 50.0;
 };
 
 /// Records until SIGINT/SIGTERM, --duration, or until both nodes published a finished Status

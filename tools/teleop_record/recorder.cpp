@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "live_server.hpp"
 #include "pair_recording.hpp"
 #include "record.hpp"
 #include "teleop.h"
@@ -135,11 +136,12 @@ class Recorder {
   static constexpr std::size_t kMaxPairs = PairDiscovery::kMaxPairs;
 
   Recorder(const RecordOptions& o, dds::Participant& participant, mcap::Writer& writer,
-           PairDiscovery* discovery)
+           PairDiscovery* discovery, live::LiveFeed* live)
       : opt_(o),
         participant_(participant),
         writer_(writer),
         discovery_(discovery),
+        live_(live),
         batches_(participant.hasReaderProfile(profiles::kStateBatchReader) &&
                  participant.hasReaderProfile(profiles::kTelemetryBatchReader)) {
     if (!batches_) {
@@ -208,7 +210,8 @@ class Recorder {
                  "teleop_record: %s after %.1f s: %" PRIu64
                  " messages of %zu pair%s, %s of CDR payload, %s file %s\n",
                  reason_.c_str(), elapsed_s_, messages, n, n == 1 ? "" : "s",
-                 megabytes(bytes).c_str(), megabytes(file_bytes).c_str(), opt_.out_path.c_str());
+                 megabytes(bytes).c_str(), megabytes(file_bytes).c_str(),
+                 opt_.out_path.empty() ? "(none: live view only)" : opt_.out_path.c_str());
     bool ok = true;
     bool checked = false;
     for (std::size_t i = 0; i < n; ++i) ok = pairs_[i]->report(checked) && ok;
@@ -287,7 +290,7 @@ class Recorder {
         const bool finishing = finish_.load();
         const std::size_t pairs = pairCount();
         for (; with_channels < pairs; ++with_channels) {
-          pairs_[with_channels]->addChannels(writer_, schema_ids, idlText());
+          pairs_[with_channels]->addChannels(writer_, schema_ids, idlText(), live_);
         }
         std::size_t n = 0;
         for (std::size_t p = 0; p < pairs; ++p) n += pairs_[p]->drain(writer_, 256);
@@ -334,6 +337,7 @@ class Recorder {
   dds::Participant& participant_;
   mcap::Writer& writer_;
   PairDiscovery* discovery_;  // null: one pair (--pair), made at the start
+  live::LiveFeed* live_;      // null: no --serve
   const bool batches_;
   std::array<std::unique_ptr<PairRecording>, kMaxPairs> pairs_{};
   std::atomic<std::size_t> pair_count_{0};
@@ -352,6 +356,45 @@ std::uint64_t fileSize(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0 ? static_cast<std::uint64_t>(st.st_size) : 0;
 }
 
+std::unique_ptr<live::LiveServer> makeLiveServer(const RecordOptions& o,
+                                                 std::unique_ptr<live::LiveFeed>& feed,
+                                                 std::string& address_out) {
+  std::string problem;
+  const auto address = live::parseServeAddress(o.serve, problem);
+  if (!address) throw std::runtime_error(problem);
+  address_out = address->address;
+  feed = std::make_unique<live::LiveFeed>(4096, o.serve_rate_hz);
+  live::ServerOptions so;
+  so.address = *address;
+  so.verbose = !o.quiet;
+  char rate[256];
+  if (o.serve_rate_hz > 0.0) {
+    std::snprintf(rate, sizeof rate,
+                  "teleop_record: every channel is sent at most %g samples/s (the 1 kHz state "
+                  "and telemetry topics are decimated; full rate: teleop_record --serve-rate 0)",
+                  o.serve_rate_hz);
+  } else {
+    std::snprintf(rate, sizeof rate,
+                  "teleop_record: channels are sent at full rate (1 kHz state and telemetry)");
+  }
+  so.greeting = rate;
+  so.metadata = {{"max_rate_hz", o.serve_rate_hz > 0.0 ? std::to_string(o.serve_rate_hz) : "full"},
+                 {"pair", o.pair.empty() ? std::string("every pair") : o.pair},
+                 {"domain", std::to_string(o.domain)}};
+  return std::make_unique<live::LiveServer>(*feed, so);
+}
+
+void reportLive(const live::LiveServer& server, const live::LiveFeed& feed) {
+  const live::ServerStats s = server.stats();
+  std::fprintf(stderr,
+               "teleop_record: live view: %" PRIu64 " clients served, %" PRIu64 " refused, %" PRIu64
+               " dropped as too slow, %" PRIu64 " for flooding; %" PRIu64
+               " samples sent (%s), %" PRIu64 " left out by the rate limit, %" PRIu64
+               " dropped by a full feed\n",
+               s.clients_served, s.clients_refused, s.clients_dropped_slow, s.clients_dropped_flood,
+               s.messages_sent, megabytes(s.bytes_sent).c_str(), feed.decimated(), feed.dropped());
+}
+
 }  // namespace
 
 int runRecorder(const RecordOptions& o) {
@@ -367,13 +410,27 @@ int runRecorder(const RecordOptions& o) {
     return kExitBadInput;
   }
 
+  // --serve: the live view. Bound before anything is recorded, so a port in use is bad input.
+  std::unique_ptr<live::LiveFeed> feed;
+  std::unique_ptr<live::LiveServer> server;
+  std::string serve_address;
+  if (!o.serve.empty()) {
+    try {
+      server = makeLiveServer(o, feed, serve_address);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "teleop_record: live view: %s\n", e.what());
+      return kExitBadInput;
+    }
+  }
+
   mcap::Writer writer;
   try {
     mcap::WriterOptions wo;
     wo.library = "teleop_record (teleop-mcap)";
     wo.compression = o.compression;
     wo.chunk_size = o.chunk_size;
-    writer.open(o.out_path, wo);
+    // Live view only: the file machinery runs as usual (the counts, the loss check) into nothing.
+    writer.open(o.out_path.empty() ? "/dev/null" : o.out_path, wo);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "teleop_record: %s\n", e.what());
     return kExitBadInput;
@@ -390,7 +447,7 @@ int runRecorder(const RecordOptions& o) {
                                                                : profiles::kParticipant;
     participant = std::make_unique<dds::Participant>(o.domain, profile, "teleop_record",
                                                      std::string(), discovery.get());
-    recorder = std::make_unique<Recorder>(o, *participant, writer, discovery.get());
+    recorder = std::make_unique<Recorder>(o, *participant, writer, discovery.get(), feed.get());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "teleop_record: %s\n", e.what());
     recorder.reset();
@@ -399,15 +456,24 @@ int runRecorder(const RecordOptions& o) {
       writer.close();
     } catch (const std::exception&) {  // the DDS problem is the one to report
     }
-    std::remove(o.out_path.c_str());  // nothing was recorded
+    if (!o.out_path.empty()) std::remove(o.out_path.c_str());  // nothing was recorded
     return kExitBadInput;
   }
   // Tests and scripts wait for this line before starting the nodes.
   const std::string which =
       o.pair.empty() ? std::string("every pair (DDS partition ") + topics::kAllPairsPartition + ")"
                      : "pair " + o.pair + " (DDS partition " + dds::pairPartition(o.pair) + ")";
+  if (server) {
+    server->start();
+    std::fprintf(stderr,
+                 "teleop_record: live view: Foxglove WebSocket server on ws://%s:%u (open it in "
+                 "Foxglove or Lichtblick: Open connection, Foxglove WebSocket; layout "
+                 "config/foxglove/teleop.json)\n",
+                 serve_address.c_str(), static_cast<unsigned>(server->port()));
+  }
   std::fprintf(stderr, "teleop_record: ready: recording %zu topics of %s on DDS domain %u to %s\n",
-               recorder->topicsPerPair(), which.c_str(), o.domain, o.out_path.c_str());
+               recorder->topicsPerPair(), which.c_str(), o.domain,
+               o.out_path.empty() ? "no file (live view only)" : o.out_path.c_str());
   try {
     recorder->run();
     writer.close();
@@ -415,7 +481,11 @@ int runRecorder(const RecordOptions& o) {
     std::fprintf(stderr, "teleop_record: %s\n", e.what());
     return kExitRuntimeError;
   }
-  const int rc = recorder->report(fileSize(o.out_path));
+  if (server) {
+    server->stop();
+    reportLive(*server, *feed);
+  }
+  const int rc = recorder->report(o.out_path.empty() ? 0 : fileSize(o.out_path));
   dds::armShutdownWatchdog("teleop_record", rc);  // the file is closed and the result said
   recorder.reset();
   participant.reset();

@@ -19,6 +19,7 @@
 #include <thread>
 #include <type_traits>
 
+#include "live_feed.hpp"
 #include "teleop.h"
 #include "teleop/dds/convert.hpp"
 #include "teleop/dds/entities.hpp"
@@ -83,6 +84,8 @@ class Topic {
   /// The reader's actual QoS, as channel metadata.
   [[nodiscard]] virtual std::map<std::string, std::string> qosMetadata() const = 0;
   [[nodiscard]] virtual const char* typeName() const = 0;
+  /// The largest serialized sample of this topic's channel, in bytes.
+  [[nodiscard]] virtual std::size_t maxPayload() const { return 0; }
   /// Whether this topic's reader has matched a writer of the participant `peer`.
   [[nodiscard]] virtual bool matchedParticipant(const dds::ParticipantKey& peer) const = 0;
   /// Status topics: the participant and session of the last Status received.
@@ -100,6 +103,18 @@ class Topic {
   [[nodiscard]] const Counts& counts() const { return counts_; }
   [[nodiscard]] std::uint64_t overflow() const { return overflow_.load(); }
   void setChannel(std::uint16_t id) { channel_ = id; }
+  /// The live view's channel of this topic (--serve); without, nothing is offered.
+  void setLive(live::LiveFeed* feed, std::uint32_t channel) {
+    live_ = feed;
+    live_channel_ = channel;
+  }
+  /// Writer thread: a written message, offered to the live view (never blocks).
+  void offerLive(std::uint64_t log_time_ns, const std::uint8_t* data, std::size_t size) {
+    if (live_ != nullptr) {
+      // Rate-limited on the receive time: the time a viewer plots the samples at.
+      live_->offer(live_channel_, log_time_ns, static_cast<std::int64_t>(log_time_ns), data, size);
+    }
+  }
   [[nodiscard]] std::uint16_t channel() const { return channel_; }
   /// Writer thread: one message of `session` written on this topic's channel.
   void noteWritten(std::uint64_t bytes, std::uint32_t session) {
@@ -112,6 +127,8 @@ class Topic {
   std::string name_;
   std::string profile_;
   std::uint16_t channel_ = 0;
+  live::LiveFeed* live_ = nullptr;
+  std::uint32_t live_channel_ = 0;
   Counts counts_;
   std::atomic<std::uint64_t> overflow_{0};
 };
@@ -149,6 +166,7 @@ class TypedTopic final : public Topic {
       writer.write(channel_, out_.sequence, out_.log_time_ns, out_.publish_time_ns, payload_.data,
                    payload_.length);
       noteWritten(payload_.length, out_.sample.session());
+      offerLive(out_.log_time_ns, payload_.data, payload_.length);
       if (on_written_) on_written_(*this, out_.sample);
       ++n;
     }
@@ -173,6 +191,7 @@ class TypedTopic final : public Topic {
     };
   }
   [[nodiscard]] const char* typeName() const override { return type_.getName(); }
+  [[nodiscard]] std::size_t maxPayload() const override { return type_.m_typeSize; }
   [[nodiscard]] bool matchedParticipant(const dds::ParticipantKey& peer) const override {
     return reader_ != nullptr && reader_->matchedParticipant(peer);
   }
@@ -272,6 +291,7 @@ class BatchTopic final : public Topic {
                      out_.log_time_ns, nonNegative(tick.stamp_ns()), payload_.data,
                      payload_.length);
         ticks_topic_.noteWritten(payload_.length, tick.session());
+        ticks_topic_.offerLive(out_.log_time_ns, payload_.data, payload_.length);
       }
       ++n;
     }
