@@ -170,6 +170,16 @@ if(TELEOP_BUILD_DDS)
     COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_recorder.py
             --bin-dir ${PROJECT_BINARY_DIR} --compressions ${_teleop_mcap_compressions})
   set_tests_properties(integration.recorder PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  # teleop_record --serve, the live view, with Foxglove's own client and decoder (npm packages of
+  # tests/liveview, installed by its install.sh; the test runs it on a fresh clone): payloads equal
+  # to the node CSVs tick for tick, the default decimation, a stuck viewer dropped without the
+  # pair's timing changing beyond noise, hostile clients, bad --serve arguments. Skipped (77)
+  # only where node is missing.
+  add_test(NAME integration.liveview
+    COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_liveview.py
+            --bin-dir ${PROJECT_BINARY_DIR})
+  set_tests_properties(integration.liveview PROPERTIES TIMEOUT 420 RUN_SERIAL TRUE
+    SKIP_RETURN_CODE 77)
   # DDS Security (scripts/make_certs.sh identities): a secure pair runs the paper scenario; a
   # participant without credentials, with another CA's certificate, or without permission
   # (tests/tools/dds_probe) can neither read nor inject. Skipped (77) only without openssl.

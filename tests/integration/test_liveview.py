@@ -1,0 +1,300 @@
+#!/usr/bin/python3
+"""teleop_record --serve (the live view, a Foxglove WebSocket server) with real master_node and
+slave_node processes over Fast DDS on loopback, and Foxglove's own client library and decoder
+(tests/liveview/client.mjs: @foxglove/ws-protocol, @foxglove/omgidl-serialization).
+
+Usage: test_liveview.py --bin-dir BUILD_DIR [unittest args]. Exit 77 (skipped) only when node or
+tests/liveview/node_modules is missing (tests/liveview/install.sh installs them).
+
+Every test runs on its own random DDS domain with the server on a free loopback port (--serve
+127.0.0.1:0); every process is started here and ended by PID.
+"""
+import argparse
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import unittest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import nodes  # noqa: E402
+from nodes import Workdir, free_domain, node_args, read_csv  # noqa: E402
+
+CLIENT = os.path.join(nodes.ROOT, "tests", "liveview", "client.mjs")
+PER_TICK = ["teleop/master_state", "teleop/slave_state", "teleop/master_telemetry",
+            "teleop/slave_telemetry"]
+# Node CSV column -> Telemetry field (axis 0), per side.
+FIELDS = {
+    "master": {"xm": "true_position_m", "xm_hat": "position_hat_m", "vm": "true_velocity_m_per_s",
+               "vm_hat": "velocity_hat_m_per_s", "Fh": "true_force_N", "Fh_hat": "force_hat_N",
+               "um": "command_N"},
+    "slave": {"xs": "true_position_m", "xs_hat": "position_hat_m", "vs": "true_velocity_m_per_s",
+              "vs_hat": "velocity_hat_m_per_s", "Fe": "true_force_N", "Fe_hat": "force_hat_N",
+              "us": "command_N", "s_hat": "sliding_variable"},
+}
+
+
+def client_missing():
+    if shutil.which("node") is None:
+        return "node is not installed"
+    if not os.path.isdir(os.path.join(nodes.ROOT, "tests", "liveview", "node_modules", "ws")):
+        return "tests/liveview/node_modules is missing (run tests/liveview/install.sh)"
+    return None
+
+
+def wait_for(proc, pattern, timeout):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        found = re.search(pattern, proc.stderr(), re.M)
+        if found:
+            return found
+        if proc.p.poll() is not None:
+            raise AssertionError(f"{proc.name} exited ({proc.p.returncode}):\n{proc.stderr()}")
+        time.sleep(0.05)
+    raise AssertionError(f"no /{pattern}/ from {proc.name} within {timeout} s:\n{proc.stderr()}")
+
+
+def peak_rss_mb(pid):
+    with open(f"/proc/{pid}/status") as f:
+        return int(re.search(r"VmHWM:\s+(\d+) kB", f.read()).group(1)) / 1024
+
+
+class Client:
+    """node client.mjs MODE URL ..., stdout and stderr to files; killed by PID on close()."""
+
+    def __init__(self, w, args):
+        self.out_path = w.file(f"client.{len(os.listdir(w.path))}.out")
+        self.out = open(self.out_path, "w")
+        self.p = subprocess.Popen(["node", CLIENT, *args], stdout=self.out,
+                                  stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+
+    def text(self):
+        self.out.flush()
+        with open(self.out_path) as f:
+            return f.read()
+
+    def wait(self, timeout):
+        try:
+            rc = self.p.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.close()
+            raise AssertionError(f"client.mjs did not finish in {timeout} s:\n{self.text()}")
+        return rc, self.text()
+
+    def close(self):
+        if self.p.poll() is None:
+            os.kill(self.p.pid, signal.SIGKILL)
+            self.p.wait(timeout=10)
+        self.out.close()
+
+
+class LiveView(unittest.TestCase):
+    def setUp(self):
+        self.w = Workdir()
+        self.clients = []
+        self.domain = free_domain()
+
+    def tearDown(self):
+        for c in self.clients:
+            c.close()
+        self.w.cleanup()
+
+    def client(self, *args):
+        c = Client(self.w, list(args))
+        self.clients.append(c)
+        return c
+
+    def recorder(self, *extra):
+        # Not --quiet: the live view's lines (clients connected, dropped) are what is checked.
+        rec = self.w.start("teleop_record", ["--serve", "127.0.0.1:0", "--domain",
+                                             str(self.domain), "--duration", "120", *extra])
+        port = wait_for(rec, r"ws://127\.0\.0\.1:(\d+)", 30).group(1)
+        wait_for(rec, r"ready:", 30)
+        return rec, f"ws://127.0.0.1:{port}"
+
+    def pair(self, duration, csv=(None, None)):
+        """A real-time pair that waits for the recorder (so it records, and serves, from tick 0)."""
+        extra = ["--wait-for-recorder"]
+        slave = self.w.start("slave_node", node_args(self.domain, "realtime", duration, csv[1],
+                                                     extra=extra))
+        master = self.w.start("master_node", node_args(self.domain, "realtime", duration, csv[0],
+                                                       extra=extra))
+        return master, slave
+
+    def finish(self, rec, master, slave, timeout=60):
+        for p in (master, slave):
+            self.assertEqual(p.wait(timeout), 0, p.stderr())
+        self.assertEqual(rec.wait(30), 0, rec.stderr())
+        self.assertIn("loss check passed", rec.stderr())
+
+    def test_payloads_decoded_by_foxglove_equal_the_node_csvs_tick_for_tick(self):
+        rec, url = self.recorder("--serve-rate", "0", "--out", self.w.file("run.mcap"))
+        out = self.w.file("watch.json")
+        watch = self.client("watch", url, "--out", out, "--max-s", "60")
+        time.sleep(0.5)  # connected: it subscribes to each channel as the pair appears
+        csv = (self.w.file("master.csv"), self.w.file("slave.csv"))
+        master, slave = self.pair(5, csv)
+        self.finish(rec, master, slave)
+        rc, text = watch.wait(30)  # the recorder's exit closes the connection
+        self.assertEqual(rc, 0, text)
+        with open(out) as f:
+            got = json.load(f)
+        self.assertEqual(got["serverInfo"]["capabilities"], ["time"])
+        topics = {c["topic"]: c for c in got["channels"]}
+        for t in PER_TICK + ["teleop/master_status", "teleop/slave_status"]:
+            self.assertEqual((topics[t]["encoding"], topics[t]["schemaEncoding"]),
+                             ("cdr", "omgidl"), t)
+        self.assertGreater(got["times"], 10, "server time messages")
+        self.assertTrue(any("full rate" in s["message"] for s in got["statuses"]),
+                        got["statuses"])
+        for side in ("master", "slave"):
+            header, rows = read_csv(csv[0] if side == "master" else csv[1])
+            by_tick = {int(r[header.index("tick")]): r for r in rows}
+            msgs = got["messages"][f"teleop/{side}_telemetry"]
+            seqs = [int(m["seq"]) for m in msgs]
+            # Every tick from the first one served on, in order, none missing or repeated: a
+            # live view may join after tick 0 (the channel is advertised when the pair
+            # appears), by a few ticks at most here.
+            self.assertEqual(seqs, list(range(seqs[0], seqs[0] + len(seqs))), side)
+            self.assertLessEqual(seqs[0], 50, side)
+            self.assertEqual(seqs[-1], max(by_tick), side)
+            for m in msgs:
+                row = by_tick[int(m["seq"])]
+                for col, field in FIELDS[side].items():
+                    self.assertEqual(float(row[header.index(col)]), m[field][0],
+                                     f"{side} tick {m['seq']} {col}")
+                self.assertEqual(int(row[header.index("stamp_ns")]), int(m["stamp_ns"]))
+            states = got["messages"][f"teleop/{side}_state"]
+            self.assertEqual([int(s["seq"]) for s in states][-1], max(by_tick), side)
+        print(f"live view: {len(got['messages']['teleop/master_telemetry'])} master and "
+              f"{len(got['messages']['teleop/slave_telemetry'])} slave telemetry ticks equal "
+              "the node CSVs", file=sys.stderr)
+
+    def test_the_default_rate_decimates_the_1khz_topics_and_says_so(self):
+        rec, url = self.recorder()
+        out = self.w.file("watch.json")
+        watch = self.client("watch", url, "--out", out, "--max-s", "60")
+        time.sleep(0.5)
+        master, slave = self.pair(4)
+        self.finish(rec, master, slave)
+        rc, text = watch.wait(30)
+        self.assertEqual(rc, 0, text)
+        with open(out) as f:
+            got = json.load(f)
+        self.assertTrue(any("at most 50 samples/s" in s["message"] for s in got["statuses"]),
+                        got["statuses"])
+        for t in PER_TICK:
+            n = len(got["messages"][t])
+            # 4 s at 50 Hz: 200 of the 4000 ticks (loose: start and end fall between intervals).
+            self.assertGreaterEqual(n, 150, t)
+            self.assertLessEqual(n, 215, t)
+            # The rule holds on the receive times the viewer plots: >= 20 ms apart; in ticks,
+            # about 1 in 20 (DDS delivers in small bursts, so single gaps vary).
+            stamps = [int(m["__log_time"]) for m in got["messages"][t]]
+            self.assertGreaterEqual(min(b - a for a, b in zip(stamps, stamps[1:])), 20_000_000, t)
+            ticks = [int(m["seq"]) for m in got["messages"][t]]
+            mean_gap = (ticks[-1] - ticks[0]) / (len(ticks) - 1)
+            self.assertGreaterEqual(mean_gap, 18, t)
+            self.assertLessEqual(mean_gap, 26, t)
+        self.assertRegex(rec.stderr(), r"\d+ left out by the rate limit")
+
+    def run_report(self, proc):
+        text = proc.stderr()
+        over = re.search(r"real time: (\d+) overruns; wake-up lateness p50 (\d+) us, p99 (\d+) us",
+                         text)
+        transit = re.search(r"transit p50 (\d+) us, p99 (\d+) us", text)
+        self.assertTrue(over and transit, text)
+        return {"overruns": int(over.group(1)), "late_p99": int(over.group(3)),
+                "transit_p50": int(transit.group(1)), "transit_p99": int(transit.group(2))}
+
+    def timed_run(self, stuck_viewers):
+        self.domain = free_domain()
+        rec, url = self.recorder("--serve-rate", "0")
+        stuck = [self.client("stuck", url) for _ in range(stuck_viewers)]
+        time.sleep(0.5)
+        master, slave = self.pair(12)
+        if stuck:
+            for c in stuck:  # each subscribed once the pair appeared
+                deadline = time.monotonic() + 20
+                while "stuck: subscribed 6" not in c.text() and time.monotonic() < deadline:
+                    time.sleep(0.1)
+                self.assertIn("stuck: subscribed 6", c.text())
+        self.finish(rec, master, slave)
+        reports = {"master": self.run_report(master), "slave": self.run_report(slave)}
+        dropped = len(re.findall(r"live view: client \S+ dropped", rec.stderr()))
+        return reports, dropped, rec.stderr()
+
+    def test_a_viewer_that_never_reads_is_dropped_and_the_pair_timing_does_not_change(self):
+        base, base_dropped, _ = self.timed_run(0)
+        stuck, dropped, text = self.timed_run(2)
+        print(f"live view timing: no viewer {base}; two stuck viewers {stuck} "
+              f"({dropped} dropped)", file=sys.stderr)
+        self.assertEqual(base_dropped, 0)
+        self.assertEqual(dropped, 2, text)
+        for side in ("master", "slave"):
+            b, s = base[side], stuck[side]
+            # Loose bounds for a shared 2-core machine, where runs without any viewer differ by
+            # hundreds of overruns (BENCHMARKS.md, "Live view"): what they catch is a pair held
+            # up by a viewer, which would show as seconds of overruns and latency (and the
+            # loss check, asserted by finish(), as a recorder that stopped taking samples).
+            self.assertLessEqual(s["overruns"], 2 * b["overruns"] + 1500, side)
+            self.assertLessEqual(s["transit_p50"], 2 * b["transit_p50"] + 2000, side)
+            self.assertLessEqual(s["transit_p99"], 2 * b["transit_p99"] + 50_000, side)
+
+    def test_bad_client_input_gets_a_status_or_a_closed_connection_never_a_crash(self):
+        rec, url = self.recorder("--serve-rate", "0")
+        master, slave = self.pair(25)
+        wait_for(rec, r"slave_node seen", 30)
+        wait_for(rec, r"master_node seen", 30)
+        before = peak_rss_mb(rec.pid)
+        c = self.client("hostile", url)
+        rc, text = c.wait(120)
+        after = peak_rss_mb(rec.pid)
+        print(f"live view: recorder peak RSS {before:.0f} MB before the hostile clients, "
+              f"{after:.0f} MB after", file=sys.stderr)
+        # The 100 MB message was refused from its frame header, never buffered.
+        self.assertLess(after - before, 40, "recorder memory grew under hostile clients")
+        self.assertEqual(rc, 0, text)
+        self.assertIn("hostile: 18 cases held", text)
+        self.assertIsNone(rec.p.poll(), rec.stderr())
+        self.finish(rec, master, slave)
+        self.assertRegex(rec.stderr(), r"[1-9]\d* refused, \d+ dropped as too slow, [1-9]\d* for "
+                                       r"flooding")
+
+    def test_bad_serve_arguments_are_one_line_and_exit_2(self):
+        blocker = self.w.start("teleop_record", ["--serve", "127.0.0.1:0", "--domain",
+                                                 str(self.domain), "--quiet", "--duration", "30"])
+        port = wait_for(blocker, r"ws://127\.0\.0\.1:(\d+)", 30).group(1)
+        cases = [(["--serve", "localhost:8765"], "IPv4"), (["--serve", "70000"], "port"),
+                 (["--serve", "1.2.3:80"], "IPv4"), (["--serve", "8765x"], "port"),
+                 (["--serve", f"127.0.0.1:{port}"], "cannot listen on"),
+                 (["--serve", "9", "--serve-rate", "-1"], "--serve-rate")]
+        for args, word in cases:
+            with self.subTest(args=args):
+                r = subprocess.run([nodes.BIN["teleop_record"], *args, "--domain",
+                                    str(self.domain)], capture_output=True, text=True, timeout=30)
+                self.assertEqual(r.returncode, 2, r.stderr)
+                self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+                self.assertIn(word, r.stderr)
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--bin-dir", required=True)
+    args, rest = parser.parse_known_args()
+    for name, sub in (("master_node", "master_node"), ("slave_node", "slave_node"),
+                      ("teleop_record", "tools/teleop_record")):
+        nodes.BIN[name] = os.path.join(os.path.abspath(args.bin_dir), sub, name)
+    missing = client_missing()
+    if missing and shutil.which("npm"):  # a fresh clone: install the pinned packages
+        subprocess.run(["bash", os.path.join(nodes.ROOT, "tests", "liveview", "install.sh")],
+                       check=False, timeout=600)
+        missing = client_missing()
+    if missing:
+        print(f"test_liveview: SKIPPED: {missing}", file=sys.stderr)
+        sys.exit(77)
+    unittest.main(argv=[sys.argv[0], *rest], verbosity=2)
