@@ -5,7 +5,7 @@
 # --build-only: build the fuzzers and stop (scripts/test.sh builds them before the test suite,
 # so that the suite's fuzz.all spends its time fuzzing).
 # Targets: fuzz_dds_sample fuzz_mcap_reader fuzz_config fuzz_force_table fuzz_plugin_params
-# (default: all). Each first re-runs its regression inputs (tests/fuzz/regressions/<target>/).
+# fuzz_live_protocol (default: all). Each first re-runs its regression inputs (tests/fuzz/regressions/<target>/).
 # New corpus entries, logs and crash files go to the work dir, never into the repository.
 # FUZZ_BUILD_DIR (default build-fuzz) and FUZZ_WORK_DIR (default <build dir>/work) may be set.
 # Exit: 0 clean, 1 a crash (or a failed build), 2 bad usage, 77 no clang/libFuzzer here.

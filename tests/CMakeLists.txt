@@ -106,6 +106,10 @@ if(TELEOP_BUILD_DDS)
   target_include_directories(test_shutdown_watchdog PRIVATE
     ${PROJECT_SOURCE_DIR}/common/dds/include)
   target_link_libraries(test_shutdown_watchdog PRIVATE Threads::Threads)
+  # teleop_record --serve's protocol, subscription table and feed (no sockets; the server
+  # itself: integration.liveview).
+  teleop_add_gtest(test_live_protocol SOURCES unit/test_live_protocol.cpp
+    LIBS teleop::live_protocol)
 endif()
 
 # The tools as real subprocesses, and the analysis scripts (Debian's python3 with numpy and

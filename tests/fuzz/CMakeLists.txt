@@ -27,6 +27,8 @@ target_link_libraries(fuzz_mcap_write_sample PRIVATE teleop::mcap teleop_warning
 set(_seed_tools fuzz_mcap_write_sample)
 if(TELEOP_BUILD_DDS)
   teleop_add_fuzzer(fuzz_dds_sample LIBS teleop::dds teleop::idl)
+  # What a live-view client sends teleop_record --serve (tools/teleop_record/live).
+  teleop_add_fuzzer(fuzz_live_protocol LIBS teleop::live_protocol)
   add_executable(fuzz_make_seeds make_seeds.cpp)
   target_link_libraries(fuzz_make_seeds PRIVATE teleop::dds teleop::mcap teleop::idl
     teleop_warnings)
