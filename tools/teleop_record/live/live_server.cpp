@@ -122,8 +122,8 @@ struct LiveServer::Impl {
     auto [it, inserted] = clients.emplace(h, std::move(c));
     if (!inserted) return;
     ++stats.clients_served;
-    say("client " + it->second.peer + " connected (" + std::to_string(clients.size()) + " of at most " +
-        std::to_string(opt.max_clients) + ")");
+    say("client " + it->second.peer + " connected (" + std::to_string(clients.size()) +
+        " of at most " + std::to_string(opt.max_clients) + ")");
     Client& client = it->second;
     std::vector<std::string> caps = {"time"};
     sendText(client, serverInfoJson(opt.name, caps, opt.metadata, session_id));
@@ -218,8 +218,8 @@ struct LiveServer::Impl {
         frame.assign(header.begin(), header.end());
         frame.insert(frame.end(), item.data.begin(), item.data.begin() + item.size);
         if (!sendBinary(c, frame)) {
-          it = dropSlow(it, "its send queue passed " + std::to_string(opt.client_queue_bytes) +
-                                " bytes");
+          it = dropSlow(
+              it, "its send queue passed " + std::to_string(opt.client_queue_bytes) + " bytes");
           continue;
         }
         ++stats.messages_sent;
@@ -239,8 +239,8 @@ struct LiveServer::Impl {
         c.last_time_sent_ns = now;
         frame.assign(t.begin(), t.end());
         if (!sendBinary(c, frame)) {
-          it = dropSlow(it, "its send queue passed " + std::to_string(opt.client_queue_bytes) +
-                                " bytes");
+          it = dropSlow(
+              it, "its send queue passed " + std::to_string(opt.client_queue_bytes) + " bytes");
           continue;
         }
         ++it;

@@ -196,8 +196,8 @@ ClientRequest parseClientBinary(std::string_view bytes) {
                                       : "an unknown binary opcode";
   char buf[16];
   std::snprintf(buf, sizeof buf, "0x%02x", opcode);
-  r.problem = std::string("binary opcode ") + buf + " is " + what +
-              ", which this server does not accept";
+  r.problem =
+      std::string("binary opcode ") + buf + " is " + what + ", which this server does not accept";
   return r;
 }
 
@@ -210,8 +210,8 @@ std::optional<std::string> Subscriptions::add(const Subscription& s, bool channe
   }
   if (by_channel_.count(s.channel_id) != 0) {
     return "subscribe: channel " + std::to_string(s.channel_id) +
-           " is already subscribed (subscription " +
-           std::to_string(by_channel_.at(s.channel_id)) + ")";
+           " is already subscribed (subscription " + std::to_string(by_channel_.at(s.channel_id)) +
+           ")";
   }
   if (by_id_.size() >= kMaxSubscriptions) {
     return "subscribe: at most " + std::to_string(kMaxSubscriptions) + " subscriptions";
@@ -269,14 +269,9 @@ std::string advertiseJson(const std::vector<ChannelInfo>& channels) {
   return j.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
-std::string unadvertiseJson(const std::vector<std::uint32_t>& channel_ids) {
-  const json j = {{"op", "unadvertise"}, {"channelIds", channel_ids}};
-  return j.dump();
-}
-
 std::string statusJson(Level level, std::string_view message) {
-  const json j = {{"op", "status"}, {"level", static_cast<int>(level)},
-                  {"message", std::string(message)}};
+  const json j = {
+      {"op", "status"}, {"level", static_cast<int>(level)}, {"message", std::string(message)}};
   return j.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
@@ -333,8 +328,8 @@ std::optional<ServeAddress> parseServeAddress(std::string_view text, std::string
     if (ok) port = port * 10 + static_cast<unsigned long>(c - '0');
   }
   if (!ok || port > 65535) {
-    problem = "--serve: expected a port in 0..65535 (0: any free port), got '" +
-              printable(text) + "'";
+    problem =
+        "--serve: expected a port in 0..65535 (0: any free port), got '" + printable(text) + "'";
     return std::nullopt;
   }
   a.port = static_cast<std::uint16_t>(port);

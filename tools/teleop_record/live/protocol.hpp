@@ -50,8 +50,8 @@ struct Subscription {
 struct ClientRequest {
   enum class Kind { kSubscribe, kUnsubscribe, kUnsupported, kInvalid };
   Kind kind = Kind::kInvalid;
-  std::vector<Subscription> subscribe;        ///< kSubscribe: at most kMaxItems
-  std::vector<std::uint32_t> unsubscribe;     ///< kUnsubscribe: at most kMaxItems
+  std::vector<Subscription> subscribe;     ///< kSubscribe: at most kMaxItems
+  std::vector<std::uint32_t> unsubscribe;  ///< kUnsubscribe: at most kMaxItems
   std::string problem;
 };
 
@@ -107,7 +107,6 @@ std::string serverInfoJson(std::string_view name, const std::vector<std::string>
                            const std::map<std::string, std::string>& metadata,
                            std::string_view session_id);
 std::string advertiseJson(const std::vector<ChannelInfo>& channels);
-std::string unadvertiseJson(const std::vector<std::uint32_t>& channel_ids);
 std::string statusJson(Level level, std::string_view message);
 
 /// Binary messageData header (opcode 0x01, subscription id, receive time; little-endian): the
