@@ -3,8 +3,12 @@
 # paper's parameters, in real time for the paper's 20 s, recorded by teleop_record (every topic
 # into run.mcap, exported to the analysis table run.csv) and plotted from the recording (the
 # paper's Figs. 1-3). Installs dependencies and builds first. Prints the output folder.
+# --serve: the recorder also serves the live view (a Foxglove WebSocket server on
+# ws://127.0.0.1:PORT, default 8765): the demo says where to connect and, on a terminal, waits
+# for a viewer (or Enter) before the pair starts.
 #
 #   scripts/demo.sh [--lockstep] [--duration S] [--config FILE] [--out DIR] [--set k=v ...]
+#                   [--serve [PORT]]
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${BUILD_DIR:-$root/build}
@@ -13,6 +17,7 @@ duration=20
 config=$root/config/paper.yaml
 out=""
 sets=()
+serve=""
 while (( $# )); do
   case $1 in
     --lockstep) clock=lockstep ;;
@@ -20,7 +25,10 @@ while (( $# )); do
     --config) config=$2; shift ;;
     --out) out=$2; shift ;;
     --set) sets+=(--set "$2"); shift ;;
-    -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+    --serve)
+      serve=8765
+      if [[ ${2:-} =~ ^[0-9]+$ ]]; then serve=$2; shift; fi ;;
+    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
     *) echo "demo.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
   shift
@@ -46,7 +54,9 @@ trap cleanup EXIT
 # The recorder first; the nodes start only once it reads their topics (--wait-for-recorder), so
 # the recording holds every tick from 0. It stops by itself when both nodes have finished and
 # everything they published is in the file (its loss check).
-"$record" --out "$out/run.mcap" --domain "$domain" --quiet 2>"$out/record.log" &
+live=()
+[[ -n $serve ]] && live=(--serve "127.0.0.1:$serve")
+"$record" --out "$out/run.mcap" --domain "$domain" --quiet "${live[@]}" 2>"$out/record.log" &
 recorder=$!
 pids+=("$recorder")
 for _ in $(seq 300); do
@@ -58,6 +68,18 @@ if ! grep -q "ready" "$out/record.log" 2>/dev/null; then
   echo "demo: teleop_record did not start (log: $out/record.log)" >&2
   cat "$out/record.log" >&2
   exit 1
+fi
+if [[ -n $serve ]]; then
+  echo "demo: live view on ws://127.0.0.1:$serve: in Foxglove or Lichtblick, Open connection >"
+  echo "  Foxglove WebSocket > ws://127.0.0.1:$serve, then import the layout"
+  echo "  $root/config/foxglove/teleop.json (the paper's Figs. 1-3 as plots)"
+  if [[ -t 0 ]]; then
+    echo "demo: waiting for a viewer to connect (or press Enter to start without one)"
+    for _ in $(seq 1200); do
+      grep -q "live view: client .* connected" "$out/record.log" && break
+      read -r -t 0.1 && break || true
+    done
+  fi
 fi
 
 echo "demo: slave_node and master_node, $clock clock, ${duration} s, DDS domain $domain, recorded"
@@ -103,3 +125,4 @@ echo "  run.mcap (every topic; open it in Foxglove), run_info.txt, run.csv (expo
 echo "  master.csv/slave.csv (each node's own telemetry with link columns), *.log"
 echo "  figures/fig1_positions.png fig2_environment_force.png fig3_human_force.png"
 echo "  metrics.json; teleop_sim.csv and figures/teleop_sim/ for the in-process reference"
+[[ -z $serve ]] || echo "  $(grep -o "live view: [0-9]* clients served.*" "$out/record.log")"

@@ -25,6 +25,7 @@ import nodes  # noqa: E402
 from nodes import Workdir, free_domain, node_args, read_csv  # noqa: E402
 
 CLIENT = os.path.join(nodes.ROOT, "tests", "liveview", "client.mjs")
+LAYOUT = os.path.join(nodes.ROOT, "config", "foxglove", "teleop.json")
 PER_TICK = ["teleop/master_state", "teleop/slave_state", "teleop/master_telemetry",
             "teleop/slave_telemetry"]
 # Node CSV column -> Telemetry field (axis 0), per side.
@@ -156,11 +157,12 @@ class LiveView(unittest.TestCase):
             by_tick = {int(r[header.index("tick")]): r for r in rows}
             msgs = got["messages"][f"teleop/{side}_telemetry"]
             seqs = [int(m["seq"]) for m in msgs]
-            # Every tick from the first one served on, in order, none missing or repeated: a
-            # live view may join after tick 0 (the channel is advertised when the pair
-            # appears), by a few ticks at most here.
+            # Every tick from the first one served on, in order, none missing or repeated. A
+            # viewer joins a run in progress: the channels are advertised when the pair
+            # appears, and the ticks before the client's subscription arrives are not sent
+            # (tens of ms here; up to a second on a loaded machine).
             self.assertEqual(seqs, list(range(seqs[0], seqs[0] + len(seqs))), side)
-            self.assertLessEqual(seqs[0], 50, side)
+            self.assertLessEqual(seqs[0], 1000, side)
             self.assertEqual(seqs[-1], max(by_tick), side)
             for m in msgs:
                 row = by_tick[int(m["seq"])]
@@ -170,6 +172,19 @@ class LiveView(unittest.TestCase):
                 self.assertEqual(int(row[header.index("stamp_ns")]), int(m["stamp_ns"]))
             states = got["messages"][f"teleop/{side}_state"]
             self.assertEqual([int(s["seq"]) for s in states][-1], max(by_tick), side)
+        # The layout (config/foxglove/teleop.json): every plotted path is a number in what the
+        # viewer received, and its topic is in the recording too (the same layout opens both).
+        with open(LAYOUT) as f:
+            layout = json.load(f)
+        info = subprocess.run([nodes.BIN["teleop_record"], "info", self.w.file("run.mcap")],
+                              capture_output=True, text=True, timeout=60)
+        self.assertEqual(info.returncode, 0, info.stderr)
+        paths = [p["value"] for c in layout["configById"].values() for p in c["paths"]]
+        self.assertEqual(len(paths), 7)
+        for p in paths:
+            topic, field, index = re.fullmatch(r"([\w/]+)\.(\w+)\[(\d+)\]", p).groups()
+            self.assertIsInstance(got["messages"][topic][-1][field][int(index)], float, p)
+            self.assertRegex(info.stdout, rf"(?m)^  {re.escape(topic)}\s", p)
         print(f"live view: {len(got['messages']['teleop/master_telemetry'])} master and "
               f"{len(got['messages']['teleop/slave_telemetry'])} slave telemetry ticks equal "
               "the node CSVs", file=sys.stderr)

@@ -83,10 +83,17 @@ async function watch(url, outPath, topics, maxS) {
         fail(`channel ${ch.topic}: encoding ${ch.encoding}/${ch.schemaEncoding}`);
         continue;
       }
-      const reader = new MessageReader(ch.schemaName, parseIDL(ch.schema));
+      // Subscribed first: the IDL is parsed after, once per schema text, so a slow parse does
+      // not delay the subscription.
       const id = client.subscribe(ch.id);
-      readers.set(id, { topic: ch.topic, reader });
+      readers.set(id, { topic: ch.topic, schemaName: ch.schemaName, schema: ch.schema });
       out.messages[ch.topic] ??= [];
+    }
+    const parsed = new Map();
+    for (const r of readers.values()) {
+      if (r.reader) continue;
+      if (!parsed.has(r.schema)) parsed.set(r.schema, parseIDL(r.schema));
+      r.reader = new MessageReader(r.schemaName, parsed.get(r.schema));
     }
   });
   client.on("message", ({ subscriptionId, timestamp, data }) => {

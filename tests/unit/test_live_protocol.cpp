@@ -100,8 +100,7 @@ TEST(LiveProtocol, SubscriptionTable) {
   EXPECT_EQ(subs.subscriptionOf(1), 10U);
   EXPECT_EQ(subs.subscriptionOf(2), 13U);
   EXPECT_FALSE(subs.subscriptionOf(3));
-  p = subs.apply(live::parseClientText(R"({"op":"unsubscribe","subscriptionIds":[10,10]})"),
-                 known);
+  p = subs.apply(live::parseClientText(R"({"op":"unsubscribe","subscriptionIds":[10,10]})"), known);
   ASSERT_EQ(p.size(), 1U);
   EXPECT_NE(p[0].find("unknown subscription id 10"), std::string::npos);
   EXPECT_FALSE(subs.subscriptionOf(1));
@@ -147,10 +146,10 @@ TEST(LiveProtocol, ServerFrames) {
   EXPECT_NE(a.find(R"("schemaEncoding":"omgidl")"), std::string::npos);
   EXPECT_NE(a.find(R"("encoding":"cdr")"), std::string::npos);
   EXPECT_NE(a.find(R"(\"quoted\")"), std::string::npos);
-  EXPECT_NE(live::statusJson(live::Level::kError, "x\xff").find(R"("level":2)"),
-            std::string::npos);
-  EXPECT_NE(live::serverInfoJson("n", {"time"}, {{"k", "v"}}, "1").find(R"("capabilities":["time"])"),
-            std::string::npos);
+  EXPECT_NE(live::statusJson(live::Level::kError, "x\xff").find(R"("level":2)"), std::string::npos);
+  EXPECT_NE(
+      live::serverInfoJson("n", {"time"}, {{"k", "v"}}, "1").find(R"("capabilities":["time"])"),
+      std::string::npos);
 }
 
 TEST(LiveProtocol, ServeAddress) {
@@ -163,9 +162,9 @@ TEST(LiveProtocol, ServeAddress) {
   ASSERT_TRUE(a);
   EXPECT_EQ(a->address, "0.0.0.0");
   EXPECT_EQ(a->port, 0);
-  for (const char* bad : {"", "x", "65536", "123456", "-1", "1.2.3:80", "1.2.3.4.5:80",
-                          "256.1.1.1:80", "localhost:80", ":80", "1.2.3.4:", "1..2.3:4",
-                          "1.2.3.4:8o"}) {
+  for (const char* bad :
+       {"", "x", "65536", "123456", "-1", "1.2.3:80", "1.2.3.4.5:80", "256.1.1.1:80",
+        "localhost:80", ":80", "1.2.3.4:", "1..2.3:4", "1.2.3.4:8o"}) {
     problem.clear();
     EXPECT_FALSE(live::parseServeAddress(bad, problem)) << bad;
     EXPECT_NE(problem.find("--serve"), std::string::npos) << bad;

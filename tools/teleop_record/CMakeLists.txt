@@ -22,3 +22,5 @@ target_link_libraries(teleop_record PRIVATE teleop::dds teleop::idl teleop::mcap
 # profiles (teleop::app's dataDir()).
 teleop_data(DESTINATION config/fastdds FILES ${CMAKE_CURRENT_SOURCE_DIR}/recorder_loopback.xml)
 install(TARGETS teleop_record RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The Foxglove layout of the live view and the recordings (the paper's Figs. 1-3).
+teleop_data(DESTINATION config/foxglove FILES ${PROJECT_SOURCE_DIR}/config/foxglove/teleop.json)

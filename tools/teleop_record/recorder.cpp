@@ -365,8 +365,7 @@ std::unique_ptr<live::LiveServer> makeLiveServer(const RecordOptions& o,
   address_out = address->address;
   feed = std::make_unique<live::LiveFeed>(4096, o.serve_rate_hz);
   live::ServerOptions so;
-  so.address = *address;
-  so.verbose = !o.quiet;
+  so.address = *address;  // verbose: clients connected and dropped, also with --quiet
   char rate[256];
   if (o.serve_rate_hz > 0.0) {
     std::snprintf(rate, sizeof rate,
