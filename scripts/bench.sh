@@ -131,3 +131,13 @@ wait "$rss_slave"
 
 echo "== 6. recorder: messages per second a real teleop_record keeps without loss vs the MCAP writer alone"
 "$build/benchmarks/bench_record" --seconds 5 --rates 1000,2000,4000,6000,10000
+
+echo "== 7. live view: the pair's timing with viewers on teleop_record --serve vs none, alternated"
+if [[ -d $root/tests/liveview/node_modules/ws ]] && command -v node >/dev/null; then
+  rounds=3
+  [[ ${1:-} == --quick ]] && rounds=1
+  /usr/bin/python3 "$root/benchmarks/bench_liveview.py" --bin-dir "$build" --rounds "$rounds" \
+    --duration "$link_s"
+else
+  echo "skipped: node or tests/liveview/node_modules missing (tests/liveview/install.sh)"
+fi
