@@ -117,9 +117,9 @@ class LiveView(unittest.TestCase):
         wait_for(rec, r"ready:", 30)
         return rec, f"ws://127.0.0.1:{port}"
 
-    def pair(self, duration, csv=(None, None)):
+    def pair(self, duration, csv=(None, None), pair=None):
         """A real-time pair that waits for the recorder (so it records, and serves, from tick 0)."""
-        extra = ["--wait-for-recorder"]
+        extra = ["--wait-for-recorder"] + (["--pair", pair] if pair else [])
         slave = self.w.start("slave_node", node_args(self.domain, "realtime", duration, csv[1],
                                                      extra=extra))
         master = self.w.start("master_node", node_args(self.domain, "realtime", duration, csv[0],
@@ -201,11 +201,12 @@ class LiveView(unittest.TestCase):
               "the node CSVs", file=sys.stderr)
 
     def test_the_default_rate_decimates_the_1khz_topics_and_says_so(self):
+        # A pair other than "default": its live topics are prefixed with its name.
         rec, url = self.recorder()
         out = self.w.file("watch.json")
         watch = self.client("watch", url, "--out", out, "--max-s", "60")
         time.sleep(0.5)
-        master, slave = self.pair(4)
+        master, slave = self.pair(4, pair="liveB")
         self.finish(rec, master, slave)
         rc, text = watch.wait(30)
         self.assertEqual(rc, 0, text)
@@ -213,7 +214,10 @@ class LiveView(unittest.TestCase):
             got = json.load(f)
         self.assertTrue(any("at most 50 samples/s" in s["message"] for s in got["statuses"]),
                         got["statuses"])
-        for t in PER_TICK:
+        self.assertEqual(sorted(got["messages"]),
+                         sorted(f"liveB/{t}" for t in PER_TICK + ["teleop/master_status",
+                                                                  "teleop/slave_status"]))
+        for t in (f"liveB/{t}" for t in PER_TICK):
             n = len(got["messages"][t])
             # 4 s at 50 Hz: 200 of the 4000 ticks (loose: start and end fall between intervals).
             self.assertGreaterEqual(n, 150, t)
