@@ -204,9 +204,12 @@ struct LiveServer::Impl {
     }
     // The samples: at most a bounded batch per poll, so handlers and the stall check keep
     // running under any rate.
-    std::uint64_t latest_log_time = 0;
+    bool any = false;
     for (std::size_t n = 0; n < 8192 && feed.pop(item); ++n) {
-      latest_log_time = item.log_time_ns;
+      // Samples of different topics come in the writer thread's order, not by receive time:
+      // the server time is the latest receive time so far, so it never goes back.
+      if (item.log_time_ns > server_time_ns) server_time_ns = item.log_time_ns;
+      any = true;
       for (auto it = clients.begin(); it != clients.end();) {
         Client& c = it->second;
         const auto sub = c.subscriptions.subscriptionOf(item.channel);
@@ -227,9 +230,9 @@ struct LiveServer::Impl {
         ++it;
       }
     }
-    // Server time: the receive time of the latest sample (the messages' own time source).
-    if (latest_log_time != 0) {
-      const auto t = timeMessage(latest_log_time);
+    // Server time: the latest receive time (the messages' own time source).
+    if (any) {
+      const auto t = timeMessage(server_time_ns);
       for (auto it = clients.begin(); it != clients.end();) {
         Client& c = it->second;
         if (c.subscriptions.size() == 0 || now - c.last_time_sent_ns < 50'000'000) {
@@ -245,6 +248,16 @@ struct LiveServer::Impl {
         }
         ++it;
       }
+    }
+    // The feed overflowed (this thread fell behind the writer thread): say so, once a second.
+    const std::uint64_t dropped = feed.dropped();
+    if (dropped != dropped_said && now - dropped_said_ns >= 1'000'000'000) {
+      const std::string msg = std::to_string(dropped - dropped_said) +
+                              " samples not sent: the live view fell behind (the recording is "
+                              "complete; a lower --serve-rate helps)";
+      dropped_said = dropped;
+      dropped_said_ns = now;
+      for (auto& [h, c] : clients) sendStatus(c, Level::kWarning, msg);
     }
     // Stalls: queued bytes that do not move.
     const auto stall_ns = static_cast<std::int64_t>(opt.stall_s * 1e9);
@@ -359,6 +372,9 @@ struct LiveServer::Impl {
   std::uint16_t bound_port = 0;
   std::string session_id;
   std::size_t said = 0;
+  std::uint64_t server_time_ns = 0;
+  std::uint64_t dropped_said = 0;  // feed drops already announced
+  std::int64_t dropped_said_ns = 0;
   std::atomic<bool> stopping{false};
   std::atomic<bool> finished{false};
   std::thread thread;
