@@ -14,6 +14,7 @@
 #include <ctime>
 #include <exception>
 #include <map>
+#include <set>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -90,7 +91,7 @@ struct LiveServer::Impl {
 
   bool validate(Hdl h) {
     const ConPtr con = server.get_con_from_hdl(h);
-    if (clients.size() + pending >= opt.max_clients) {
+    if (clients.size() + pending.size() >= opt.max_clients) {
       ++stats.clients_refused;
       con->set_status(websocketpp::http::status_code::service_unavailable);
       con->set_body("teleop_record: at most " + std::to_string(opt.max_clients) +
@@ -100,7 +101,7 @@ struct LiveServer::Impl {
     for (const std::string& p : con->get_requested_subprotocols()) {
       if (p == kSubprotocol) {
         con->select_subprotocol(kSubprotocol);
-        ++pending;
+        pending.insert(h);
         return true;
       }
     }
@@ -112,7 +113,7 @@ struct LiveServer::Impl {
   }
 
   void onOpen(Hdl h) {
-    if (pending > 0) --pending;
+    pending.erase(h);
     const ConPtr con = server.get_con_from_hdl(h);
     Client c;
     c.con = con;
@@ -131,8 +132,8 @@ struct LiveServer::Impl {
     sendText(client, advertiseJson(feed.channelsFrom(0)));  // the spec: at least one, even empty
   }
 
-  void onFailed(Hdl) {
-    if (pending > 0) --pending;  // a handshake that never completed
+  void onFailed(Hdl h) {
+    pending.erase(h);  // a handshake that never completed (after validate, or before it)
   }
 
   void onGone(Hdl h) {
@@ -364,7 +365,7 @@ struct LiveServer::Impl {
   WsServer server;
   asio::steady_timer timer{io};
   ClientMap clients;
-  std::size_t pending = 0;  // validated, not yet open
+  std::set<Hdl, std::owner_less<Hdl>> pending;  // validated, not yet open
   std::size_t advertised = 0;
   LiveFeed::Item item;
   std::vector<std::uint8_t> frame;
