@@ -28,6 +28,17 @@ if(TELEOP_BUILD_DDS)
   target_include_directories(bench_link PRIVATE ${PROJECT_SOURCE_DIR}/common/runtime/include)
 endif()
 
+# bench_udp_pair: one side of the raw-UDP baseline pair (the same per-tick exchange as a
+# real-time node pair, state-sized datagrams on the same absolute-deadline loop), driven by
+# bench_lean.py beside the nodes (bench_udp_pair.cpp's top). Uses the IDL types only for
+# their serialised sizes.
+if(TELEOP_BUILD_DDS)
+  add_executable(bench_udp_pair bench_udp_pair.cpp)
+  target_link_libraries(bench_udp_pair PRIVATE teleop::idl teleop::app Threads::Threads
+    teleop_warnings)
+  target_include_directories(bench_udp_pair PRIVATE ${PROJECT_SOURCE_DIR}/common/runtime/include)
+endif()
+
 # bench_record: the messages per second a real teleop_record process sustains without loss
 # (its own loss check), beside the MCAP writer alone in the same run (bench_record.cpp's top).
 if(TELEOP_BUILD_DDS)

@@ -3,17 +3,35 @@
 # Installs dependencies and builds (Release) first. Takes about 10 minutes (4 with --quick).
 #   scripts/bench.sh [--quick]      (--quick: 5 s per loop/link run instead of 30/10; the loop
 #                                    runs three times per scheduler)
+#   scripts/bench.sh lean [--quick] only section 7: what a node pair costs its host (CPU, RSS,
+#                                    start-up and exit) beside the raw-UDP baseline pair, 1/2/4/8
+#                                    pairs at once and axes 1..6 (benchmarks/bench_lean.py)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${BUILD_DIR:-$root/build}
 loop_s=30
 link_s=10
-[[ ${1:-} == --quick ]] && { loop_s=5; link_s=5; }
+lean_only=0
+[[ ${1:-} == lean ]] && { lean_only=1; shift; }
+lean_runs=5
+[[ ${1:-} == --quick ]] && { loop_s=5; link_s=5; lean_runs=3; }
+
+lean() {
+  echo "== 7. lean and many: CPU, peak RSS, start-up and exit per node beside the raw-UDP pair"
+  python3 "$root/benchmarks/bench_lean.py" --bin-dir "$build" --runs "$lean_runs" --seconds 10
+  echo "== 7. several pairs at once (each recorded) and axes 1..6"
+  python3 "$root/benchmarks/bench_lean.py" --bin-dir "$build" --runs 3 --seconds 10 \
+    --only udp --pairs 1,2,4,8 --axes 1,2,3,6
+}
 
 "$root/scripts/install_deps.sh" >/dev/null
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DTELEOP_BUILD_BENCHMARKS=ON -DTELEOP_BUILD_DDS=ON >/dev/null
 cmake --build "$build" --parallel "$(nproc)" >/dev/null
 echo "== machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | xargs), $(nproc) CPUs, load $(cut -d' ' -f1-3 /proc/loadavg)"
+if (( lean_only )); then
+  lean
+  exit 0
+fi
 
 echo "== 1. math: one control period per axis (medians of 5), and the 20 s in-process run"
 "$build/benchmarks/bench_core" --benchmark_repetitions=5 --benchmark_report_aggregates_only=true 2>/dev/null | grep median
@@ -131,3 +149,5 @@ wait "$rss_slave"
 
 echo "== 6. recorder: messages per second a real teleop_record keeps without loss vs the MCAP writer alone"
 "$build/benchmarks/bench_record" --seconds 5 --rates 1000,2000,4000,6000,10000
+
+lean
