@@ -15,6 +15,8 @@ Scenarios (each on its own DDS domain, the loopback profile, config/paper.yaml, 
              recorded by its own teleop_record --pair pK: CPU per node, overruns, transit p99,
              lock-step throughput against N
   --axes A   the real-time pair with A axes (--set axes=A ...): CPU per node against A
+  --qos FILE the real-time and recorded pairs once more in each repetition with --dds-qos FILE
+             (nodes and recorder): a QoS change measured against the default in the same run
 
 Per process: CPU seconds (utime + stime of the process and all its threads, from wait4's
 rusage: the same accounting as /proc/PID/stat), CPU % of one core over the process's own wall
@@ -170,7 +172,7 @@ class Bench:
             args += ["--duration", str(self.a.seconds)]
         return args + list(extra)
 
-    def pairs(self, clock, n, record=False, extra=()):
+    def pairs(self, clock, n, record=False, extra=(), rec_extra=()):
         """n pairs at once on one domain, each (record) with its own recorder."""
         d = self.workdir()
         r = Run(d)
@@ -182,7 +184,8 @@ class Bench:
             if record:
                 before.append((f"rec{i}", [self.exe("tools/teleop_record/teleop_record"),
                                            "--out", os.path.join(d, f"{pair}.mcap"), "--domain",
-                                           str(domain), "--pair", pair, "--quiet"], "ready:"))
+                                           str(domain), "--pair", pair, "--quiet", *rec_extra],
+                               "ready:"))
             r.add(f"slave{i}", [self.exe("slave_node/slave_node"),
                                 *self.node_args(clock, domain, pair, ex)])
             r.add(f"master{i}", [self.exe("master_node/master_node"),
@@ -229,6 +232,7 @@ def main():
     ap.add_argument("--pairs", default="")
     ap.add_argument("--axes", default="")
     ap.add_argument("--only", default="udp,udp-node,realtime,recorded,lockstep")
+    ap.add_argument("--qos", default="")
     a = ap.parse_args()
     if not 1 <= a.runs <= 50 or not 1 <= a.seconds <= 600:
         sys.exit("bench_lean: --runs must be 1..50 and --seconds 1..600")
@@ -243,7 +247,9 @@ def main():
     b = Bench(a)
     print(f"== bench_lean: {a.runs} runs, {a.seconds:g} s real-time runs, load "
           f"{open('/proc/loadavg').read().split()[:3]}")
-    results = {k: [] for k in ("udp", "udp-node", "realtime", "recorded", "lockstep")}
+    results = {k: [] for k in ("udp", "udp-node", "realtime", "recorded", "lockstep",
+                               "realtime-qos", "recorded-qos")}
+    qos = ["--dds-qos", os.path.abspath(a.qos)] if a.qos else []
     pairs_rt = {n: [] for n in pair_counts}
     pairs_ls = {n: [] for n in pair_counts}
     axes_rt = {n: [] for n in axes_counts}
@@ -257,6 +263,11 @@ def main():
                 results["realtime"].append(b.pairs("realtime", 1))
             if "recorded" in only:
                 results["recorded"].append(b.pairs("realtime", 1, record=True))
+            if qos and "realtime" in only:
+                results["realtime-qos"].append(b.pairs("realtime", 1, extra=qos))
+            if qos and "recorded" in only:
+                results["recorded-qos"].append(b.pairs("realtime", 1, record=True, extra=qos,
+                                                       rec_extra=qos))
             if "lockstep" in only:
                 results["lockstep"].append(b.pairs("lockstep", 1))
             for n in pair_counts:
@@ -291,24 +302,29 @@ def main():
     if results["udp-node"]:
         print("-- the same with the node's threads (--shape node), per process")
         line("CPU", results["udp-node"], "cpu_pct", lambda n: True, "% of a core", base_cpu)
-    if results["realtime"]:
-        print(f"-- real-time node pair, {a.seconds:g} s, per node (median of master and slave)")
-        line("CPU", results["realtime"], "cpu_pct", node, "% of a core", base_cpu)
-        line("CPU time", results["realtime"], "cpu_s", node, "s")
-        line("peak RSS", results["realtime"], "rss_mib", node, "MiB", base_rss, 1)
-        line("start-up (process start to tick 0, reported)", results["realtime"], "startup_s",
+    for key, label in (("realtime", ""), ("realtime-qos", f" with --dds-qos {a.qos}")):
+        if not results[key]:
+            continue
+        print(f"-- real-time node pair{label}, {a.seconds:g} s, per node (median of master and "
+              "slave)")
+        line("CPU", results[key], "cpu_pct", node, "% of a core", base_cpu)
+        line("CPU time", results[key], "cpu_s", node, "s")
+        line("peak RSS", results[key], "rss_mib", node, "MiB", base_rss, 1)
+        line("start-up (process start to tick 0, reported)", results[key], "startup_s",
              node, "s", digits=3)
-        line("exit (last tick to process end, reported)", results["realtime"], "exit_s", node,
+        line("exit (last tick to process end, reported)", results[key], "exit_s", node,
              "s", digits=3)
-        m = med([r["_all_exited_s"] for r in results["realtime"]])
+        m = med([r["_all_exited_s"] for r in results[key]])
         print(f"whole processes, both started to both exited: {fmt(m)} s")
-    if results["recorded"]:
-        print("-- the same pair recorded by teleop_record")
-        rec = lambda n: n.startswith("rec")  # noqa: E731
-        line("recorder CPU", results["recorded"], "cpu_pct", rec, "% of a core", base_cpu)
-        line("recorder peak RSS", results["recorded"], "rss_mib", rec, "MiB", base_rss, 1)
-        line("node CPU", results["recorded"], "cpu_pct", node, "% of a core", base_cpu)
-        line("node peak RSS", results["recorded"], "rss_mib", node, "MiB", base_rss, 1)
+    rec = lambda n: n.startswith("rec")  # noqa: E731
+    for key, label in (("recorded", ""), ("recorded-qos", f" with --dds-qos {a.qos}")):
+        if not results[key]:
+            continue
+        print(f"-- the same pair recorded by teleop_record{label}")
+        line("recorder CPU", results[key], "cpu_pct", rec, "% of a core", base_cpu)
+        line("recorder peak RSS", results[key], "rss_mib", rec, "MiB", base_rss, 1)
+        line("node CPU", results[key], "cpu_pct", node, "% of a core", base_cpu)
+        line("node peak RSS", results[key], "rss_mib", node, "MiB", base_rss, 1)
     if results["lockstep"]:
         print("-- lock-step 20 s paper pair")
         m = med([r["_all_exited_s"] for r in results["lockstep"]])

@@ -177,11 +177,11 @@ int main(int argc, char** argv) {
   }
   sem_destroy(&wake);
   close(fd);
-  std::printf("bench_udp_pair %s (%s, %zu-byte datagrams): %llu ticks, %llu sent, %llu received, "
-              "%llu overruns\n",
-              side.c_str(), shape.c_str(), bytes, static_cast<unsigned long long>(ticks),
-              static_cast<unsigned long long>(sent),
-              static_cast<unsigned long long>(received.load()),
-              static_cast<unsigned long long>(overruns));
+  std::printf(
+      "bench_udp_pair %s (%s, %zu-byte datagrams): %llu ticks, %llu sent, %llu received, "
+      "%llu overruns\n",
+      side.c_str(), shape.c_str(), bytes, static_cast<unsigned long long>(ticks),
+      static_cast<unsigned long long>(sent), static_cast<unsigned long long>(received.load()),
+      static_cast<unsigned long long>(overruns));
   return teleop::app::kExitOk;
 }
