@@ -1,6 +1,6 @@
 # teleop::runtime: the node loop (real-time and lock-step clocks), start handshake, telemetry.
-add_library(teleop_runtime src/node.cpp src/node_main.cpp src/run_report.cpp src/cli.cpp
-  src/paths.cpp)
+add_library(teleop_runtime src/node.cpp src/node_main.cpp src/run_report.cpp src/phases.cpp
+  src/cli.cpp src/paths.cpp)
 add_library(teleop::runtime ALIAS teleop_runtime)
 target_include_directories(teleop_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(teleop_runtime

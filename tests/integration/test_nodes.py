@@ -27,6 +27,32 @@ def run_sim(workdir, duration, extra=()):
     return out
 
 
+def assert_phases(test, proc, realtime):
+    """The run report's start-up and exit lines are there and add up: each phase non-negative,
+    the phases summing to the total (to rounding), the total under the bounds a run on this
+    machine stays within, and in real time the master's start lead (kStartLeadNs, 100 ms)."""
+    text = proc.stderr()
+    m = re.search(r": start-up: ([0-9.]+) s from process start to tick 0 \(to main ([0-9.]+), "
+                  r"config and device ([0-9.]+), DDS entities ([0-9.]+), discovery and handshake "
+                  r"([0-9.]+), start lead ([0-9.]+)\)", text)
+    test.assertIsNotNone(m, text)
+    total, *parts = (float(g) for g in m.groups())
+    test.assertGreater(total, 0.0, text)
+    test.assertLess(total, 30.0, text)
+    test.assertAlmostEqual(sum(parts), total, delta=0.011, msg=text)
+    if realtime and proc.name == "master_node":
+        test.assertGreaterEqual(parts[-1], 0.05, text)
+        test.assertLess(parts[-1], 0.2, text)
+    elif not realtime:
+        test.assertLess(parts[-1], 0.01, text)  # lock-step: tick 0 is the handshake's end
+    m = re.search(r": exit: ([0-9.]+) s from the last tick to the end of main \(report "
+                  r"([0-9.]+), acknowledgements ([0-9.]+), DDS deletion ([0-9.]+)\)", text)
+    test.assertIsNotNone(m, text)
+    total, *parts = (float(g) for g in m.groups())
+    test.assertLess(total, 10.0, text)
+    test.assertLessEqual(sum(parts), total + 0.002, text)
+
+
 class LockStep(unittest.TestCase):
     def setUp(self):
         self.w = Workdir()
@@ -58,6 +84,7 @@ class LockStep(unittest.TestCase):
         self.assert_equal_to_sim(m_csv, s_csv, sim)
         for p in procs:
             self.assertIn("finished after 6000 ticks", p.stderr())
+            assert_phases(self, p, realtime=False)
             self.assertIn(" 0 lost", p.stderr())
 
     def test_start_order_does_not_matter(self):
@@ -113,6 +140,11 @@ class RealTime(unittest.TestCase):
         master = self.w.start("master_node", node_args(domain, "realtime", dur, m_csv, rt))
         self.assertEqual(master.wait(60), 0, master.stderr())
         self.assertEqual(slave.wait(60), 0, slave.stderr())
+        for p in (master, slave):
+            assert_phases(self, p, realtime=True)
+            # No recorder: no telemetry reader, so none written, and every tick counted so.
+            self.assertRegex(p.stderr(), rf"published {dur * 1000} state, 0 telemetry "
+                                         rf"\({dur * 1000} more with no reader, not written\)")
         m, s = columns(m_csv), columns(s_csv)
         self.assertEqual(len(m["t"]), dur * 1000)
         self.assertEqual(len(s["t"]), dur * 1000)

@@ -64,6 +64,10 @@ class TickWriter {
     return tick_writer_ ? static_cast<const dds::MatchCounter&>(*tick_writer_) : *batch_writer_;
   }
 
+  /// Real time: no reader is matched, so a tick's sample would only fill the history. Lock-step
+  /// batches are always written (a batch is staged over many ticks).
+  [[nodiscard]] bool unread() const { return tick_writer_ && tick_writer_->matched() == 0; }
+
   /// The sample to fill for the next tick; then commit().
   Tick& next() { return tick_writer_ ? tick_ : batch_.ticks()[static_cast<std::size_t>(staged_)]; }
 

@@ -130,7 +130,8 @@ class StartHandshake {
         joined_late_ = true;  // the slave runs on; tick 0 is now
         return kExitOk;
       }
-      start_ns_ = monotonicNs() + kStartLeadNs;
+      agreed_ns_ = monotonicNs();
+      start_ns_ = agreed_ns_ + kStartLeadNs;
       while (monotonicNs() < start_ns_ - kStartLeadNs / 10) {
         status.publish(msg::Mode::RUNNING, false, 0, start_ns_);
         std::this_thread::sleep_for(std::chrono::nanoseconds(kStartLeadNs / 10));
@@ -155,6 +156,9 @@ class StartHandshake {
     if (W::kSide == hw::Side::kSlave && peer_start_ns_.load() > 0) return peer_start_ns_.load();
     return start_ns_;
   }
+  /// When the master chose tick 0's time (its start lead runs from here); 0 for the slave and
+  /// in lock-step, whose handshake ends when it returns.
+  [[nodiscard]] std::int64_t agreedNs() const { return agreed_ns_; }
   /// The peer was already running (we were restarted, or started late): no shared tick 0.
   [[nodiscard]] bool joinedLate() const { return joined_late_; }
   [[nodiscard]] std::uint64_t peerTick() const { return peer_tick_.load(); }
@@ -193,8 +197,9 @@ class StartHandshake {
 
   const NodeOptions& opt_;
   std::uint32_t session_;
-  std::int64_t start_ns_ = 0;  // main thread only
-  bool joined_late_ = false;   // main thread only
+  std::int64_t start_ns_ = 0;   // main thread only
+  std::int64_t agreed_ns_ = 0;  // main thread only
+  bool joined_late_ = false;    // main thread only
   // Written by the middleware's listener threads, read by the main thread.
   std::atomic<int> peer_mode_{-1};
   std::atomic<bool> peer_in_loop_{false};

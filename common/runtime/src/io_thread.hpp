@@ -186,8 +186,15 @@ class IoThread {
       published_.state.fetch_add(state_.flush(give_up));
       while (ch_.records.pop(rec)) {
         any = true;
-        toTelemetry(rec, telemetry_.next());
-        published_.telemetry.fetch_add(telemetry_.commit(give_up));
+        // Real time without a telemetry reader (no recorder): nothing to send, and the write
+        // would cost the history's bookkeeping every tick. A recorder's loss check counts
+        // what was written, so this loses it nothing.
+        if (telemetry_.unread()) {
+          published_.telemetry_unread.fetch_add(1);
+        } else {
+          toTelemetry(rec, telemetry_.next());
+          published_.telemetry.fetch_add(telemetry_.commit(give_up));
+        }
         const msg::Mode mode = wireMode(rec.tick.mode);
         const bool mode_changed = mode != last_mode;
         if (realtime) {

@@ -16,6 +16,7 @@
 #include "drivers.hpp"
 #include "handshake.hpp"
 #include "io_thread.hpp"
+#include "phases.hpp"
 #include "run_report.hpp"
 #include "teleop/dds/shutdown_watchdog.hpp"
 #include "teleop/hw/factory.hpp"
@@ -24,6 +25,18 @@
 
 namespace teleop::runtime {
 namespace {
+
+/// Real time: the loop drains its inbox every tick and the I/O thread drains the loop's queues
+/// as fast as DDS takes the samples, so they only need to ride out a stall of the other thread:
+/// 2 s of ticks (at least 1023), one less than a power of two (SpscQueue rounds capacity + 1 up
+/// to one; 4096 would take 8192 slots). A longer stall drops and counts (the run report's "samples
+/// dropped by full queues"); the supervisor's watchdog has long gone safe by then.
+std::size_t realtimeQueueCapacity(double period_s) {
+  const double ticks = 2.0 / period_s;
+  std::size_t slots = 1024;
+  while (static_cast<double>(slots) < ticks + 1.0 && slots < (std::size_t{1} << 20)) slots <<= 1;
+  return slots - 1;
+}
 
 std::string deviceName(const config::SystemConfig& cfg, hw::Side side) {
   const config::DeviceConfig& d = side == hw::Side::kMaster ? cfg.master_device : cfg.slave_device;
@@ -44,12 +57,13 @@ class Node {
         // The lock-step pipeline holds at most both delays' worth of samples.
         capacity_(std::max<std::size_t>(
             4096, 2 * (cfg.delayMasterToSlaveTicks() + cfg.delaySlaveToMasterTicks()) + 64)),
+        queue_capacity_(lockstep_ ? capacity_ : realtimeQueueCapacity(cfg.control_period_s)),
         session_(static_cast<std::uint32_t>(std::random_device{}()) | 1U),
         device_(hw::makeDevice(cfg, W::kSide)),
         guard_(*device_, deviceName(cfg, W::kSide)),
         tick_(Tick::fromSystem(cfg, !lockstep_, false), W::Policy::sideConfig(cfg), guard_),
-        inbox_(capacity_, cfg.axes),
-        channel_(capacity_, lockstep_, options.peer_timeout_s) {
+        inbox_(queue_capacity_, cfg.axes),
+        channel_(queue_capacity_, lockstep_, options.peer_timeout_s) {
     tick_.prepare(record_.tick);
     if (lockstep_) {
       lockstep_driver_.emplace(cfg, capacity_, inbox_, options.peer_timeout_s);
@@ -82,6 +96,8 @@ class Node {
       }
     }
 
+    Phases& ph = phases();
+    ph.configured_ns = monotonicNs();
     // Every publisher and subscriber of this node (handshake included) in its pair's partition.
     const std::string& pair = opt_.pair.empty() ? cfg_.pair : opt_.pair;
     dds::Participant participant(opt_.domain, opt_.participant_profile,
@@ -100,6 +116,7 @@ class Node {
         [this] { inbox_.rejected.fetch_add(1, std::memory_order_relaxed); });
     StartHandshake<W> handshake(participant, opt_, session_);
 
+    ph.entities_ns = monotonicNs();
     status.publish(msg::Mode::WAITING_FOR_PEER, false, 0);
     if (!opt_.quiet) {
       std::fprintf(stderr, "%s: waiting for %s on DDS domain %u, pair %s (session %08x)\n",
@@ -108,6 +125,7 @@ class Node {
     const int wait = handshake.waitForPeer(state_writer.matches(), state_reader.matches(),
                                            telemetry_writer.matches(), status);
     if (wait != kExitOk) return wait;
+    ph.handshake_ns = handshake.agreedNs() > 0 ? handshake.agreedNs() : monotonicNs();
     if (handshake.joinedLate()) {
       tick_.joinRunningPeer();
       std::fprintf(stderr,
@@ -128,12 +146,15 @@ class Node {
     if (realtime_driver_) {
       prepareRealtime(W::kProcess, opt_.rt_priority, io.nativeHandle());
       const std::int64_t start = handshake.startNs();
-      completed = realtime_driver_->run(start > 0 ? start : monotonicNs(), ticks, step);
+      ph.tick0_ns = start > 0 ? start : monotonicNs();
+      completed = realtime_driver_->run(ph.tick0_ns, ticks, step);
     } else {
       lockstep_driver_->expectSession(handshake.peerSession());
+      ph.tick0_ns = wall_start;
       completed = lockstep_driver_->run(ticks, step, [this] { channel_.wake(); });
     }
-    const std::int64_t wall_ns = monotonicNs() - wall_start;
+    ph.last_tick_ns = monotonicNs();
+    const std::int64_t wall_ns = ph.last_tick_ns - wall_start;
     activation.release();
 
     // Lock-step's tail: a reader still catching up gets --peer-timeout more to take it.
@@ -144,12 +165,14 @@ class Node {
       channel_.abort.store(true);
     }
     const bool csv_ok = io.finish();
+    ph.reported_ns = monotonicNs();
     // The run's result is known: say it before the middleware's shutdown, which can hang.
     const std::string error = completed ? silentPeer() : failure();
     RunFacts f = facts(completed, wall_ns);
     f.malformed = state_reader.malformed() + handshake.malformed();
     f.ignored_status = handshake.ignored();
     printRunReport(f);
+    printStartup(W::kProcess, ph);
     if (!error.empty()) std::fprintf(stderr, "%s: %s\n", W::kProcess, error.c_str());
     const int code = error.empty() && csv_ok ? kExitOk : kExitRuntimeError;
     // The acknowledgement waits below take at most 4.5 s.
@@ -159,6 +182,7 @@ class Node {
     state_writer.waitForAcks(std::chrono::milliseconds(2000));
     telemetry_writer.waitForAcks(std::chrono::milliseconds(2000));
     status.waitForAcks(std::chrono::milliseconds(500));
+    ph.acked_ns = monotonicNs();
     return code;  // the DDS entities are deleted on the way out
   }
 
@@ -257,6 +281,7 @@ class Node {
     f.rebased = h.rebased();
     f.state_published = published_.state.load();
     f.telemetry_published = published_.telemetry.load();
+    f.telemetry_unread = published_.telemetry_unread.load();
     f.queue_overflow = inbox_.overflow.load() + channel_.state_out_overflow.load() +
                        channel_.records_overflow.load();
     if (realtime_driver_) {
@@ -286,7 +311,8 @@ class Node {
   const NodeOptions& opt_;
   const config::SystemConfig& cfg_;
   const bool lockstep_;
-  const std::size_t capacity_;
+  const std::size_t capacity_;        // lock-step's pipeline; the delay injector's bound
+  const std::size_t queue_capacity_;  // the thread hand-off queues
   const std::uint32_t session_;
   // The loop's own (and the main thread's before and after it).
   std::unique_ptr<hw::Device> device_;

@@ -6,14 +6,19 @@
 #include <vector>
 
 #include "node.hpp"
+#include "phases.hpp"
 #include "teleop/dds/entities.hpp"
 #include "teleop/hw/plugin_loader.hpp"
+#include "teleop/runtime/clock.hpp"
 #include "teleop/runtime/stop_signal.hpp"
 
 namespace teleop::runtime {
 
 int runNode(const NodeOptions& options) {
   const char* name = options.side == hw::Side::kMaster ? "master_node" : "slave_node";
+  Phases& ph = phases();
+  ph.main_ns = monotonicNs();
+  ph.process_start_ns = processStartNs();
   installStopHandlers();
   config::SystemConfig cfg;
   try {
@@ -40,7 +45,11 @@ int runNode(const NodeOptions& options) {
     return kExitBadInput;
   }
   try {
-    return options.side == hw::Side::kMaster ? runMaster(options, cfg) : runSlave(options, cfg);
+    const int code =
+        options.side == hw::Side::kMaster ? runMaster(options, cfg) : runSlave(options, cfg);
+    ph.deleted_ns = monotonicNs();  // the run's DDS entities are gone with it
+    if (ph.last_tick_ns > 0) printExit(name, ph);
+    return code;
   } catch (const dds::DdsError& e) {
     std::fprintf(stderr, "%s: %s\n", name, e.what());
     return kExitBadInput;

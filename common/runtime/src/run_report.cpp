@@ -19,9 +19,9 @@ void printRunReport(const RunFacts& f) {
                " rejected, %" PRIu64 " stale, %" PRIu64 " too late, %" PRIu64
                " from another sender (%" PRIu64
                " of the lost dropped on purpose, link.loss_probability); published %" PRIu64
-               " state, %" PRIu64 " telemetry\n",
+               " state, %" PRIu64 " telemetry (%" PRIu64 " more with no reader, not written)\n",
                p, f.received, f.lost, f.rejected, f.stale, f.late, f.foreign, f.dropped_by_loss,
-               f.state_published, f.telemetry_published);
+               f.state_published, f.telemetry_published, f.telemetry_unread);
   if (f.malformed + f.implausible + f.rebased + f.ignored_status > 0) {
     std::fprintf(stderr,
                  "%s: hostile or broken input: %" PRIu64 " malformed sample(s) refused, %" PRIu64

@@ -22,6 +22,7 @@ struct RunFacts {
   // link
   std::uint64_t received = 0, lost = 0, rejected = 0, stale = 0, late = 0, foreign = 0;
   std::uint64_t dropped_by_loss = 0, state_published = 0, telemetry_published = 0;
+  std::uint64_t telemetry_unread = 0;  ///< real time: not written, no reader matched
   std::uint64_t queue_overflow = 0;
   // hostile or broken input: samples that failed to deserialise (state and status readers),
   // implausible stamps or sequence numbers, re-anchorings, peer statuses ignored as implausible

@@ -18,6 +18,8 @@ namespace teleop::runtime {
 struct PublishedCounts {
   std::atomic<std::uint64_t> state{0};
   std::atomic<std::uint64_t> telemetry{0};
+  /// Real time: ticks whose telemetry was not written because no reader was matched.
+  std::atomic<std::uint64_t> telemetry_unread{0};
 };
 
 class StatusPublisher {
