@@ -7,13 +7,18 @@
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
-    <!-- Per-tick state: reliable, deep enough for the lock-step pipeline (delay window). -->
+    <!-- Per-tick state (real time; lock-step uses the batch profiles below): reliable, deep
+         enough for a recorder that falls 4 s behind. The history takes memory as samples are
+         in flight (DYNAMIC_REUSABLE, on the I/O and receive threads, never the loop): a volatile
+         writer drops what every reliable reader acknowledged, and a best-effort peer
+         acknowledges nothing, so at the nodes' load it holds a few samples, not 4096 (peak RSS
+         per real-time node 32.6 -> 22 MiB, BENCHMARKS.md section 7). -->
     <data_writer profile_name="state_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4096</depth></historyQos>
         <resourceLimitsQos>
           <max_samples>4096</max_samples>
-          <allocated_samples>4096</allocated_samples>
+          <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -25,14 +30,14 @@
       <times>
         <heartbeatPeriod><sec>0</sec><nanosec>10000000</nanosec></heartbeatPeriod>
       </times>
-      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="state_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4096</depth></historyQos>
         <resourceLimitsQos>
           <max_samples>4096</max_samples>
-          <allocated_samples>4096</allocated_samples>
+          <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -40,7 +45,7 @@
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
-      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_reader>
 
     <!-- Lock-step, up to 32 ticks per sample (MasterStateBatch, SlaveStateBatch,
@@ -133,7 +138,7 @@
         <historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos>
         <resourceLimitsQos>
           <max_samples>256</max_samples>
-          <allocated_samples>256</allocated_samples>
+          <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -141,16 +146,17 @@
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
-      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_reader>
 
-    <!-- Per-tick telemetry: reliable and deep, so a recorder loses nothing. -->
+    <!-- Per-tick telemetry: reliable and deep, so a recorder loses nothing; memory taken as
+         samples are in flight, as state_writer. With no reader matched the node writes none. -->
     <data_writer profile_name="telemetry_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>8192</depth></historyQos>
         <resourceLimitsQos>
           <max_samples>8192</max_samples>
-          <allocated_samples>8192</allocated_samples>
+          <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -161,21 +167,21 @@
       <times>
         <heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod>
       </times>
-      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="telemetry_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>8192</depth></historyQos>
         <resourceLimitsQos>
           <max_samples>8192</max_samples>
-          <allocated_samples>8192</allocated_samples>
+          <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
-      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_reader>
 
     <!-- Node status: the last one is kept for late joiners (start handshake, recorder). -->

@@ -39,8 +39,12 @@ struct RecordOptions {
   /// A chunk is written out at least this often (bounds what a killed recorder loses in time).
   double flush_interval_s = 1.0;
   std::size_t chunk_size = std::size_t{1024} * 1024;
-  /// Samples each topic's listener can hand to the writer thread before it drops (counted).
-  std::size_t queue_capacity = 16384;
+  /// Samples each topic's listener can hand to the writer thread before it drops (counted):
+  /// an 8 s stall of the writer thread at 1 kHz (the file is written to the page cache and
+  /// flushed every second; the writer alone takes 260 000 msg/s, BENCHMARKS.md section 6). One
+  /// less than a power of two: SpscQueue rounds capacity + 1 up to one, and the former 16384
+  /// took 32768 slots, 70 MB over the four per-tick topics, most of the recorder's RSS.
+  std::size_t queue_capacity = 8191;
   /// After both nodes said finished: stop once the counts match, or after this long without a
   /// new sample (and report the loss).
   double settle_s = 5.0;
