@@ -26,16 +26,26 @@
 namespace teleop::runtime {
 namespace {
 
-/// Real time: the loop drains its inbox every tick and the I/O thread drains the loop's queues
-/// as fast as DDS takes the samples, so they only need to ride out a stall of the other thread:
-/// 2 s of ticks (at least 1023), one less than a power of two (SpscQueue rounds capacity + 1 up
-/// to one; 4096 would take 8192 slots). A longer stall drops and counts (the run report's "samples
-/// dropped by full queues"); the supervisor's watchdog has long gone safe by then.
-std::size_t realtimeQueueCapacity(double period_s) {
-  const double ticks = 2.0 / period_s;
+/// The smallest queue capacity of at least `items` (and 1023) that SpscQueue stores without
+/// waste: one less than a power of two (it rounds capacity + 1 up to one; 4096 took 8192 slots).
+std::size_t queueCapacity(double items) {
   std::size_t slots = 1024;
-  while (static_cast<double>(slots) < ticks + 1.0 && slots < (std::size_t{1} << 20)) slots <<= 1;
+  while (static_cast<double>(slots) < items + 1.0 && slots < (std::size_t{1} << 22)) slots <<= 1;
   return slots - 1;
+}
+
+/// The inbox (listener -> loop). Real time: the loop drains it every tick, so it rides out a
+/// 2 s stall of the loop (a longer one drops and counts, "samples dropped by full queues"; the
+/// watchdog has long gone safe by then). Lock-step: it holds the peer's lead, at most both
+/// delays and a batch (the pipeline), with room to spare; a drop there would stall the run.
+std::size_t inboxCapacity(bool lockstep, std::size_t pipeline, double period_s) {
+  return queueCapacity(lockstep ? static_cast<double>(pipeline) : 2.0 / period_s);
+}
+
+/// The loop -> I/O thread queues. Real time: 2 s of ticks, as the inbox. Lock-step waits for
+/// room instead of dropping, and the I/O thread takes 32 ticks per wake-up: 1023 is plenty.
+std::size_t outboxCapacity(bool lockstep, double period_s) {
+  return queueCapacity(lockstep ? 0.0 : 2.0 / period_s);
 }
 
 std::string deviceName(const config::SystemConfig& cfg, hw::Side side) {
@@ -55,15 +65,15 @@ class Node {
         cfg_(cfg),
         lockstep_(options.clock == ClockMode::kLockstep),
         // The lock-step pipeline holds at most both delays' worth of samples.
-        capacity_(std::max<std::size_t>(
-            4096, 2 * (cfg.delayMasterToSlaveTicks() + cfg.delaySlaveToMasterTicks()) + 64)),
-        queue_capacity_(lockstep_ ? capacity_ : realtimeQueueCapacity(cfg.control_period_s)),
+        pipeline_(2 * (cfg.delayMasterToSlaveTicks() + cfg.delaySlaveToMasterTicks()) + 64),
+        capacity_(std::max<std::size_t>(4096, pipeline_)),
         session_(static_cast<std::uint32_t>(std::random_device{}()) | 1U),
         device_(hw::makeDevice(cfg, W::kSide)),
         guard_(*device_, deviceName(cfg, W::kSide)),
         tick_(Tick::fromSystem(cfg, !lockstep_, false), W::Policy::sideConfig(cfg), guard_),
-        inbox_(queue_capacity_, cfg.axes),
-        channel_(queue_capacity_, lockstep_, options.peer_timeout_s) {
+        inbox_(inboxCapacity(lockstep_, pipeline_, cfg.control_period_s), cfg.axes),
+        channel_(outboxCapacity(lockstep_, cfg.control_period_s), lockstep_,
+                 options.peer_timeout_s) {
     tick_.prepare(record_.tick);
     if (lockstep_) {
       lockstep_driver_.emplace(cfg, capacity_, inbox_, options.peer_timeout_s);
@@ -311,8 +321,8 @@ class Node {
   const NodeOptions& opt_;
   const config::SystemConfig& cfg_;
   const bool lockstep_;
-  const std::size_t capacity_;        // lock-step's pipeline; the delay injector's bound
-  const std::size_t queue_capacity_;  // the thread hand-off queues
+  const std::size_t pipeline_;  // lock-step: the most peer samples held at once, with room
+  const std::size_t capacity_;  // lock-step's reorder slots; the delay injector's bound
   const std::uint32_t session_;
   // The loop's own (and the main thread's before and after it).
   std::unique_ptr<hw::Device> device_;

@@ -48,7 +48,8 @@ int runNode(const NodeOptions& options) {
     const int code =
         options.side == hw::Side::kMaster ? runMaster(options, cfg) : runSlave(options, cfg);
     ph.deleted_ns = monotonicNs();  // the run's DDS entities are gone with it
-    if (ph.last_tick_ns > 0) printExit(name, ph);
+    // A failed run's last line stays its error (the one line that names the problem).
+    if (ph.last_tick_ns > 0 && code == kExitOk) printExit(name, ph);
     return code;
   } catch (const dds::DdsError& e) {
     std::fprintf(stderr, "%s: %s\n", name, e.what());

@@ -32,7 +32,8 @@ std::int64_t processStartNs() {
   const unsigned long long ticks = std::strtoull(s + 1, &end, 10);
   const long hz = sysconf(_SC_CLK_TCK);
   if (end == s + 1 || hz <= 0) return 0;
-  const auto start_boot_ns = static_cast<std::int64_t>(ticks * (1000000000ULL / static_cast<unsigned long long>(hz)));
+  const auto start_boot_ns =
+      static_cast<std::int64_t>(ticks * (1000000000ULL / static_cast<unsigned long long>(hz)));
   // The same instant on both clocks, give or take the two reads.
   const std::int64_t now_mono = monotonicNs();
   const std::int64_t now_boot = clockNs(CLOCK_BOOTTIME);
