@@ -200,8 +200,9 @@ if(TELEOP_BUILD_DDS)
   set_tests_properties(integration.hostile PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
   # Pairs on one domain (DDS partition teleop.pair.<NAME>): two lock-step pairs at once equal
   # teleop_sim with no cross-talk, recorded together per pair and pair A alone; a real-time
-  # pair undisturbed by another pair starting and ending; bad pair names.
-  foreach(suite LockStep RealTime BadInput)
+  # pair undisturbed by another pair starting and ending; four recorded lock-step pairs at once
+  # (Many); bad pair names.
+  foreach(suite LockStep RealTime Many BadInput)
     add_test(NAME integration.pairs.${suite}
       COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_pairs.py
               --bin-dir ${PROJECT_BINARY_DIR} ${suite})

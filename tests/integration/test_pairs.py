@@ -9,6 +9,9 @@ in the DDS partition teleop.pair.<NAME> (--pair NAME, or the config key `pair`).
   guess.
 * RealTime: a real-time pair A runs to the end (exit 0, no safety fault, its link clean) while
   an unrelated pair B starts and ends on the same domain.
+* Many: four lock-step pairs at once on one domain, each recorded by its own teleop_record
+  (--pair, --wait-for-recorder): every node's CSV equals teleop_sim's and every recorder's loss
+  check passes with each per-tick topic complete (BENCHMARKS.md section 7 measures 1-8 pairs).
 * BadInput: a bad pair name (command line or config) is one line and exit 2.
 
 Usage: test_pairs.py --bin-dir BUILD_DIR [unittest args]
@@ -97,6 +100,55 @@ def run_sim(w, duration):
                         "--csv", out, "--quiet"], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     return out
+
+
+class Many(unittest.TestCase):
+    PAIRS = 4
+
+    def setUp(self):
+        self.w = Workdir()
+
+    def tearDown(self):
+        self.w.cleanup()
+
+    def test_four_recorded_lockstep_pairs_each_equal_teleop_sim(self):
+        dur = 4
+        domain = free_domain()
+        sim = run_sim(self.w, dur)
+        names = [f"p{i}" for i in range(self.PAIRS)]
+        recs = {}
+        for pair in names:
+            recs[pair] = self.w.start("teleop_record", [
+                "--out", self.w.file(f"{pair}.mcap"), "--domain", str(domain), "--quiet",
+                "--pair", pair])
+        for rec in recs.values():
+            wait_for_line(rec, r"^teleop_record: ready:", 30)
+        procs, csv = {}, {}
+        for pair in names:
+            csv[pair] = (self.w.file(f"m{pair}.csv"), self.w.file(f"s{pair}.csv"))
+            extra = ["--pair", pair, "--wait-for-recorder"]
+            procs[pair] = [
+                self.w.start("slave_node", node_args(domain, "lockstep", dur, csv[pair][1],
+                                                     extra=extra, peer_timeout=60)),
+                self.w.start("master_node", node_args(domain, "lockstep", dur, csv[pair][0],
+                                                      extra=extra, peer_timeout=60))]
+        for pair in names:
+            for p in procs[pair]:
+                self.assertEqual(p.wait(180), 0, p.stderr())
+            for path in csv[pair]:
+                self.assertIsNone(nodes.sim_mismatch(path, sim))
+            for p in procs[pair]:
+                _, foreign, published = link(p)
+                self.assertEqual((foreign, published), (0, dur * 1000), p.stderr())
+        for pair, rec in recs.items():
+            self.assertEqual(rec.wait(60), 0, rec.stderr())
+            self.assertIn("loss check passed: nothing lost", rec.stderr())
+            _, checks, verdicts = pair_sections(rec)
+            self.assertEqual(verdicts, {pair: "loss check passed"}, rec.stderr())
+            self.assertEqual(len(checks[pair]), 4, rec.stderr())
+            for topic, (expected, got, verdict) in checks[pair].items():
+                self.assertEqual((expected, got, verdict), (dur * 1000, dur * 1000, "ok"),
+                                 f"{pair} {topic}")
 
 
 class LockStep(unittest.TestCase):
