@@ -15,6 +15,11 @@ Scenarios (each on its own DDS domain, the loopback profile, config/paper.yaml, 
              recorded by its own teleop_record --pair pK: CPU per node, overruns, transit p99,
              lock-step throughput against N
   --axes A   the real-time pair with A axes (--set axes=A ...): CPU per node against A
+  threads    (with --only threads) a real-time pair whose master's threads are sampled from
+             /proc/PID/task over 4 s mid-run: CPU and context switches per second per thread
+  --before DIR  the real-time, recorded and lock-step pairs once more in each repetition with
+             the nodes and recorder of another build tree (an earlier commit): before/after in
+             the same run
   --qos FILE the real-time and recorded pairs once more in each repetition with --dds-qos FILE
              (nodes and recorder): a QoS change measured against the default in the same run
 
@@ -70,18 +75,30 @@ class Run:
             for name, argv in self.specs:
                 self._start(name, argv, procs, started)
             deadline = time.monotonic() + timeout
+            interrupted = set()
             while procs:
                 pid, status, ru = os.wait4(-1, os.WNOHANG)
                 if pid == 0:
                     if time.monotonic() > deadline:
-                        raise Failed(f"still running after {timeout} s: {sorted(procs.values())}")
+                        # Recorders still draining (an overloaded machine): stopped by SIGINT,
+                        # they print their loss check; anything else still running is a failure
+                        if not all(n.startswith("rec") for n in procs.values()) or interrupted:
+                            raise Failed(f"still running after {timeout} s: "
+                                         f"{sorted(procs.values())}")
+                        for p in procs:
+                            os.kill(p, signal.SIGINT)
+                        interrupted = set(procs.values())
+                        deadline = time.monotonic() + 20
                     time.sleep(0.002)
                     continue
                 name = procs.pop(pid)
                 code = os.waitstatus_to_exitcode(status)
                 end = time.monotonic()
                 err = self._stderr(name)
-                if code != 0:
+                # A recorder's failed loss check (exit 1) is a figure of the run, not a failure
+                if name in interrupted:
+                    err += "\nloss check FAILED (bench_lean: stopped by SIGINT, still draining)"
+                if code != 0 and not (code in (0, 1) and "loss check FAILED" in err):
                     raise Failed(f"{name} exited {code}:\n{err}")
                 wall = end - started[name]
                 cpu = ru.ru_utime + ru.ru_stime
@@ -146,9 +163,14 @@ class Bench:
         self.bin = args.bin_dir
         self.tmp = tempfile.mkdtemp(prefix="teleop-lean.")
         self.rng = random.Random(os.getpid() * 7919 + time.time_ns())
+        self.before = None
 
     def exe(self, rel):
         return os.path.join(self.bin, rel)
+
+    def tool(self, rel):
+        """A node or the recorder: from --before's tree while `self.before` is set."""
+        return os.path.join(self.before or self.bin, rel)
 
     def domain(self):
         return self.rng.randrange(20, 232)
@@ -182,20 +204,24 @@ class Bench:
             pair = f"p{i}"
             ex = list(extra) + (["--wait-for-recorder"] if record else [])
             if record:
-                before.append((f"rec{i}", [self.exe("tools/teleop_record/teleop_record"),
+                before.append((f"rec{i}", [self.tool("tools/teleop_record/teleop_record"),
                                            "--out", os.path.join(d, f"{pair}.mcap"), "--domain",
                                            str(domain), "--pair", pair, "--quiet", *rec_extra],
                                "ready:"))
-            r.add(f"slave{i}", [self.exe("slave_node/slave_node"),
+            r.add(f"slave{i}", [self.tool("slave_node/slave_node"),
                                 *self.node_args(clock, domain, pair, ex)])
-            r.add(f"master{i}", [self.exe("master_node/master_node"),
+            r.add(f"master{i}", [self.tool("master_node/master_node"),
                                  *self.node_args(clock, domain, pair, ex)])
         timeout = (self.a.seconds if clock == "realtime" else 20) * (2 if record else 1) + 60
         figs = r.run(timeout * max(1, n // 2), before)
         for name, f in figs.items():
             if name.startswith("rec"):
-                if "loss check passed" not in f["stderr"]:
-                    raise Failed(f"{name}: no 'loss check passed':\n{f['stderr']}")
+                f["loss"] = 0 if "loss check passed" in f["stderr"] else 1
+                if f["loss"]:
+                    got = re.findall(r"expected\s+(\d+) recorded\s+(\d+)", f["stderr"])
+                    print(f"{name} (N={n}, {clock}): loss check FAILED: recorded "
+                          f"{sum(int(r) for _, r in got)} of {sum(int(e) for e, _ in got)}",
+                          flush=True)
             elif name[0] != "_":
                 f.update(phases(f["stderr"]))
         for rec, _, _ in before:  # the recorders ran before t0 too: their end is not the pair's
@@ -203,6 +229,39 @@ class Bench:
                                         if k[0] != "_" and not k.startswith("rec"))
             break
         return figs
+
+
+def thread_table(b, extra=()):
+    """{thread id: (name, CPU s, voluntary switches, involuntary switches)} of a real-time master
+    over 4 s mid-run; the thread that sleeps on clock_nanosleep is the loop (the main thread)."""
+    domain = b.domain()
+    args = ["--config", PAPER, "--duration", "9", "--domain", str(domain), "--quiet", *extra]
+    procs = [subprocess.Popen([b.exe(f"{n}/{n}"), *args], stderr=subprocess.DEVNULL)
+             for n in ("slave_node", "master_node")]
+    hz = os.sysconf("SC_CLK_TCK")
+
+    def snap(pid):
+        out = {}
+        for t in os.listdir(f"/proc/{pid}/task"):
+            st = open(f"/proc/{pid}/task/{t}/stat").read()
+            f = st[st.rindex(")") + 2:].split()
+            with open(f"/proc/{pid}/task/{t}/status") as fs:
+                cs = [int(x.split()[1]) for x in fs if "ctxt_switches" in x]
+            with open(f"/proc/{pid}/task/{t}/wchan") as fw:
+                wchan = fw.read()
+            out[t] = ((int(f[11]) + int(f[12])) / hz, cs[0], cs[1], wchan)
+        return out
+    try:
+        time.sleep(3)
+        a = snap(procs[1].pid)
+        time.sleep(4)
+        z = snap(procs[1].pid)
+    finally:
+        for p in procs:
+            p.wait(60)
+    main = str(procs[1].pid)
+    return {t: ("loop (main)" if t == main else z[t][3] or "?", z[t][0] - a[t][0],
+                (z[t][1] - a[t][1]) / 4, (z[t][2] - a[t][2]) / 4) for t in z if t in a}
 
 
 def med(values):
@@ -233,6 +292,7 @@ def main():
     ap.add_argument("--axes", default="")
     ap.add_argument("--only", default="udp,udp-node,realtime,recorded,lockstep")
     ap.add_argument("--qos", default="")
+    ap.add_argument("--before", default="")
     a = ap.parse_args()
     if not 1 <= a.runs <= 50 or not 1 <= a.seconds <= 600:
         sys.exit("bench_lean: --runs must be 1..50 and --seconds 1..600")
@@ -245,10 +305,17 @@ def main():
         sys.exit("bench_lean: --pairs takes 1..16, --axes 1..6")
     only = set(a.only.split(","))
     b = Bench(a)
+    if "threads" in only:
+        print("-- a real-time master's threads over 4 s: CPU % of a core, switches/s "
+              "(voluntary, involuntary), where it waits")
+        for t, (name, cpu, vol, inv) in sorted(thread_table(b).items(), key=lambda x: -x[1][1]):
+            print(f"thread {t}: {100 * cpu / 4:5.2f} %  {vol:5.0f} {inv:5.0f}  {name}")
+        return 0
     print(f"== bench_lean: {a.runs} runs, {a.seconds:g} s real-time runs, load "
           f"{open('/proc/loadavg').read().split()[:3]}")
     results = {k: [] for k in ("udp", "udp-node", "realtime", "recorded", "lockstep",
-                               "realtime-qos", "recorded-qos")}
+                               "realtime-qos", "recorded-qos", "realtime-before",
+                               "recorded-before", "lockstep-before")}
     qos = ["--dds-qos", os.path.abspath(a.qos)] if a.qos else []
     pairs_rt = {n: [] for n in pair_counts}
     pairs_ls = {n: [] for n in pair_counts}
@@ -270,9 +337,23 @@ def main():
                                                        rec_extra=qos))
             if "lockstep" in only:
                 results["lockstep"].append(b.pairs("lockstep", 1))
+            if a.before:
+                b.before = os.path.abspath(a.before)
+                for k in ("realtime", "recorded", "lockstep"):
+                    if k in only:
+                        results[f"{k}-before"].append(
+                            b.pairs("lockstep" if k == "lockstep" else "realtime", 1,
+                                    record=k == "recorded"))
+                b.before = None
             for n in pair_counts:
-                pairs_rt[n].append(b.pairs("realtime", n, record=True))
-                pairs_ls[n].append(b.pairs("lockstep", n, record=True))
+                # where it breaks is a result: a pair that fails is reported, the study goes on
+                for clock, store in (("realtime", pairs_rt), ("lockstep", pairs_ls)):
+                    try:
+                        store[n].append(b.pairs(clock, n, record=True))
+                    except Failed as e:
+                        first = str(e).splitlines()
+                        print(f"{clock} N={n}: FAILED: {' '.join(first[:2])}", flush=True)
+                        store[n].append({"_failed": 1})
             for n in axes_counts:
                 pairs_extra = ["--set", f"axes={n}"]
                 axes_rt[n].append(b.pairs("realtime", 1, extra=pairs_extra))
@@ -302,7 +383,8 @@ def main():
     if results["udp-node"]:
         print("-- the same with the node's threads (--shape node), per process")
         line("CPU", results["udp-node"], "cpu_pct", lambda n: True, "% of a core", base_cpu)
-    for key, label in (("realtime", ""), ("realtime-qos", f" with --dds-qos {a.qos}")):
+    for key, label in (("realtime", ""), ("realtime-qos", f" with --dds-qos {a.qos}"),
+                       ("realtime-before", f" BEFORE ({a.before})")):
         if not results[key]:
             continue
         print(f"-- real-time node pair{label}, {a.seconds:g} s, per node (median of master and "
@@ -317,7 +399,8 @@ def main():
         m = med([r["_all_exited_s"] for r in results[key]])
         print(f"whole processes, both started to both exited: {fmt(m)} s")
     rec = lambda n: n.startswith("rec")  # noqa: E731
-    for key, label in (("recorded", ""), ("recorded-qos", f" with --dds-qos {a.qos}")):
+    for key, label in (("recorded", ""), ("recorded-qos", f" with --dds-qos {a.qos}"),
+                       ("recorded-before", f" BEFORE ({a.before})")):
         if not results[key]:
             continue
         print(f"-- the same pair recorded by teleop_record{label}")
@@ -325,32 +408,40 @@ def main():
         line("recorder peak RSS", results[key], "rss_mib", rec, "MiB", base_rss, 1)
         line("node CPU", results[key], "cpu_pct", node, "% of a core", base_cpu)
         line("node peak RSS", results[key], "rss_mib", node, "MiB", base_rss, 1)
-    if results["lockstep"]:
-        print("-- lock-step 20 s paper pair")
-        m = med([r["_all_exited_s"] for r in results["lockstep"]])
-        per = [fmt(r["_all_exited_s"]) for r in results["lockstep"]]
+        lost = sum(f.get("loss", 0) for r in results[key] for f in r.values()
+                   if isinstance(f, dict))
+        print(f"failed loss checks: {lost} of {len(results[key])}")
+    for key, label in (("lockstep", ""), ("lockstep-before", f" BEFORE ({a.before})")):
+        if not results[key]:
+            continue
+        print(f"-- lock-step 20 s paper pair{label}")
+        m = med([r["_all_exited_s"] for r in results[key]])
+        per = [fmt(r["_all_exited_s"]) for r in results[key]]
         print(f"whole processes, both started to both exited: {fmt(m)} s (runs: {', '.join(per)})")
-        line("the loop (reported wall)", results["lockstep"], "loop_s", node, "s", digits=3)
-        line("start-up (process start to tick 0, reported)", results["lockstep"], "startup_s",
+        line("the loop (reported wall)", results[key], "loop_s", node, "s", digits=3)
+        line("start-up (process start to tick 0, reported)", results[key], "startup_s",
              node, "s", digits=3)
-        line("exit (last tick to process end, reported)", results["lockstep"], "exit_s", node,
+        line("exit (last tick to process end, reported)", results[key], "exit_s", node,
              "s", digits=3)
-        line("peak RSS", results["lockstep"], "rss_mib", node, "MiB", base_rss, 1)
-        line("CPU time", results["lockstep"], "cpu_s", node, "s", digits=3)
+        line("peak RSS", results[key], "rss_mib", node, "MiB", base_rss, 1)
+        line("CPU time", results[key], "cpu_s", node, "s", digits=3)
     for n in pair_counts:
         print(f"-- {n} pair(s) at once, each recorded by its own teleop_record")
         line(f"real time N={n}: node CPU", pairs_rt[n], "cpu_pct", node, "% of a core", base_cpu)
         line(f"real time N={n}: overruns per node", pairs_rt[n], "overruns", node, "", digits=0)
         line(f"real time N={n}: transit p99 (median node)", pairs_rt[n], "transit_p99_us", node,
              "us", digits=0)
-        worst = med([max(f.get("transit_p99_us", 0) for k, f in r.items() if node(k))
-                     for r in pairs_rt[n]])
+        worst = med([max((f.get("transit_p99_us", 0) for k, f in r.items() if node(k)),
+                         default=None) for r in pairs_rt[n]])
         print(f"real time N={n}: transit p99, worst node: {worst:.0f} us")
         line(f"real time N={n}: recorder CPU", pairs_rt[n], "cpu_pct",
              lambda k: k.startswith("rec"), "% of a core", base_cpu)
+        for label, reps in (("real time", pairs_rt[n]), ("lock-step", pairs_ls[n])):
+            lost = sum(f.get("loss", 0) for r in reps for f in r.values() if isinstance(f, dict))
+            print(f"{label} N={n}: failed loss checks: {lost} of {n * len(reps)} recorders")
         line(f"lock-step N={n}: speed per pair", pairs_ls[n], "speed_x", node, "x real time",
              digits=1)
-        m = med([r["_all_exited_s"] for r in pairs_ls[n]])
+        m = med([r.get("_all_exited_s") for r in pairs_ls[n]])
         print(f"lock-step N={n}: all {n} recorded pairs started to exited: {fmt(m)} s, "
               f"{fmt(n * 20 / m, 1)} simulated s per s in all")
     for n in axes_counts:

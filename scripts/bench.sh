@@ -19,9 +19,11 @@ lean_runs=5
 lean() {
   echo "== 7. lean and many: CPU, peak RSS, start-up and exit per node beside the raw-UDP pair"
   python3 "$root/benchmarks/bench_lean.py" --bin-dir "$build" --runs "$lean_runs" --seconds 10
+  echo "== 7. a real-time master's threads: CPU and wake-ups per thread"
+  python3 "$root/benchmarks/bench_lean.py" --bin-dir "$build" --only threads
   echo "== 7. several pairs at once (each recorded) and axes 1..6"
-  python3 "$root/benchmarks/bench_lean.py" --bin-dir "$build" --runs 3 --seconds 10 \
-    --only udp --pairs 1,2,4,8 --axes 1,2,3,6
+  python3 "$root/benchmarks/bench_lean.py" --bin-dir "$build" --runs "$(( lean_runs > 3 ? 3 : 1 ))" \
+    --seconds 10 --only udp --pairs 1,2,4,8 --axes 1,3,6
 }
 
 "$root/scripts/install_deps.sh" >/dev/null
