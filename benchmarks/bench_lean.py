@@ -257,8 +257,12 @@ def thread_table(b, extra=()):
         time.sleep(4)
         z = snap(procs[1].pid)
     finally:
-        for p in procs:
-            p.wait(60)
+        for p in procs:  # each by its PID: waited for, killed if it hangs
+            try:
+                p.wait(60)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
     main = str(procs[1].pid)
     return {t: ("loop (main)" if t == main else z[t][3] or "?", z[t][0] - a[t][0],
                 (z[t][1] - a[t][1]) / 4, (z[t][2] - a[t][2]) / 4) for t in z if t in a}
