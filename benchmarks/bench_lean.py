@@ -33,9 +33,11 @@ Usage: bench_lean.py --bin-dir BUILD [--runs 3] [--seconds 10] [--pairs 1,2,4,8]
                      [--only udp,realtime,...]
 """
 import argparse
+import atexit
 import os
 import random
 import re
+import shutil
 import signal
 import statistics
 import subprocess
@@ -309,6 +311,7 @@ def main():
         sys.exit("bench_lean: --pairs takes 1..16, --axes 1..6")
     only = set(a.only.split(","))
     b = Bench(a)
+    atexit.register(shutil.rmtree, b.tmp, True)
     if "threads" in only:
         print("-- a real-time master's threads over 4 s: CPU % of a core, switches/s "
               "(voluntary, involuntary), where it waits")
