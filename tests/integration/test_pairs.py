@@ -11,7 +11,7 @@ in the DDS partition teleop.pair.<NAME> (--pair NAME, or the config key `pair`).
   an unrelated pair B starts and ends on the same domain.
 * Many: four lock-step pairs at once on one domain, each recorded by its own teleop_record
   (--pair, --wait-for-recorder): every node's CSV equals teleop_sim's and every recorder's loss
-  check passes with each per-tick topic complete (BENCHMARKS.md section 7 measures 1-8 pairs).
+  check passes with each per-tick topic complete (BENCHMARKS.md section 8 measures 1-8 pairs).
 * BadInput: a bad pair name (command line or config) is one line and exit 2.
 
 Usage: test_pairs.py --bin-dir BUILD_DIR [unittest args]
