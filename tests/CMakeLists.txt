@@ -31,6 +31,11 @@ teleop_add_gtest(test_scenario SOURCES scenario/test_scenario.cpp
   LIBS teleop::control teleop::config TIMEOUT 300)
 teleop_add_gtest(test_reference_trace SOURCES scenario/test_reference_trace.cpp
   LIBS teleop::control teleop::config TIMEOUT 120)
+if(TARGET teleop_mujoco_device)
+  # config/mujoco_paper.yaml (MuJoCo devices) against config/paper.yaml.
+  teleop_add_gtest(test_mujoco_scenario SOURCES scenario/test_mujoco_scenario.cpp
+    LIBS teleop::control teleop::config TIMEOUT 120)
+endif()
 teleop_add_gtest(test_mass_mismatch SOURCES scenario/test_mass_mismatch.cpp
   LIBS teleop::control teleop::config TIMEOUT 120)
 teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config teleop::control)

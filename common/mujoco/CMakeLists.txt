@@ -7,3 +7,13 @@ target_include_directories(teleop_mujoco PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 # MuJoCo stays private: the public header only forward-declares mjModel_/mjData_.
 target_link_libraries(teleop_mujoco PUBLIC teleop::core PRIVATE mujoco::mujoco teleop_warnings)
+
+# teleop::mujoco_device: hw::Device simulated by MuJoCo (driver: mujoco). teleop::hw's factory
+# links it privately when it is built (top-level CMakeLists.txt); MuJoCo stays private here too.
+add_library(teleop_mujoco_device src/mujoco_device.cpp)
+add_library(teleop::mujoco_device ALIAS teleop_mujoco_device)
+set_target_properties(teleop_mujoco_device PROPERTIES EXPORT_NAME mujoco_device)
+target_include_directories(teleop_mujoco_device PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(teleop_mujoco_device PUBLIC teleop::device_api teleop::core
+  PRIVATE mujoco::mujoco teleop_warnings)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -56,13 +57,21 @@ int main(int argc, char** argv) {
     const teleop::config::SystemConfig cfg = teleop::config::loadConfig(config_path, overrides);
     for (const std::string& w : cfg.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
 
-    teleop::control::Simulation sim(cfg.simulation());
+    teleop::control::Simulation sim(cfg);
     teleop::telemetry::CsvWriter csv(csv_path, cfg.axes);
     const std::uint64_t ticks = cfg.durationTicks();
     const std::uint64_t report_every = std::max<std::uint64_t>(1, ticks / 10);
     bool finite = true;
     while (!sim.done()) {
-      const teleop::telemetry::TelemetryRow& row = sim.step();
+      const teleop::telemetry::TelemetryRow* step = nullptr;
+      try {
+        step = &sim.step();
+      } catch (const std::runtime_error& e) {  // a device failed at run time (e.g. MuJoCo's)
+        csv.close();
+        std::fprintf(stderr, "teleop_sim: %s\n", e.what());
+        return kExitRuntimeError;
+      }
+      const teleop::telemetry::TelemetryRow& row = *step;
       csv.write(row);
       if (finite && !finiteRow(row)) {
         finite = false;

@@ -129,7 +129,73 @@ std::vector<double> commandLimit(MapReader& side) {
   return limit_N;
 }
 
-DeviceConfig readDevice(MapReader& side, const Context& ctx) {
+std::array<double, 3> readVector3(MapReader& r, const std::string& key) {
+  const YAML::Node n = r.get(key);
+  std::array<double, 3> v{};
+  if (!n.IsSequence() || n.size() != 3) r.fail(key, "expected a list of 3 numbers");
+  for (std::size_t i = 0; i < 3; ++i) {
+    if (!n[i].IsScalar() || !YAML::convert<double>::decode(n[i], v[i]) || !std::isfinite(v[i])) {
+      r.fail(key, "expected a list of 3 finite numbers");
+    }
+  }
+  return v;
+}
+
+void readMujocoDevice(MapReader& r, const Context& ctx, bool master, DeviceConfig& d) {
+  const YAML::Node model = r.get("model");
+  if (!model.IsScalar() || model.Scalar().empty()) r.fail("model", "expected a file name");
+  d.model = model.Scalar().front() == '/' ? model.Scalar() : ctx.base_dir + "/" + model.Scalar();
+  if (r.has("end_effector")) {
+    const YAML::Node site = r.get("end_effector");
+    if (!site.IsScalar() || site.Scalar().empty()) r.fail("end_effector", "expected a site name");
+    d.end_effector = site.Scalar();
+  } else {
+    r.allow("end_effector");
+  }
+  if (r.has("operator")) {
+    if (!master) r.fail("operator", "only the master has an operator");
+    MapReader o = r.child("operator");
+    const std::string type = o.choice("type", {"joint", "force", "hand"}, "joint");
+    d.op = type == "force"  ? DeviceConfig::Operator::kForce
+           : type == "hand" ? DeviceConfig::Operator::kHand
+                            : DeviceConfig::Operator::kJoint;
+    if (d.op != DeviceConfig::Operator::kJoint) {
+      d.op_direction = readVector3(o, "direction");
+      if (d.end_effector.empty()) {
+        o.fail("type",
+               "a " + type + " operator acts at the end effector: give device.end_effector");
+      }
+    }
+    if (d.op == DeviceConfig::Operator::kHand) {
+      d.hand_stiffness_N_per_m = o.number("stiffness_N_per_m", Constraint::kPositive);
+      d.hand_damping_Ns_per_m = o.number("damping_Ns_per_m", 0.0, Constraint::kNonNegative);
+      d.hand_amplitude_m = o.number("amplitude_m", 0.0);
+      d.hand_frequency_rad_per_s = o.number("frequency_rad_per_s", 0.0, Constraint::kNonNegative);
+      d.hand_phase_rad = o.number("phase_rad", 0.0);
+      d.hand_offset_m = o.number("offset_m", 0.0);
+    }
+    o.finish();
+  } else {
+    r.allow("operator");
+  }
+  if (r.has("compliant_contact")) {
+    for (const YAML::Node& n : detail::perAxisMaps(r, "compliant_contact")) {
+      MapReader c(n, r.pathOf("compliant_contact"), ctx);
+      DeviceConfig::Compliant law;
+      const YAML::Node geom = c.get("geom");
+      if (!geom.IsScalar() || geom.Scalar().empty()) c.fail("geom", "expected a geom name");
+      law.geom = geom.Scalar();
+      law.stiffness_N_per_m = c.number("stiffness_N_per_m", Constraint::kNonNegative);
+      law.damping_Ns_per_m = c.number("damping_Ns_per_m", 0.0, Constraint::kNonNegative);
+      c.finish();
+      d.compliant.push_back(law);
+    }
+  } else {
+    r.allow("compliant_contact");
+  }
+}
+
+DeviceConfig readDevice(MapReader& side, const Context& ctx, bool master) {
   DeviceConfig d;
   const auto axes = static_cast<std::size_t>(ctx.axes);
   d.encoder_resolution_m.assign(axes, 0.0);
@@ -140,7 +206,7 @@ DeviceConfig readDevice(MapReader& side, const Context& ctx) {
     return d;
   }
   MapReader r = side.child("device");
-  const std::string driver = r.choice("driver", {"simulated", "plugin"}, "simulated");
+  const std::string driver = r.choice("driver", {"simulated", "plugin", "mujoco"}, "simulated");
   if (driver == "plugin") {
     d.driver = DeviceConfig::Driver::kPlugin;
     const YAML::Node lib = r.get("library");
@@ -173,6 +239,10 @@ DeviceConfig readDevice(MapReader& side, const Context& ctx) {
       r.allow("params");
     }
   } else {
+    if (driver == "mujoco") {
+      d.driver = DeviceConfig::Driver::kMujoco;
+      readMujocoDevice(r, ctx, master, d);
+    }
     d.encoder_resolution_m = r.perAxis("encoder_resolution_m", 0.0, Constraint::kNonNegative);
     d.noise_stddev_m = r.perAxis("noise_stddev_m", 0.0, Constraint::kNonNegative);
     d.noise_seed = r.unsignedInteger("noise_seed", 1);
@@ -343,20 +413,34 @@ SystemConfig build(YAML::Node root, Context& ctx) {
   const std::vector<double> vm0 = master.perAxis("initial_velocity_m_per_s", 0.0);
   const std::vector<double> xs0 = slave.perAxis("initial_position_m", 0.0);
   const std::vector<double> vs0 = slave.perAxis("initial_velocity_m_per_s", 0.0);
-  cfg.master_device = readDevice(master, ctx);
-  cfg.slave_device = readDevice(slave, ctx);
+  cfg.master_device = readDevice(master, ctx, true);
+  cfg.slave_device = readDevice(slave, ctx, false);
+  const bool mujoco_master = cfg.master_device.driver == DeviceConfig::Driver::kMujoco;
+  const bool mujoco_slave = cfg.slave_device.driver == DeviceConfig::Driver::kMujoco;
   // Side-level command limits (docs/safety.md): |u| <= limit per axis, always finite.
   cfg.master.command_limit_N = commandLimit(master);
   cfg.slave.command_limit_N = commandLimit(slave);
 
+  // A MuJoCo master with a hand needs no force profile; a MuJoCo slave's environment is its
+  // model's geoms, so slave.environment would be silently unused there: refused.
   std::vector<YAML::Node> human_nodes;
   if (master.has("human")) {
     human_nodes = detail::perAxisMaps(master, "human");
+  } else if (mujoco_master && cfg.master_device.op == DeviceConfig::Operator::kHand) {
+    master.allow("human");
+    human_nodes.assign(axes, YAML::Load("{profile: constant, force_N: 0}"));
   } else {
     master.get("human");
   }
   std::vector<YAML::Node> env_nodes;
-  if (slave.has("environment")) {
+  if (mujoco_slave) {
+    if (slave.has("environment")) {
+      slave.fail("environment",
+                 "not used with device.driver: mujoco (the environment is the model's geoms)");
+    }
+    slave.allow("environment");
+    env_nodes.assign(axes, YAML::Load("{type: free_space}"));
+  } else if (slave.has("environment")) {
     env_nodes = detail::perAxisMaps(slave, "environment");
   } else {
     slave.get("environment");

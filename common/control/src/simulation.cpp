@@ -2,6 +2,9 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
+
+#include "teleop/hw/factory.hpp"
 
 namespace teleop::control {
 namespace {
@@ -40,9 +43,12 @@ typename Tick::Config tickConfig(const core::SimulationConfig& c) {
   return t;
 }
 
-hw::SimulatedDevice& started(hw::SimulatedDevice& d) {
-  if (!d.configure().ok() || !d.activate().ok()) {
-    throw std::invalid_argument("Simulation: the simulated device did not start");
+hw::Device& started(hw::Device& d, const char* side) {
+  hw::Result r = d.configure();
+  if (r.ok()) r = d.activate();
+  if (!r.ok()) {
+    throw std::invalid_argument(std::string("Simulation: the ") + side +
+                                " device did not start: " + r.message);
   }
   return d;
 }
@@ -50,13 +56,23 @@ hw::SimulatedDevice& started(hw::SimulatedDevice& d) {
 }  // namespace
 
 Simulation::Simulation(const Config& config)
-    : config_(checked(config)),
-      master_device_(std::make_unique<hw::SimulatedDevice>(
-          hw::SimulatedDevice::fromSimulation(config_, hw::Side::kMaster))),
-      slave_device_(std::make_unique<hw::SimulatedDevice>(
-          hw::SimulatedDevice::fromSimulation(config_, hw::Side::kSlave))),
-      master_(tickConfig<MasterTick>(config_), config_.master, started(*master_device_)),
-      slave_(tickConfig<SlaveTick>(config_), config_.slave, started(*slave_device_)),
+    : Simulation(checked(config),
+                 std::make_unique<hw::SimulatedDevice>(
+                     hw::SimulatedDevice::fromSimulation(checked(config), hw::Side::kMaster)),
+                 std::make_unique<hw::SimulatedDevice>(
+                     hw::SimulatedDevice::fromSimulation(checked(config), hw::Side::kSlave))) {}
+
+Simulation::Simulation(const config::SystemConfig& system)
+    : Simulation(checked(system.simulation()), hw::makeSimulationDevice(system, hw::Side::kMaster),
+                 hw::makeSimulationDevice(system, hw::Side::kSlave)) {}
+
+Simulation::Simulation(const Config& config, std::unique_ptr<hw::Device> master_device,
+                       std::unique_ptr<hw::Device> slave_device)
+    : config_(config),
+      master_device_(std::move(master_device)),
+      slave_device_(std::move(slave_device)),
+      master_(tickConfig<MasterTick>(config_), config_.master, started(*master_device_, "master")),
+      slave_(tickConfig<SlaveTick>(config_), config_.slave, started(*slave_device_, "slave")),
       to_slave_(config_.delay_master_to_slave_ticks,
                 core::MasterToSlave::zeros(config_.master.axes)),
       to_master_(config_.delay_slave_to_master_ticks,

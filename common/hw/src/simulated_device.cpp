@@ -77,12 +77,7 @@ Result SimulatedDevice::deactivate() {
 
 Result SimulatedDevice::read(double t_s, double /*dt_s*/, Reading& out) {
   if (!configured_) return Result::error("read() before configure()");
-  if (out.position_m.size() != axes_) {
-    out.position_m = core::zeroAxes(axes_);
-    out.true_position_m = core::zeroAxes(axes_);
-    out.true_velocity_m_per_s = core::zeroAxes(axes_);
-    out.true_force_N = core::zeroAxes(axes_);
-  }
+  out.sizeTo(axes_);
   out.truth_known = true;
   for (int i = 0; i < axes_; ++i)
     truth_[i] = plant_[static_cast<std::size_t>(i)].state().position_m;

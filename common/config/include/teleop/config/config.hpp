@@ -1,6 +1,7 @@
 // Typed configuration loaded from YAML, validated, with --set overrides.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -19,9 +20,9 @@ class ConfigError : public std::runtime_error {
 
 /// Which device a node drives, and how (config key `master.device` / `slave.device`).
 struct DeviceConfig {
-  enum class Driver { kSimulated, kPlugin };
+  enum class Driver { kSimulated, kPlugin, kMujoco };
   Driver driver = Driver::kSimulated;
-  // Simulated device realism (all per axis; 0 means ideal):
+  // Simulated and MuJoCo device realism (all per axis; 0 means ideal):
   std::vector<double> encoder_resolution_m;  ///< positions are quantised to this step
   std::vector<double> noise_stddev_m;        ///< seeded Gaussian measurement noise
   std::uint64_t noise_seed = 1;
@@ -30,6 +31,27 @@ struct DeviceConfig {
   // Plugin:
   std::string library;  ///< path to the driver's shared library (relative to the YAML file)
   std::vector<std::pair<std::string, std::string>> params;  ///< passed to the driver as text
+  // MuJoCo (docs/manipulators.md "The MuJoCo device"):
+  std::string model;         ///< the MJCF file (relative to the YAML file)
+  std::string end_effector;  ///< a site of the model: Cartesian truth, the operator's point
+  /// The master's operator: the human profiles on the joints, a Cartesian force of the
+  /// profile's magnitude along `direction`, or a spring-damper hand along `direction`.
+  enum class Operator { kJoint, kForce, kHand };
+  Operator op = Operator::kJoint;
+  std::array<double, 3> op_direction{1.0, 0.0, 0.0};
+  double hand_stiffness_N_per_m = 0.0;
+  double hand_damping_Ns_per_m = 0.0;
+  double hand_amplitude_m = 0.0;
+  double hand_frequency_rad_per_s = 0.0;
+  double hand_phase_rad = 0.0;
+  double hand_offset_m = 0.0;
+  /// Geoms whose contacts follow an explicit spring-damper law (MuJoCo detects, we apply).
+  struct Compliant {
+    std::string geom;
+    double stiffness_N_per_m = 0.0;
+    double damping_Ns_per_m = 0.0;
+  };
+  std::vector<Compliant> compliant;
 };
 
 /// Everything a run needs, already converted to the core's configs. The same file configures

@@ -1,12 +1,13 @@
-// The deterministic in-process run: both sides' ControlTicks on their simulated devices, joined by
-// fixed delay lines, in one loop. The reference every distributed run is compared against, and
-// built from the very pieces a node runs (the same tick, the same simulated device), so a
+// The deterministic in-process run: both sides' ControlTicks on their devices, joined by fixed
+// delay lines, in one loop. The reference every distributed run is compared against, and built
+// from the very pieces a node runs (the same tick, the same device from the same factory), so a
 // lock-step pair over DDS equals it by construction.
 #pragma once
 
 #include <cstdint>
 #include <memory>
 
+#include "teleop/config/config.hpp"
 #include "teleop/control/control_tick.hpp"
 #include "teleop/control/side_policy.hpp"
 #include "teleop/core/delay_line.hpp"
@@ -22,8 +23,12 @@ class Simulation {
   using MasterTick = ControlTick<MasterPolicy>;
   using SlaveTick = ControlTick<SlavePolicy>;
 
-  /// Throws std::invalid_argument for inconsistent axis counts or bad blocks.
+  /// Both sides on hw::SimulatedDevice. Throws std::invalid_argument for inconsistent axis
+  /// counts or bad blocks.
   explicit Simulation(const Config& config);
+  /// Each side's device from the factory the nodes use (hw::makeSimulationDevice: simulated,
+  /// MuJoCo; a plugin side runs as the ideal simulated plant). Throws as the factory does.
+  explicit Simulation(const config::SystemConfig& system);
 
   /// Runs tick `tick()`: both sides read their devices and step on the peer samples the delay
   /// lines hand over, then each device moves over the period under its new command. Returns the
@@ -44,10 +49,13 @@ class Simulation {
   [[nodiscard]] const SlaveTick::Record& slaveRecord() const { return slave_record_; }
 
  private:
+  Simulation(const Config& config, std::unique_ptr<hw::Device> master_device,
+             std::unique_ptr<hw::Device> slave_device);
+
   Config config_;
   // On the heap: the ticks hold references to them, which must survive a move of the run.
-  std::unique_ptr<hw::SimulatedDevice> master_device_;
-  std::unique_ptr<hw::SimulatedDevice> slave_device_;
+  std::unique_ptr<hw::Device> master_device_;
+  std::unique_ptr<hw::Device> slave_device_;
   MasterTick master_;
   SlaveTick slave_;
   core::DelayLine<core::MasterToSlave> to_slave_;

@@ -35,6 +35,24 @@ struct Reading {
   core::AxisVector true_position_m;  ///< differs from position_m with sensor effects
   core::AxisVector true_velocity_m_per_s;
   core::AxisVector true_force_N;  ///< the external force: F_h at the master, F_e at the slave
+  /// Cartesian truth, for a device that knows its end effector (the MuJoCo device with an
+  /// `end_effector` site); false otherwise, and the two vectors are then left at zero.
+  bool cartesian_known = false;
+  Eigen::Vector3d end_effector_m = Eigen::Vector3d::Zero();  ///< world frame
+  /// World frame. Master: the operator's force on the end effector (its J^T F is true_force_N).
+  /// Slave: the contact force the robot exerts on its environment (sum over its contacts), so
+  /// that pressing into a wall along +x gives a positive x, as F_e does.
+  Eigen::Vector3d cartesian_force_N = Eigen::Vector3d::Zero();
+
+  /// Sizes (and zeroes) the per-axis vectors unless they already have `axes` entries: a device
+  /// calls it first in read(), so that only the first read of a fresh Reading sizes anything.
+  void sizeTo(int axes) {
+    if (position_m.size() == axes) return;
+    for (core::AxisVector* v :
+         {&position_m, &true_position_m, &true_velocity_m_per_s, &true_force_N}) {
+      *v = core::zeroAxes(axes);
+    }
+  }
 };
 
 /// Lifecycle: constructed -> configure() -> activate() -> {read(), write()}* -> deactivate().

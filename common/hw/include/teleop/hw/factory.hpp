@@ -1,4 +1,4 @@
-// The device a config asks for: the simulated plant or a driver plugin.
+// The device a config asks for: the simulated plant, the MuJoCo device or a driver plugin.
 #pragma once
 
 #include <memory>
@@ -11,5 +11,9 @@ namespace teleop::hw {
 
 /// Throws PluginError (plugin problems) or std::invalid_argument. Not yet configured.
 std::unique_ptr<Device> makeDevice(const config::SystemConfig& system, Side side);
+
+/// The device teleop_sim runs for one side: makeDevice's, except that a plugin side runs as
+/// the config's ideal simulated plant (teleop_sim loads no drivers).
+std::unique_ptr<Device> makeSimulationDevice(const config::SystemConfig& system, Side side);
 
 }  // namespace teleop::hw

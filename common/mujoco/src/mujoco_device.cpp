@@ -1,0 +1,377 @@
+#include "teleop/mujoco/mujoco_device.hpp"
+
+#include <mujoco/mujoco.h>
+#include <sys/stat.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace teleop::mujoco {
+
+namespace {
+
+/// Model files are parsed by MuJoCo's XML reader: bounded before it sees them.
+constexpr off_t kMaxModelBytes = 16 << 20;
+constexpr long kMaxSubsteps = 100000;
+
+/// MuJoCo's default warning handler prints and appends to MUJOCO_LOG.TXT in the working
+/// directory, from inside mj_step: the loop must not print. The device reads the warning
+/// counters instead (diverged()), and reports them as a status.
+void silentWarning(const char* /*msg*/) {}
+
+[[noreturn]] void fail(const std::string& path, const std::string& why) {
+  throw std::invalid_argument("MuJoCo device: model '" + path + "': " + why);
+}
+
+mjModel* loadModel(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) fail(path, "cannot open the file");
+  if (!S_ISREG(st.st_mode)) fail(path, "is not a regular file");
+  if (st.st_size > kMaxModelBytes) {
+    fail(path, "is " + std::to_string(st.st_size) + " bytes, more than the " +
+                   std::to_string(kMaxModelBytes) + " a model may have");
+  }
+  char error[1000] = "";
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
+  if (m == nullptr) {
+    std::string why(error);
+    for (char& c : why) {
+      if (c == '\n' || c == '\r') c = ' ';  // one line
+    }
+    fail(path, "does not load: " + why);
+  }
+  return m;
+}
+
+int warningCount(const mjData* d) {
+  return d->warning[mjWARN_BADQACC].number + d->warning[mjWARN_BADQPOS].number +
+         d->warning[mjWARN_BADQVEL].number;
+}
+
+bool moving(const mjModel* m, int body) { return body > 0 && m->body_weldid[body] != 0; }
+
+}  // namespace
+
+MujocoDevice::MujocoDevice(Config config) : config_(std::move(config)) {
+  const std::string& path = config_.model_path;
+  mju_user_warning = silentWarning;
+  model_ = loadModel(path);
+  try {
+    const mjModel* m = model_;
+    if (m->nq != m->nv || m->njnt != m->nv) {
+      fail(path, "only hinge and slide joints are supported (nq " + std::to_string(m->nq) +
+                     ", nv " + std::to_string(m->nv) + ", " + std::to_string(m->njnt) + " joints)");
+    }
+    for (int j = 0; j < m->njnt; ++j) {
+      if (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE) {
+        const char* name = mj_id2name(m, mjOBJ_JOINT, j);
+        fail(path, "joint " + std::to_string(j) + " ('" + (name ? name : "") +
+                       "') is not a hinge or a slide");
+      }
+    }
+    if (m->nv != config_.axes) {
+      fail(path, "has " + std::to_string(m->nv) + " joints, the config's axes is " +
+                     std::to_string(config_.axes) + " (one axis per joint, in the model's order)");
+    }
+    axes_ = m->nv;
+    if (m->opt.integrator == mjINT_RK4) {
+      fail(path,
+           "integrator RK4 is not supported (the device steps with mj_step1/mj_step2: "
+           "use Euler or implicit)");
+    }
+    const double h = m->opt.timestep;
+    const double ratio = config_.control_period_s / h;
+    const long n = std::lround(ratio);
+    if (!(h > 0.0) || n < 1 || n > kMaxSubsteps ||
+        std::abs(ratio - static_cast<double>(n)) > 1e-9 * std::max(1.0, ratio)) {
+      fail(path, "the control period (" + std::to_string(config_.control_period_s) +
+                     " s) must be a whole number (1.." + std::to_string(kMaxSubsteps) +
+                     ") of the model's timestep (" + std::to_string(h) + " s, <option timestep>)");
+    }
+    substeps_ = static_cast<int>(n);
+    for (const std::vector<double>* v : {&config_.initial_position, &config_.initial_velocity}) {
+      if (!v->empty() && static_cast<int>(v->size()) != axes_) {
+        fail(path, "initial state has " + std::to_string(v->size()) + " values, expected " +
+                       std::to_string(axes_));
+      }
+    }
+    if (!config_.end_effector_site.empty()) {
+      site_ = mj_name2id(m, mjOBJ_SITE, config_.end_effector_site.c_str());
+      if (site_ < 0) fail(path, "has no site '" + config_.end_effector_site + "'");
+    }
+    compliant_of_geom_.assign(static_cast<std::size_t>(m->ngeom), -1);
+    for (const CompliantContact& c : config_.compliant) {
+      const int g = mj_name2id(m, mjOBJ_GEOM, c.geom.c_str());
+      if (g < 0) fail(path, "has no geom '" + c.geom + "'");
+      if (compliant_of_geom_[static_cast<std::size_t>(g)] >= 0) {
+        fail(path, "geom '" + c.geom + "' is given two compliant laws");
+      }
+      core::Environment::Config law;
+      law.kind = core::Environment::Kind::kSpringWall;
+      law.wall_position_m = 0.0;  // the law's argument is the penetration depth
+      law.stiffness_N_per_m = c.stiffness_N_per_m;
+      law.damping_Ns_per_m = c.damping_Ns_per_m;
+      compliant_of_geom_[static_cast<std::size_t>(g)] = static_cast<int>(compliant_law_.size());
+      compliant_law_.emplace_back(law);
+      compliant_geom_.push_back(g);
+      // Detected, never solved: a contact is given to the constraint solver only while
+      // dist < margin - gap, so a huge gap keeps MuJoCo's collision detection (the contact's
+      // depth, normal and point) and leaves the force to the explicit law.
+      model_->geom_gap[g] = 1e10;
+    }
+    const Operator& op = config_.op;
+    if (config_.side == hw::Side::kMaster) {
+      if (op.kind != Operator::Kind::kJoint && site_ < 0) {
+        fail(path,
+             "the operator's force and hand act at the end-effector site: give "
+             "end_effector");
+      }
+      if (op.kind == Operator::Kind::kJoint && static_cast<int>(op.human.size()) != axes_) {
+        fail(path, "one human force profile per joint is needed");
+      }
+      if (op.kind == Operator::Kind::kForce && op.human.empty()) {
+        fail(path, "the operator's force needs a human force profile (its magnitude)");
+      }
+      if (op.kind != Operator::Kind::kJoint) {
+        const double norm = op.direction.norm();
+        if (!(norm > 0.0) || !std::isfinite(norm)) {
+          fail(path, "the operator's direction must be a finite, non-zero vector");
+        }
+        config_.op.direction /= norm;
+      }
+      for (const core::HumanForce::Config& hc : op.human) human_.emplace_back(hc);
+    }
+    data_ = mj_makeData(model_);
+    if (data_ == nullptr) fail(path, "mj_makeData failed");
+  } catch (...) {
+    mj_deleteModel(model_);
+    throw;
+  }
+  truth_ = core::zeroAxes(axes_);
+  applied_ = core::zeroAxes(axes_);
+  scratch_ = core::zeroAxes(axes_);
+  solver_joint_ = core::zeroAxes(axes_);
+  auto perAxis = [this](std::vector<double>& v) {
+    if (v.empty()) v.assign(static_cast<std::size_t>(axes_), 0.0);
+  };
+  perAxis(config_.encoder_resolution_m);
+  perAxis(config_.noise_stddev_m);
+  perAxis(config_.force_limit_N);
+}
+
+MujocoDevice::~MujocoDevice() {
+  if (data_ != nullptr) mj_deleteData(data_);
+  mj_deleteModel(model_);
+}
+
+double MujocoDevice::timestep_s() const { return model_->opt.timestep; }
+
+hw::Result MujocoDevice::configure() {
+  mj_resetData(model_, data_);
+  for (int i = 0; i < axes_; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    if (!config_.initial_position.empty()) data_->qpos[i] = config_.initial_position[ui];
+    if (!config_.initial_velocity.empty()) data_->qvel[i] = config_.initial_velocity[ui];
+  }
+  mj_forward(model_, data_);  // every stage at the initial state, with no applied force
+  stage1_fresh_ = true;
+  solverContactForce(solver_joint_, solver_cartesian_N_);
+  if (site_ >= 0) {
+    hand_origin_m_ = Eigen::Map<const Eigen::Vector3d>(data_->site_xpos + 3 * site_);
+  }
+  for (int i = 0; i < axes_; ++i) truth_[i] = data_->qpos[i];
+  sensor_.emplace(core::SensorModel::Config{config_.encoder_resolution_m, config_.noise_stddev_m,
+                                            config_.noise_seed, config_.sample_delay_ticks},
+                  axes_, truth_);
+  limit_.emplace(config_.force_limit_N, axes_);
+  warnings_seen_ = warningCount(data_);
+  configured_ = true;
+  return Result::success();
+}
+
+hw::Result MujocoDevice::activate() {
+  if (!configured_) return Result::error("activate() before configure()");
+  active_ = true;
+  return Result::success();
+}
+
+hw::Result MujocoDevice::deactivate() {
+  active_ = false;
+  return Result::success();
+}
+
+void MujocoDevice::positionStage() {
+  if (stage1_fresh_) return;
+  mj_step1(model_, data_);  // kinematics, collision, constraints' geometry, velocities
+  stage1_fresh_ = true;
+}
+
+void MujocoDevice::addJacobianTranspose(int body, const double* point, const Eigen::Vector3d& f,
+                                        core::AxisVector& joint) const {
+  if (!moving(model_, body)) return;
+  mj_jac(model_, data_, jacp_.data(), nullptr, point, body);
+  const int n = axes_;
+  for (int i = 0; i < n; ++i) {
+    joint[i] += jacp_[static_cast<std::size_t>(i)] * f.x() +
+                jacp_[static_cast<std::size_t>(n + i)] * f.y() +
+                jacp_[static_cast<std::size_t>(2 * n + i)] * f.z();
+  }
+}
+
+void MujocoDevice::pointVelocity(int body, const double* point, Eigen::Vector3d& v) const {
+  v.setZero();
+  if (!moving(model_, body)) return;
+  mj_jac(model_, data_, jacp_.data(), nullptr, point, body);
+  const int n = axes_;
+  for (int r = 0; r < 3; ++r) {
+    for (int i = 0; i < n; ++i) {
+      v(r) += jacp_[static_cast<std::size_t>(r * n + i)] * data_->qvel[i];
+    }
+  }
+}
+
+void MujocoDevice::operatorForce(double t_s, Eigen::Vector3d& force_N,
+                                 core::AxisVector& joint) const {
+  joint.setZero();
+  force_N.setZero();
+  const Operator& op = config_.op;
+  if (op.kind == Operator::Kind::kJoint) {
+    for (int i = 0; i < axes_; ++i) joint[i] = human_[static_cast<std::size_t>(i)].force_N(t_s);
+    return;
+  }
+  const double* p = data_->site_xpos + 3 * site_;
+  if (op.kind == Operator::Kind::kForce) {
+    force_N = human_.front().force_N(t_s) * op.direction;
+  } else {
+    // The hand: a spring-damper from a target moving along the direction to the handle.
+    const double s_m =
+        op.offset_m + op.amplitude_m * std::sin(op.frequency_rad_per_s * t_s + op.phase_rad);
+    const Eigen::Vector3d target = hand_origin_m_ + s_m * op.direction;
+    Eigen::Vector3d v;
+    pointVelocity(model_->site_bodyid[site_], p, v);
+    force_N = op.stiffness_N_per_m * (target - Eigen::Map<const Eigen::Vector3d>(p)) -
+              op.damping_Ns_per_m * v;
+  }
+  addJacobianTranspose(model_->site_bodyid[site_], p, force_N, joint);  // J^T F
+}
+
+void MujocoDevice::compliantForce(core::AxisVector& joint, Eigen::Vector3d& on_env_N) const {
+  joint.setZero();
+  on_env_N.setZero();
+  if (compliant_law_.empty()) return;
+  for (int i = 0; i < data_->ncon; ++i) {
+    const mjContact& c = data_->contact[i];
+    int law = compliant_of_geom_[static_cast<std::size_t>(c.geom1)];
+    if (law < 0) law = compliant_of_geom_[static_cast<std::size_t>(c.geom2)];
+    if (law < 0 || !(c.dist < 0.0)) continue;
+    // MuJoCo's normal points from geom1 to geom2; the depth grows while geom1 moves along it
+    // relative to geom2. The law pushes the two apart: +f n on geom2, -f n on geom1.
+    const Eigen::Vector3d n(c.frame[0], c.frame[1], c.frame[2]);
+    const int b1 = model_->geom_bodyid[c.geom1];
+    const int b2 = model_->geom_bodyid[c.geom2];
+    Eigen::Vector3d v1;
+    Eigen::Vector3d v2;
+    pointVelocity(b1, c.pos, v1);
+    pointVelocity(b2, c.pos, v2);
+    const double depth_m = -c.dist;
+    const double f_N =
+        compliant_law_[static_cast<std::size_t>(law)].force_N(depth_m, n.dot(v1 - v2));
+    const Eigen::Vector3d on2 = f_N * n;
+    addJacobianTranspose(b2, c.pos, on2, joint);
+    addJacobianTranspose(b1, c.pos, -on2, joint);
+    if (moving(model_, b2) && !moving(model_, b1)) on_env_N -= on2;
+    if (moving(model_, b1) && !moving(model_, b2)) on_env_N += on2;
+  }
+}
+
+void MujocoDevice::solverContactForce(core::AxisVector& joint, Eigen::Vector3d& on_env_N) const {
+  joint.setZero();
+  on_env_N.setZero();
+  for (int i = 0; i < data_->ncon; ++i) {
+    const mjContact& c = data_->contact[i];
+    if (c.exclude != 0 || c.efc_address < 0) continue;
+    mjtNum local[6];
+    mj_contactForce(model_, data_, i, local);  // in the contact frame: normal, tangents
+    // World frame: the frame's rows are its axes. This is the force on geom2 (-it on geom1).
+    Eigen::Vector3d on2 = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) {
+      on2 += local[k] * Eigen::Vector3d(c.frame[3 * k], c.frame[3 * k + 1], c.frame[3 * k + 2]);
+    }
+    const int b1 = model_->geom_bodyid[c.geom1];
+    const int b2 = model_->geom_bodyid[c.geom2];
+    addJacobianTranspose(b2, c.pos, on2, joint);
+    addJacobianTranspose(b1, c.pos, -on2, joint);
+    if (moving(model_, b2) && !moving(model_, b1)) on_env_N -= on2;
+    if (moving(model_, b1) && !moving(model_, b2)) on_env_N += on2;
+  }
+}
+
+bool MujocoDevice::diverged() {
+  const int now = warningCount(data_);
+  const bool grew = now != warnings_seen_;
+  warnings_seen_ = now;
+  return grew;
+}
+
+hw::Result MujocoDevice::read(double t_s, double /*dt_s*/, Reading& out) {
+  if (!configured_) return Result::error("read() before configure()");
+  out.sizeTo(axes_);
+  positionStage();
+  for (int i = 0; i < axes_; ++i) truth_[i] = data_->qpos[i];
+  const core::AxisVector& measured = sensor_->measure(truth_);
+  out.truth_known = true;
+  for (int i = 0; i < axes_; ++i) {
+    out.position_m[i] = measured[i];
+    out.true_position_m[i] = data_->qpos[i];
+    out.true_velocity_m_per_s[i] = data_->qvel[i];
+  }
+  if (config_.side == hw::Side::kMaster) {
+    operatorForce(t_s, out.cartesian_force_N, out.true_force_N);
+  } else {
+    // F_e > 0 pressing into the environment: minus the contacts' generalised force on the robot.
+    compliantForce(scratch_, out.cartesian_force_N);
+    out.true_force_N = -(scratch_ + solver_joint_);
+    out.cartesian_force_N += solver_cartesian_N_;
+  }
+  out.cartesian_known = site_ >= 0;
+  if (site_ >= 0) {
+    out.end_effector_m = Eigen::Map<const Eigen::Vector3d>(data_->site_xpos + 3 * site_);
+  } else {
+    out.end_effector_m.setZero();
+    out.cartesian_force_N.setZero();
+  }
+  return Result::success();
+}
+
+hw::Result MujocoDevice::write(double t_s, double /*dt_s*/, const core::AxisVector& command_N) {
+  if (!configured_) return Result::error("write() before configure()");
+  if (command_N.size() != axes_) return Result::error("command has the wrong axis count");
+  const bool finite = command_N.allFinite();
+  core::AxisVector& u = applied_;
+  for (int i = 0; i < axes_; ++i) u[i] = active_ ? limit_->apply(i, command_N[i]) : 0.0;
+  const double h = model_->opt.timestep;
+  Eigen::Vector3d cartesian;
+  for (int s = 0; s < substeps_; ++s) {
+    positionStage();
+    for (int i = 0; i < axes_; ++i) data_->qfrc_applied[i] = u[i];
+    if (config_.side == hw::Side::kMaster) {
+      operatorForce(t_s + s * h, cartesian, scratch_);
+      for (int i = 0; i < axes_; ++i) data_->qfrc_applied[i] += scratch_[i];
+    }
+    compliantForce(scratch_, cartesian);
+    for (int i = 0; i < axes_; ++i) data_->qfrc_applied[i] += scratch_[i];
+    mj_step2(model_, data_);  // actuation, acceleration, constraint solver, integration
+    stage1_fresh_ = false;
+  }
+  // The solver's contact forces of the last sub-step: the truth until the next write.
+  solverContactForce(solver_joint_, solver_cartesian_N_);
+  if (diverged()) {
+    return Result::error("MuJoCo reset the simulation: the state became unstable (bad qacc)");
+  }
+  if (!finite) return Result::error("a command is not finite (0 applied on that joint)");
+  return Result::success();
+}
+
+}  // namespace teleop::mujoco

@@ -1,0 +1,139 @@
+// config/mujoco_paper.yaml (both plants simulated by MuJoCo, the wall a MuJoCo-detected contact
+// with the explicit 150 N/m law) against config/paper.yaml (the linear plants): the bounds of
+// issue 13 (max penetration within 3 mm, both force estimates converged within 0.1 s of the
+// linear run's, free-motion tracking RMS within 1 mm), and the truth: F_e is the linear wall's
+// force of the MuJoCo state, sample for sample.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "teleop/config/config.hpp"
+#include "teleop/control/simulation.hpp"
+
+namespace {
+
+struct Trace {
+  double dt = 1e-3;
+  std::size_t delay_ticks = 250;
+  std::vector<double> xm, xs, fh, fh_hat, fe, fe_hat;
+  std::vector<double> tip_x, contact_x;  ///< the slave's end effector and contact force, x
+  bool cartesian = true;
+};
+
+Trace simulate(const std::string& file) {
+  const auto cfg = teleop::config::loadConfig(TELEOP_SOURCE_DIR "/config/" + file);
+  teleop::control::Simulation sim(cfg);
+  Trace r;
+  r.dt = cfg.control_period_s;
+  r.delay_ticks = cfg.delayMasterToSlaveTicks();
+  while (!sim.done()) {
+    const teleop::telemetry::TelemetryRow& row = sim.step();
+    r.xm.push_back(row.xm[0]);
+    r.xs.push_back(row.xs[0]);
+    r.fh.push_back(row.fh[0]);
+    r.fh_hat.push_back(row.fh_hat[0]);
+    r.fe.push_back(row.fe[0]);
+    r.fe_hat.push_back(row.fe_hat[0]);
+    const teleop::hw::Reading& rd = sim.slaveRecord().reading;
+    r.cartesian = r.cartesian && rd.cartesian_known;
+    r.tip_x.push_back(rd.end_effector_m.x());
+    r.contact_x.push_back(rd.cartesian_force_N.x());
+  }
+  return r;
+}
+
+const Trace& linear() {
+  static const Trace t = simulate("paper.yaml");
+  return t;
+}
+const Trace& mujoco() {
+  static const Trace t = simulate("mujoco_paper.yaml");
+  return t;
+}
+
+/// When the 50 ms moving RMS of (est - truth) falls below `threshold_N` for good: the end of the
+/// last window above it (the README's convergence measure).
+double convergenceTime(const Trace& r, const std::vector<double>& est,
+                       const std::vector<double>& truth, double threshold_N) {
+  const std::size_t w = 50;
+  double t = 0.0;
+  for (std::size_t i = 0; i + w <= est.size(); ++i) {
+    double s = 0.0;
+    for (std::size_t j = i; j < i + w; ++j) s += (est[j] - truth[j]) * (est[j] - truth[j]);
+    if (std::sqrt(s / static_cast<double>(w)) > threshold_N) {
+      t = static_cast<double>(i + w) * r.dt;
+    }
+  }
+  return t;
+}
+
+double maxPenetration(const Trace& r) { return *std::max_element(r.xs.begin(), r.xs.end()) - 0.1; }
+
+/// x_s(t) - x_m(t - T) over the rows after 1 s with no contact now nor in the last 0.1 s.
+double freeMotionTrackingRms(const Trace& r) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  std::size_t last_contact = 0;
+  bool any = false;
+  for (std::size_t i = 0; i < r.xs.size(); ++i) {
+    if (r.fe[i] > 0.0) {
+      last_contact = i;
+      any = true;
+    }
+    if (static_cast<double>(i) * r.dt < 1.0 || (any && i - last_contact <= 100)) continue;
+    const double e = r.xs[i] - r.xm[i - r.delay_ticks];
+    sum += e * e;
+    ++n;
+  }
+  return n > 10000 ? std::sqrt(sum / static_cast<double>(n)) : 1e9;
+}
+
+}  // namespace
+
+TEST(MujocoPaper, ForceTruthIsTheLinearWallOfTheMujocoState) {
+  const Trace& m = mujoco();
+  std::size_t in_contact = 0;
+  for (std::size_t i = 0; i < m.xs.size(); ++i) {
+    const double wall_N = m.xs[i] > 0.1 ? 150.0 * (m.xs[i] - 0.1) : 0.0;
+    ASSERT_NEAR(m.fe[i], wall_N, 1e-9) << "row " << i;
+    in_contact += m.fe[i] > 0.0 ? 1U : 0U;
+    // Cartesian truth: the tip is the cart, the robot pushes the wall along +x with F_e.
+    ASSERT_NEAR(m.tip_x[i], m.xs[i], 1e-12);
+    ASSERT_NEAR(m.contact_x[i], m.fe[i], 1e-9);
+  }
+  EXPECT_TRUE(m.cartesian);
+  EXPECT_GT(in_contact, 2000U);  // twice about 2.2 s in the wall
+}
+
+TEST(MujocoPaper, PenetratesAsTheLinearRunWithin3mm) {
+  const double lin = maxPenetration(linear());
+  const double mj = maxPenetration(mujoco());
+  EXPECT_GT(lin, 0.02);  // about 24 mm: the bound has teeth
+  EXPECT_NEAR(mj, lin, 3e-3);
+  RecordProperty("penetration_mm_mujoco", std::to_string(mj * 1e3));
+  RecordProperty("penetration_mm_linear", std::to_string(lin * 1e3));
+}
+
+TEST(MujocoPaper, BothForceEstimatesConvergeWithinATenthOfASecondOfTheLinearRun) {
+  for (const char* which : {"Fh", "Fe"}) {
+    const bool fh = std::string(which) == "Fh";
+    const Trace& l = linear();
+    const Trace& m = mujoco();
+    const double t_lin = convergenceTime(l, fh ? l.fh_hat : l.fe_hat, fh ? l.fh : l.fe, 3.0);
+    const double t_mj = convergenceTime(m, fh ? m.fh_hat : m.fe_hat, fh ? m.fh : m.fe, 3.0);
+    EXPECT_GT(t_lin, 0.02) << which;  // the observers start 0.1 m off: there is a transient
+    EXPECT_LT(t_lin, 0.2) << which;
+    EXPECT_NEAR(t_mj, t_lin, 0.1) << which;
+    EXPECT_LT(t_mj, 0.2) << which;
+  }
+}
+
+TEST(MujocoPaper, TracksInFreeMotionWithin1mmOfTheLinearRun) {
+  const double lin = freeMotionTrackingRms(linear());
+  const double mj = freeMotionTrackingRms(mujoco());
+  EXPECT_LT(lin, 5e-3);
+  EXPECT_NEAR(mj, lin, 1e-3) << "linear " << lin << " mujoco " << mj;
+}
