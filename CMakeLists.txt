@@ -101,6 +101,9 @@ file(GLOB _teleop_configs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/*
 file(GLOB _teleop_dds_profiles CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/fastdds/*.xml)
 teleop_data(DESTINATION config FILES ${_teleop_configs})
 teleop_data(DESTINATION config/fastdds FILES ${_teleop_dds_profiles})
+# The MJCF models the configs name (device.model: mujoco/..., relative to the YAML).
+file(GLOB _teleop_mujoco_models CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/mujoco/*.xml)
+teleop_data(DESTINATION config/mujoco FILES ${_teleop_mujoco_models})
 
 # Install/export: others link the core library as teleop::core after find_package(teleop).
 include(CMakePackageConfigHelpers)

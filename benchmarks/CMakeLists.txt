@@ -40,12 +40,13 @@ endif()
 
 # bench_dynamics: core::DynamicsModel per period (update + solveM) and per sub-step
 # (updateVelocity + solveM), LinearDynamics and, where teleop::mujoco is built, MujocoDynamics on
-# config/mujoco (bench_dynamics.cpp's top).
+# config/mujoco, and a device's control period: the simulated device against the MuJoCo device
+# (bench_dynamics.cpp's top).
 add_executable(bench_dynamics bench_dynamics.cpp)
-target_link_libraries(bench_dynamics PRIVATE teleop::core teleop::app benchmark::benchmark
-  teleop_warnings)
+target_link_libraries(bench_dynamics PRIVATE teleop::core teleop::hw teleop::app
+  benchmark::benchmark teleop_warnings)
 if(TARGET teleop::mujoco)
-  target_link_libraries(bench_dynamics PRIVATE teleop::mujoco)
+  target_link_libraries(bench_dynamics PRIVATE teleop::mujoco teleop::mujoco_device)
   target_compile_definitions(bench_dynamics PRIVATE TELEOP_HAVE_MUJOCO=1
     TELEOP_MUJOCO_MODEL_DIR="${PROJECT_SOURCE_DIR}/config/mujoco")
 endif()

@@ -11,6 +11,15 @@
 //   <model>/substep/dof:<n>   updateVelocity(q') + solveM: what an observer sub-step would
 //                             evaluate (c, f at the held q) and one solve with the stored LDLT.
 //   <model>/solve/dof:<n>     solveM alone (the right-hand side changes every call).
+//
+// And a device's whole control period (read + write: 10 sub-steps of 0.1 ms for the models
+// here), the baseline first, all in the same run:
+//   device/simulated/paper_slave   hw::SimulatedDevice, the paper's plant and linear wall (RK4)
+//   device/mujoco/slide1_wall      the same plant and wall in MuJoCo (explicit wall law)
+//   device/mujoco/arm2_table       arm2 pressing on the table (MuJoCo's contact solver)
+//   device/mujoco/arm2_hand        arm2 master pulled by the spring-damper hand
+//   device/mujoco/arm3_table       the 3-DOF arm pressing on its table
+// Counter substep_ns = the period's time over its sub-steps.
 
 #include <benchmark/benchmark.h>
 
@@ -23,7 +32,9 @@
 
 #include "teleop/app/exit_codes.hpp"
 #include "teleop/core/dynamics.hpp"
+#include "teleop/hw/simulated_device.hpp"
 #if TELEOP_HAVE_MUJOCO
+#include "teleop/mujoco/mujoco_device.hpp"
 #include "teleop/mujoco/mujoco_dynamics.hpp"
 #endif
 
@@ -112,11 +123,93 @@ void registerModel(const char* model, Factory make) {
   }
 }
 
+/// One control period of a device, pushed by a slow sine command so that the state keeps moving
+/// (into the wall and out, onto the table and along it).
+void runDevice(benchmark::State& st, teleop::hw::Device& d, int substeps, double push_N) {
+  if (!d.configure().ok() || !d.activate().ok()) {
+    st.SkipWithError("the device did not start");
+    return;
+  }
+  teleop::hw::Reading r;
+  tc::AxisVector u = tc::zeroAxes(d.axes());
+  std::uint64_t k = 0;
+  for (auto _ : st) {
+    const double t = static_cast<double>(k++) * 1e-3;
+    u.setConstant(push_N * (0.5 + std::sin(2.0 * t)));
+    if (!d.read(t, 1e-3, r).ok() || !d.write(t, 1e-3, u).ok()) {
+      st.SkipWithError("the device failed");
+      return;
+    }
+    benchmark::DoNotOptimize(r.position_m.data());
+  }
+  st.counters["substep_ns"] =
+      benchmark::Counter(static_cast<double>(st.iterations()) * substeps * 1e-9,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+void registerDevices() {
+  benchmark::RegisterBenchmark("device/simulated/paper_slave", [](benchmark::State& st) {
+    teleop::hw::SimulatedDevice::Config c;
+    c.side = teleop::hw::Side::kSlave;
+    tc::PlantSimulator::Config p;
+    p.plant = {5.0, 1.5, 1.0};
+    p.substep_s = 1e-4;
+    p.substeps_per_period = 10;
+    c.plant = {p};
+    c.environment = {{tc::Environment::Kind::kSpringWall, 0.1, 150.0, 0.0}};
+    teleop::hw::SimulatedDevice d(c);
+    runDevice(st, d, 10, 20.0);
+  });
+#if TELEOP_HAVE_MUJOCO
+  using teleop::mujoco::MujocoDevice;
+  const std::string dir = TELEOP_MUJOCO_MODEL_DIR "/";
+  auto slave = [dir](const char* model, int axes) {
+    MujocoDevice::Config c;
+    c.side = teleop::hw::Side::kSlave;
+    c.model_path = dir + model;
+    c.axes = axes;
+    c.end_effector_site = "tip";
+    return c;
+  };
+  MujocoDevice::Config wall = slave("slide1_wall.xml", 1);
+  wall.compliant = {{"wall", 150.0, 0.0}};
+  MujocoDevice::Config arm2 = slave("arm2_table.xml", 2);
+  arm2.initial_position = {-0.3, 0.8};
+  MujocoDevice::Config arm3 = slave("arm3_table.xml", 3);
+  arm3.initial_position = {-0.3, -0.3, -0.3};
+  MujocoDevice::Config hand = slave("arm2.xml", 2);
+  hand.side = teleop::hw::Side::kMaster;
+  hand.initial_position = {-0.3, 0.8};
+  hand.op.kind = MujocoDevice::Operator::Kind::kHand;
+  hand.op.stiffness_N_per_m = 200.0;
+  hand.op.damping_Ns_per_m = 10.0;
+  hand.op.amplitude_m = 0.1;
+  hand.op.frequency_rad_per_s = 1.0;
+  const struct {
+    const char* name;
+    MujocoDevice::Config config;
+    double push_N;
+  } devices[] = {{"device/mujoco/slide1_wall", wall, 20.0},
+                 {"device/mujoco/arm2_table", arm2, -3.0},
+                 {"device/mujoco/arm2_hand", hand, 0.5},
+                 {"device/mujoco/arm3_table", arm3, -2.0}};
+  for (const auto& d : devices) {
+    const MujocoDevice::Config config = d.config;
+    const double push_N = d.push_N;
+    benchmark::RegisterBenchmark(d.name, [config, push_N](benchmark::State& st) {
+      MujocoDevice device(config);
+      runDevice(st, device, device.substepsPerPeriod(), push_N);
+    });
+  }
+#endif
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   try {
     registerModel("linear", linear);
+    registerDevices();
 #if TELEOP_HAVE_MUJOCO
     registerModel("mujoco", mujoco);
 #endif

@@ -30,11 +30,11 @@ echo "== 2. the 20 s paper run: in process (teleop_sim) vs two lock-step DDS pro
 lockstep_pair() {  # lockstep_pair TAG DOMAIN [node args...]: the pair's summary lines, tagged
   local tag=$1 domain=$2 slave
   shift 2
-  "$build/slave_node/slave_node" --config "$root/config/paper.yaml" --clock lockstep \
-    --domain "$domain" --quiet "$@" 2>"$tmp/slave.log" &
+  "$build/slave_node/slave_node" --config "${pair_config:-$root/config/paper.yaml}" \
+    --clock lockstep --domain "$domain" --quiet "$@" 2>"$tmp/slave.log" &
   slave=$!
-  "$build/master_node/master_node" --config "$root/config/paper.yaml" --clock lockstep \
-    --domain "$domain" --quiet "$@" 2>"$tmp/master.log"
+  "$build/master_node/master_node" --config "${pair_config:-$root/config/paper.yaml}" \
+    --clock lockstep --domain "$domain" --quiet "$@" 2>"$tmp/master.log"
   wait "$slave"
   grep -h finished "$tmp/master.log" "$tmp/slave.log" | sed "s/^/$tag: /"
 }
@@ -49,6 +49,22 @@ for run in 1 2 3; do
   speeds+=("$(sed -n 's/.*wall, \([0-9.]*\)x real time.*/\1/p' "$tmp/master.log")")
 done
 echo "lock-step pair: speed-up over real time in 3 runs: ${speeds[*]}; median $(printf '%s\n' "${speeds[@]}" | sort -g | sed -n 2p)x"
+# MuJoCo devices (docs/manipulators.md): the arm2 pair (two 2-link arms, the slave on its table)
+# beside the paper pair just measured, and the same config in process.
+if "$build/tools/teleop_sim/teleop_sim" --config "$root/config/arm2.yaml" --csv /dev/null \
+    --quiet --duration 0.01 2>/dev/null; then
+  t0=$(date +%s.%N)
+  "$build/tools/teleop_sim/teleop_sim" --config "$root/config/arm2.yaml" --csv /dev/null --quiet
+  t1=$(date +%s.%N)
+  echo "teleop_sim arm2.yaml (10 s): $(awk "BEGIN { printf \"%.3f\", $t1 - $t0 }") s wall"
+  arm2_speeds=()
+  for run in 1 2 3; do
+    pair_config="$root/config/arm2.yaml" lockstep_pair "arm2 pair $run" \
+      "$(( (RANDOM % 200) + 20 ))"
+    arm2_speeds+=("$(sed -n 's/.*wall, \([0-9.]*\)x real time.*/\1/p' "$tmp/master.log")")
+  done
+  echo "arm2 lock-step pair (MuJoCo devices): speed-up over real time in 3 runs: ${arm2_speeds[*]}; median $(printf '%s\n' "${arm2_speeds[@]}" | sort -g | sed -n 2p)x (paper pair above: the baseline)"
+fi
 # The delay is the pipeline's depth: what batching can do depends on it.
 for delay in 0.001 0.01 0.05; do
   lockstep_pair "delay ${delay} s each way" "$(( (RANDOM % 200) + 20 ))" \
@@ -131,3 +147,7 @@ wait "$rss_slave"
 
 echo "== 6. recorder: messages per second a real teleop_record keeps without loss vs the MCAP writer alone"
 "$build/benchmarks/bench_record" --seconds 5 --rates 1000,2000,4000,6000,10000
+
+echo "== 7. dynamics and devices: DynamicsModel per period and sub-step; a device's control period, the simulated device (the baseline) vs the MuJoCo device (medians of 5)"
+"$build/benchmarks/bench_dynamics" --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
+  2>/dev/null | grep median

@@ -13,6 +13,10 @@ import sys
 
 QUANTITIES = ["xm", "xm_hat", "vm", "vm_hat", "xs", "xs_hat", "vs", "vs_hat", "Fh", "Fh_hat",
               "Fe", "Fe_hat", "um", "us", "s_hat"]
+# Written after the contract columns by a node whose device knows its end effector (the MuJoCo
+# device), and kept after them, in this order, as teleop_sim writes them.
+CARTESIAN = ["xm_ee_x", "xm_ee_y", "xm_ee_z", "Fh_ee_x", "Fh_ee_y", "Fh_ee_z",
+             "xs_ee_x", "xs_ee_y", "xs_ee_z", "Fe_ee_x", "Fe_ee_y", "Fe_ee_z"]
 
 
 def fail(msg):
@@ -44,10 +48,11 @@ def main():
     mh, mrows = load(a.master)
     sh, srows = load(a.slave)
     link = ("t", "tick", "stamp_ns", "peer_seq", "peer_stamp_ns", "mode", "engagement")
-    names = [h for h in mh + sh if h not in link]
+    names = [h for h in mh + sh if h not in link and h not in CARTESIAN]
     axes = sorted({n.rsplit("_", 1)[1] for n in names if n.rsplit("_", 1)[-1].isdigit()})
     suffixes = [""] if not axes else [f"_{i}" for i in axes]
     columns = ["t"] + [q + s for s in suffixes for q in QUANTITIES]
+    columns += [c for c in CARTESIAN if c in mh or c in sh]
     where = {}
     for c in columns[1:]:
         if c in mh:

@@ -32,6 +32,10 @@ teleop_add_gtest(test_scenario SOURCES scenario/test_scenario.cpp
 teleop_add_gtest(test_reference_trace SOURCES scenario/test_reference_trace.cpp
   LIBS teleop::control teleop::config TIMEOUT 120)
 if(TARGET teleop_mujoco_device)
+  # The MuJoCo device on config/mujoco and small models of its own; interposes malloc
+  # (count_allocations.hpp), so it links nothing else that does.
+  teleop_add_gtest(test_mujoco_device SOURCES unit/test_mujoco_device.cpp
+    LIBS teleop::mujoco_device)
   # config/mujoco_paper.yaml (MuJoCo devices) against config/paper.yaml.
   teleop_add_gtest(test_mujoco_scenario SOURCES scenario/test_mujoco_scenario.cpp
     LIBS teleop::control teleop::config TIMEOUT 120)
@@ -39,6 +43,9 @@ endif()
 teleop_add_gtest(test_mass_mismatch SOURCES scenario/test_mass_mismatch.cpp
   LIBS teleop::control teleop::config TIMEOUT 120)
 teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config teleop::control)
+if(TARGET teleop_mujoco_device)
+  target_compile_definitions(test_config PRIVATE TELEOP_HAVE_MUJOCO=1)  # ConfigMujoco.*
+endif()
 # Bounds on every config time, tick count, size and count (a FIFO or /dev/zero loaded in a
 # forked child under a 1 GiB address-space limit).
 teleop_add_gtest(test_config_bounds SOURCES unit/test_config_bounds.cpp LIBS teleop::config)
@@ -89,6 +96,9 @@ target_compile_definitions(teleop_test_plugin_null_name PRIVATE TEST_PLUGIN_NULL
 target_compile_definitions(teleop_test_plugin_null_create PRIVATE TEST_PLUGIN_NULL_CREATE)
 target_compile_definitions(teleop_test_plugin_null_destroy PRIVATE TEST_PLUGIN_NULL_DESTROY)
 teleop_add_gtest(test_devices SOURCES unit/test_devices.cpp LIBS teleop::hw)
+if(TARGET teleop_mujoco_device)
+  target_compile_definitions(test_devices PRIVATE TELEOP_HAVE_MUJOCO=1)  # the MuJoCo devices too
+endif()
 target_compile_definitions(test_devices PRIVATE
   TELEOP_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/plugins"
   TELEOP_EMULATOR="$<TARGET_FILE:device_emulator>"

@@ -9,7 +9,9 @@
      Joint damping 0.5 N m s/rad on both joints. The closed-form M(q), c(q, q') and g(q) are in
      tests/unit/test_dynamics.cpp and docs/manipulators.md. -->
 <mujoco model="arm2">
-  <option gravity="0 0 -9.81"/>
+  <!-- timestep: the MuJoCo device's sub-step (10 per 1 ms period); the site "tip" is the end of
+       link 2 (the handle at the master, config/arm2.yaml). Neither changes the dynamics. -->
+  <option gravity="0 0 -9.81" timestep="1e-4"/>
   <worldbody>
     <body name="link1">
       <joint name="shoulder" type="hinge" axis="0 -1 0" damping="0.5"/>
@@ -17,6 +19,7 @@
       <body name="link2" pos="0.6 0 0">
         <joint name="elbow" type="hinge" axis="0 -1 0" damping="0.5"/>
         <inertial pos="0.15 0 0" mass="1" diaginertia="1e-6 0.0075 0.0075"/>
+        <site name="tip" pos="0.3 0 0"/>
       </body>
     </body>
   </worldbody>

@@ -101,7 +101,9 @@ class RelocatedInstall(unittest.TestCase):
             self.assertTrue(os.access(self.bin(name), os.X_OK), f"bin/{name} not installed")
         for rel in ("config/paper.yaml", "config/paper_as_printed.yaml", "config/three_axis.yaml",
                     "config/fastdds/loopback.xml", "config/fastdds/qos.xml",
-                    "config/fastdds/lan.xml", "config/fastdds/recorder_loopback.xml"):
+                    "config/fastdds/lan.xml", "config/fastdds/recorder_loopback.xml",
+                    "config/mujoco_paper.yaml", "config/arm2.yaml", "config/mujoco/slide1.xml",
+                    "config/mujoco/slide1_wall.xml", "config/mujoco/arm2_table.xml"):
             self.assertTrue(os.path.isfile(os.path.join(self.share, rel)),
                             f"share/teleop/{rel} not installed")
 
@@ -141,6 +143,14 @@ class RelocatedInstall(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         with open(csv) as f:
             self.assertEqual(sum(1 for _ in f), 1 + 500)  # header + 0.5 s at 1 kHz
+        # A MuJoCo config from the prefix: its models are found beside it, in share/teleop.
+        r = self.run_tool(self.bin("teleop_sim"), "--config",
+                          os.path.join(self.share, "config", "mujoco_paper.yaml"), "--duration",
+                          "0.5", "--csv", csv, "--quiet")
+        if "needs a build with MuJoCo" not in r.stderr:
+            self.assertEqual(r.returncode, 0, r.stderr)
+            with open(csv) as f:
+                self.assertIn("xs_ee_x", f.readline())
         for name in BINARIES:
             r = self.run_tool(self.bin(name), "--help")
             self.assertEqual(r.returncode, 0, f"{name} --help: {r.stderr}")

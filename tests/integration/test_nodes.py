@@ -85,6 +85,32 @@ class LockStep(unittest.TestCase):
         self.assert_equal_to_sim(m_csv, s_csv, out)
         self.assertIn("xs_2", read_csv(s_csv)[0])
 
+    def test_mujoco_devices_over_dds_equal_teleop_sim(self):
+        # driver: mujoco on both sides: the nodes and teleop_sim build the same MuJoCo devices
+        # with the same factory, so the lock-step pair is teleop_sim's run sample for sample,
+        # the Cartesian truth columns included (the 1-DOF paper wall, and arm2's table).
+        for name, cartesian in (("mujoco_paper.yaml", "Fe_ee_x"), ("arm2.yaml", "Fe_ee_z")):
+            with self.subTest(config=name):
+                cfg = os.path.join(nodes.ROOT, "config", name)
+                out = self.w.file(f"sim_{name}.csv")
+                r = subprocess.run([nodes.BIN["teleop_sim"], "--config", cfg, "--duration", "2",
+                                    "--csv", out, "--quiet"], capture_output=True, text=True,
+                                   timeout=60)
+                if "needs a build with MuJoCo" in r.stderr:
+                    self.skipTest("built without MuJoCo")
+                self.assertEqual(r.returncode, 0, r.stderr)
+                domain = free_domain()
+                m_csv, s_csv = self.w.file(f"m_{name}.csv"), self.w.file(f"s_{name}.csv")
+                procs = [self.w.start(node, ["--config", cfg, "--clock", "lockstep",
+                                             "--duration", "2", "--domain", str(domain),
+                                             "--quiet", "--csv", path])
+                         for node, path in (("slave_node", s_csv), ("master_node", m_csv))]
+                for p in procs:
+                    self.assertEqual(p.wait(120), 0, p.stderr())
+                self.assert_equal_to_sim(m_csv, s_csv, out)
+                self.assertIn(cartesian, read_csv(s_csv)[0])
+                self.assertIn("xm_ee_x", read_csv(m_csv)[0])
+
     def test_a_killed_peer_is_reported_not_waited_for_forever(self):
         domain = free_domain()
         master = self.w.start("master_node", node_args(domain, "lockstep", 600, peer_timeout=2))
@@ -102,6 +128,33 @@ class RealTime(unittest.TestCase):
 
     def tearDown(self):
         self.w.cleanup()
+
+    def test_mujoco_devices_in_real_time(self):
+        # config/mujoco_paper.yaml's MuJoCo devices on their nodes' real-time clocks: every tick
+        # is run and recorded with the Cartesian truth, the force estimates converge as in the
+        # linear run, and the slave's F_e truth is the 150 N/m wall of its own state.
+        cfg = os.path.join(nodes.ROOT, "config", "mujoco_paper.yaml")
+        domain = free_domain()
+        dur = 4
+        m_csv, s_csv = self.w.file("mm.csv"), self.w.file("ms.csv")
+        args = ["--clock", "realtime", "--duration", str(dur), "--domain", str(domain),
+                "--quiet", "--rt-priority", "20"]
+        slave = self.w.start("slave_node", ["--config", cfg, "--csv", s_csv, *args])
+        master = self.w.start("master_node", ["--config", cfg, "--csv", m_csv, *args])
+        self.assertEqual(master.wait(60), 0, master.stderr())
+        self.assertEqual(slave.wait(60), 0, slave.stderr())
+        m, s = columns(m_csv), columns(s_csv)
+        self.assertEqual(len(m["t"]), dur * 1000)
+        self.assertEqual(len(s["t"]), dur * 1000)
+        after = [i for i, t in enumerate(m["t"]) if t >= 0.5]
+        for rows, f, f_hat in ((m, "Fh", "Fh_hat"), (s, "Fe", "Fe_hat")):
+            err = [rows[f_hat][i] - rows[f][i] for i in after]
+            self.assertLess(math.sqrt(sum(e * e for e in err) / len(err)), 2.0, f)
+        self.assertGreater(max(s["Fe"]), 1.0)  # the slave met the wall (from 2.9 s on)
+        for i in range(len(s["t"])):
+            wall = 150.0 * (s["xs"][i] - 0.1) if s["xs"][i] > 0.1 else 0.0
+            self.assertAlmostEqual(s["Fe"][i], wall, delta=1e-9)
+            self.assertEqual(s["xs_ee_x"][i], s["xs"][i])
 
     def test_paper_behaviour_and_measured_delay(self):
         domain = free_domain()

@@ -137,3 +137,54 @@ TEST(MujocoPaper, TracksInFreeMotionWithin1mmOfTheLinearRun) {
   EXPECT_LT(lin, 5e-3);
   EXPECT_NEAR(mj, lin, 1e-3) << "linear " << lin << " mujoco " << mj;
 }
+
+namespace {
+
+struct ArmRun {
+  std::size_t rows = 0;
+  std::size_t in_contact = 0;
+  double contact_x_min = 1e9, contact_x_max = -1e9;
+  double worst_cone = 0.0;  ///< max |F_x| / |F_z| in contact (Coulomb: <= mu = 0.3)
+  bool finite = true;
+};
+
+ArmRun runArm(const std::string& file) {
+  const auto cfg = teleop::config::loadConfig(TELEOP_SOURCE_DIR "/config/" + file);
+  teleop::control::Simulation sim(cfg);
+  ArmRun r;
+  while (!sim.done()) {
+    const teleop::telemetry::TelemetryRow& row = sim.step();
+    ++r.rows;
+    r.finite = r.finite && row.xs.allFinite() && row.xm.allFinite() && row.fe_hat.allFinite() &&
+               row.fh_hat.allFinite() && row.fe_ee.allFinite();
+    if (!row.slave_cartesian || !row.master_cartesian) r.finite = false;
+    if (row.fe_ee.z() < -0.5) {  // the tool presses down on the table
+      ++r.in_contact;
+      r.contact_x_min = std::min(r.contact_x_min, row.xs_ee.x());
+      r.contact_x_max = std::max(r.contact_x_max, row.xs_ee.x());
+      r.worst_cone = std::max(r.worst_cone, std::abs(row.fe_ee.x()) / std::abs(row.fe_ee.z()));
+    }
+  }
+  return r;
+}
+
+}  // namespace
+
+// config/arm2.yaml and arm3.yaml: what the device's world does under joint-space teleoperation
+// (the tracking quality is the control scheme's: today's per-joint linear path, docs).
+TEST(MujocoArms, Arm2SlavePressesOnTheTableAndSlidesAlongIt) {
+  const ArmRun r = runArm("arm2.yaml");
+  EXPECT_TRUE(r.finite);
+  EXPECT_GT(r.in_contact, 1000U);
+  EXPECT_GT(r.contact_x_max - r.contact_x_min, 0.03) << "the tool slides along the table";
+  EXPECT_LE(r.worst_cone, 0.3 + 1e-6) << "friction stays inside its cone";
+  EXPECT_GT(r.worst_cone, 0.05) << "and there is friction";
+}
+
+TEST(MujocoArms, Arm3RunsWithThreeJointsAndTouchesItsTable) {
+  const ArmRun r = runArm("arm3.yaml");
+  EXPECT_TRUE(r.finite);
+  EXPECT_EQ(r.rows, 10000U);
+  EXPECT_GT(r.in_contact, 50U);
+  EXPECT_LE(r.worst_cone, 0.3 + 1e-6);
+}

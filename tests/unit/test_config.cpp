@@ -1029,3 +1029,89 @@ TEST(ConfigSafety, BadValuesNameTheirKey) {
 }
 
 }  // namespace
+
+// --------------------------------------------------------------------------------------------
+// driver: mujoco (docs/manipulators.md "The MuJoCo device")
+// --------------------------------------------------------------------------------------------
+#if TELEOP_HAVE_MUJOCO
+TEST(ConfigMujoco, TheShippedConfigsLoadWithTheirDevices) {
+  const SystemConfig c = loadConfig(TELEOP_SOURCE_DIR "/config/mujoco_paper.yaml");
+  using D = teleop::config::DeviceConfig;
+  EXPECT_EQ(c.master_device.driver, D::Driver::kMujoco);
+  EXPECT_EQ(c.slave_device.driver, D::Driver::kMujoco);
+  EXPECT_EQ(c.slave_device.model, TELEOP_SOURCE_DIR "/config/mujoco/slide1_wall.xml");  // by YAML
+  ASSERT_EQ(c.slave_device.compliant.size(), 1U);
+  EXPECT_EQ(c.slave_device.compliant[0].geom, "wall");
+  EXPECT_EQ(c.slave_device.compliant[0].stiffness_N_per_m, 150.0);
+  EXPECT_EQ(c.master_device.op, D::Operator::kJoint);
+  EXPECT_EQ(c.environment[0].kind, teleop::core::Environment::Kind::kFreeSpace);  // the model's
+  const SystemConfig a = loadConfig(TELEOP_SOURCE_DIR "/config/arm2.yaml");
+  EXPECT_EQ(a.master_device.op, D::Operator::kHand);
+  EXPECT_EQ(a.master_device.hand_offset_m[2], -0.1);
+  EXPECT_TRUE(a.slave_device.compensate_bias);
+  EXPECT_EQ(a.slave_device.end_effector, "tip");
+}
+
+TEST(ConfigMujoco, BadKeysAreOneLineErrorsNamingTheKey) {
+  const std::string file = TELEOP_SOURCE_DIR "/config/mujoco_paper.yaml";
+  auto expect = [&](const Overrides& o, const std::string& key, const std::string& problem) {
+    SCOPED_TRACE("--set " + o.back());
+    expectKeyError(errorOf([&] { (void)loadConfig(file, o); }), file, key, problem);
+  };
+  expect({"slave.device.operator={type: force, direction: [1, 0, 0]}"}, "slave.device.operator",
+         "only the master has an operator");
+  expect({"slave.environment={type: free_space}"}, "slave.environment",
+         "not used with device.driver: mujoco");
+  expect({"master.device.operator={type: force, direction: [1, 0]}"},
+         "master.device.operator.direction", "expected a list of 3 numbers");
+  expect({"master.device.operator={type: force, direction: [1, .nan, 0]}"},
+         "master.device.operator.direction", "3 finite numbers");
+  expect({"master.device.operator={type: hand, direction: [1, 0, 0]}"},
+         "master.device.operator.stiffness_N_per_m", "missing required key");
+  expect({"master.device.operator={type: elbow}"}, "master.device.operator.type",
+         "expected one of joint, force, hand, got 'elbow'");
+  expect(
+      {"master.device.end_effector=", "master.device.operator={type: force, direction: [1, 0, 0]}"},
+      "master.device.operator.type", "give device.end_effector");
+  expect({"slave.device.compliant_contact={stiffness_N_per_m: 1}"},
+         "slave.device.compliant_contact.geom", "missing required key");
+  expect({"slave.device.compliant_contact={geom: wall, stiffness_N_per_m: -1}"},
+         "slave.device.compliant_contact.stiffness_N_per_m", "must be >= 0");
+  expect({"slave.device.model="}, "slave.device.model", "missing required key");
+  expect({"slave.device.compensate_bias=maybe"}, "slave.device.compensate_bias",
+         "expected true or false");
+  expect({"slave.device.colour=red"}, "slave.device.colour", "unknown key");
+}
+
+TEST(ConfigMujoco, ModelProblemsAreOneLineErrorsFromTheFactory) {
+  // What only the model can tell (its joints, sites, geoms, timestep) is checked when the device
+  // is built, the way the nodes and teleop_sim build it.
+  const std::string file = TELEOP_SOURCE_DIR "/config/mujoco_paper.yaml";
+  const struct {
+    Overrides set;
+    const char* message;
+  } cases[] = {
+      {{"slave.device.model=mujoco/arm2_table.xml"}, "has 2 joints, the config's axes is 1"},
+      {{"slave.device.model=mujoco/nothing.xml"}, "cannot open the file"},
+      {{"slave.device.end_effector=handle"}, "has no site 'handle'"},
+      {{"slave.device.compliant_contact={geom: floor, stiffness_N_per_m: 1}"},
+       "has no geom 'floor'"},
+      {{"timing.control_period_s=0.00105", "link.delay_master_to_slave_s=0.2499",
+        "link.delay_slave_to_master_s=0.2499", "timing.observer_substep_s=0.00105",
+        "timing.plant_substep_s=0.00105"},
+       "whole number (1..100000) of the model's timestep"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.set.front());
+    const SystemConfig cfg = loadConfig(file, c.set);
+    std::string message;
+    try {
+      teleop::control::Simulation sim(cfg);
+    } catch (const std::invalid_argument& e) {
+      message = e.what();
+    }
+    EXPECT_HAS(message, c.message);
+    EXPECT_EQ(message.find('\n'), std::string::npos);
+  }
+}
+#endif  // TELEOP_HAVE_MUJOCO

@@ -36,6 +36,10 @@ teleop::config::SystemConfig paper(std::vector<std::string> overrides = {}) {
   return teleop::config::loadConfig(kPaper, std::move(overrides));
 }
 
+[[maybe_unused]] teleop::config::SystemConfig mujoco(const std::string& file) {
+  return teleop::config::loadConfig(TELEOP_SOURCE_DIR "/config/" + file);
+}
+
 /// The example UDP driver with its own device_emulator process (a real subprocess on a free
 /// loopback port), ended by PID when the device is destroyed.
 class EmulatedUdpDevice final : public th::Device {
@@ -98,15 +102,27 @@ struct Implementation {
 
 std::vector<Implementation> implementations() {
   return {
-      {"simulated_master", [] { return th::makeDevice(paper(), th::Side::kMaster); }},
-      {"simulated_slave", [] { return th::makeDevice(paper(), th::Side::kSlave); }},
-      {"plugin",
-       [] {
-         th::DeviceParams p;
-         p.axes = 1;
-         return th::loadDevicePlugin(plugin("teleop_test_plugin"), p);
-       }},
-      {"udp_example", [] { return std::make_unique<EmulatedUdpDevice>(); }},
+    {"simulated_master", [] { return th::makeDevice(paper(), th::Side::kMaster); }},
+        {"simulated_slave", [] { return th::makeDevice(paper(), th::Side::kSlave); }},
+        {"plugin",
+         [] {
+           th::DeviceParams p;
+           p.axes = 1;
+           return th::loadDevicePlugin(plugin("teleop_test_plugin"), p);
+         }},
+        {"udp_example", [] { return std::make_unique<EmulatedUdpDevice>(); }},
+#if TELEOP_HAVE_MUJOCO
+        // driver: mujoco, through the factory from config/mujoco_paper.yaml (the wall's explicit
+        // law at the slave) and config/arm2.yaml (the hand at the master, the table's solver
+        // contact and gravity compensation at the slave).
+        {"mujoco_master",
+         [] { return th::makeDevice(mujoco("mujoco_paper.yaml"), th::Side::kMaster); }},
+        {"mujoco_slave",
+         [] { return th::makeDevice(mujoco("mujoco_paper.yaml"), th::Side::kSlave); }},
+        {"mujoco_arm2_master",
+         [] { return th::makeDevice(mujoco("arm2.yaml"), th::Side::kMaster); }},
+        {"mujoco_arm2_slave", [] { return th::makeDevice(mujoco("arm2.yaml"), th::Side::kSlave); }},
+#endif
   };
 }
 

@@ -172,12 +172,14 @@ void readMujocoDevice(MapReader& r, const Context& ctx, bool master, DeviceConfi
       d.hand_amplitude_m = o.number("amplitude_m", 0.0);
       d.hand_frequency_rad_per_s = o.number("frequency_rad_per_s", 0.0, Constraint::kNonNegative);
       d.hand_phase_rad = o.number("phase_rad", 0.0);
-      d.hand_offset_m = o.number("offset_m", 0.0);
+      o.allow("offset_m");
+      if (o.has("offset_m")) d.hand_offset_m = readVector3(o, "offset_m");
     }
     o.finish();
   } else {
     r.allow("operator");
   }
+  d.compensate_bias = r.boolean("compensate_bias", false);
   if (r.has("compliant_contact")) {
     for (const YAML::Node& n : detail::perAxisMaps(r, "compliant_contact")) {
       MapReader c(n, r.pathOf("compliant_contact"), ctx);

@@ -40,10 +40,11 @@ std::unique_ptr<Device> makeMujoco(const config::SystemConfig& system, Side side
   c.op.amplitude_m = d.hand_amplitude_m;
   c.op.frequency_rad_per_s = d.hand_frequency_rad_per_s;
   c.op.phase_rad = d.hand_phase_rad;
-  c.op.offset_m = d.hand_offset_m;
+  c.op.offset_m = Eigen::Vector3d(d.hand_offset_m[0], d.hand_offset_m[1], d.hand_offset_m[2]);
   for (const config::DeviceConfig::Compliant& k : d.compliant) {
     c.compliant.push_back({k.geom, k.stiffness_N_per_m, k.damping_Ns_per_m});
   }
+  c.compensate_bias = d.compensate_bias;
   c.encoder_resolution_m = d.encoder_resolution_m;
   c.noise_stddev_m = d.noise_stddev_m;
   c.noise_seed = d.noise_seed;

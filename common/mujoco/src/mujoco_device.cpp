@@ -246,9 +246,8 @@ void MujocoDevice::operatorForce(double t_s, Eigen::Vector3d& force_N,
     force_N = human_.front().force_N(t_s) * op.direction;
   } else {
     // The hand: a spring-damper from a target moving along the direction to the handle.
-    const double s_m =
-        op.offset_m + op.amplitude_m * std::sin(op.frequency_rad_per_s * t_s + op.phase_rad);
-    const Eigen::Vector3d target = hand_origin_m_ + s_m * op.direction;
+    const double s_m = op.amplitude_m * std::sin(op.frequency_rad_per_s * t_s + op.phase_rad);
+    const Eigen::Vector3d target = hand_origin_m_ + op.offset_m + s_m * op.direction;
     Eigen::Vector3d v;
     pointVelocity(model_->site_bodyid[site_], p, v);
     force_N = op.stiffness_N_per_m * (target - Eigen::Map<const Eigen::Vector3d>(p)) -
@@ -355,7 +354,10 @@ hw::Result MujocoDevice::write(double t_s, double /*dt_s*/, const core::AxisVect
   Eigen::Vector3d cartesian;
   for (int s = 0; s < substeps_; ++s) {
     positionStage();
-    for (int i = 0; i < axes_; ++i) data_->qfrc_applied[i] = u[i];
+    const bool compensate = active_ && config_.compensate_bias;
+    for (int i = 0; i < axes_; ++i) {
+      data_->qfrc_applied[i] = u[i] + (compensate ? data_->qfrc_bias[i] : 0.0);
+    }
     if (config_.side == hw::Side::kMaster) {
       operatorForce(t_s + s * h, cartesian, scratch_);
       for (int i = 0; i < axes_; ++i) data_->qfrc_applied[i] += scratch_[i];

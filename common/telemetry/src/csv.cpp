@@ -14,6 +14,14 @@ const std::vector<std::string>& csvQuantities() {
   return q;
 }
 
+const std::vector<std::string>& cartesianColumns(bool master) {
+  static const std::vector<std::string> m = {"xm_ee_x", "xm_ee_y", "xm_ee_z",
+                                             "Fh_ee_x", "Fh_ee_y", "Fh_ee_z"};
+  static const std::vector<std::string> s = {"xs_ee_x", "xs_ee_y", "xs_ee_z",
+                                             "Fe_ee_x", "Fe_ee_y", "Fe_ee_z"};
+  return master ? m : s;
+}
+
 namespace {
 
 std::vector<std::size_t> selection(CsvColumns columns) {
@@ -46,7 +54,8 @@ CsvWriter::CsvWriter(const std::string& path, int axes, CsvColumns columns)
     : path_(path),
       axes_(axes),
       selected_(selection(columns)),
-      file_(std::fopen(path.c_str(), "w")) {
+      file_(std::fopen(path.c_str(), "w")),
+      columns_(columns) {
   if (file_ == nullptr) {
     throw std::runtime_error("cannot open CSV file '" + path +
                              "' for writing: " + std::strerror(errno));
@@ -62,7 +71,20 @@ void CsvWriter::linkColumns() {
   }
 }
 
-void CsvWriter::finishHeader() {
+void CsvWriter::finishHeader(const TelemetryRow* first) {
+  if (first != nullptr) {
+    master_cartesian_ = first->master_cartesian && columns_ != CsvColumns::kSlave;
+    slave_cartesian_ = first->slave_cartesian && columns_ != CsvColumns::kMaster;
+    // After the contract columns, before the link columns.
+    auto at = header_.begin() + static_cast<std::ptrdiff_t>(csvHeader(axes_, columns_).size());
+    for (const bool master : {true, false}) {
+      if (master ? master_cartesian_ : slave_cartesian_) {
+        const std::vector<std::string>& names = cartesianColumns(master);
+        at = header_.insert(at, names.begin(), names.end()) +
+             static_cast<std::ptrdiff_t>(names.size());
+      }
+    }
+  }
   for (std::size_t i = 0; i < header_.size(); ++i) {
     std::fprintf(file_, i == 0 ? "%s" : ",%s", header_[i].c_str());
   }
@@ -71,7 +93,7 @@ void CsvWriter::finishHeader() {
 }
 
 CsvWriter::~CsvWriter() {
-  if (file_ != nullptr && !header_done_) finishHeader();
+  if (file_ != nullptr && !header_done_) finishHeader(nullptr);
   if (file_ != nullptr) std::fclose(file_);
 }
 
@@ -79,6 +101,7 @@ void CsvWriter::writeWithLink(const TelemetryRow& row, std::uint64_t tick, std::
                               std::uint64_t peer_seq, std::int64_t peer_stamp_ns, int mode,
                               double engagement) {
   writeFields(row);
+  writeCartesian(row);
   std::fprintf(file_, ",%llu,%lld,%llu,%lld,%d,%.6g\n", static_cast<unsigned long long>(tick),
                static_cast<long long>(stamp_ns), static_cast<unsigned long long>(peer_seq),
                static_cast<long long>(peer_stamp_ns), mode, engagement);
@@ -86,11 +109,25 @@ void CsvWriter::writeWithLink(const TelemetryRow& row, std::uint64_t tick, std::
 
 void CsvWriter::write(const TelemetryRow& row) {
   writeFields(row);
+  writeCartesian(row);
   std::fputc('\n', file_);
 }
 
+void CsvWriter::writeCartesian(const TelemetryRow& r) {
+  if (master_cartesian_) {
+    for (const Eigen::Vector3d* v : {&r.xm_ee, &r.fh_ee}) {
+      for (int k = 0; k < 3; ++k) std::fprintf(file_, ",%.17g", (*v)[k]);
+    }
+  }
+  if (slave_cartesian_) {
+    for (const Eigen::Vector3d* v : {&r.xs_ee, &r.fe_ee}) {
+      for (int k = 0; k < 3; ++k) std::fprintf(file_, ",%.17g", (*v)[k]);
+    }
+  }
+}
+
 void CsvWriter::writeFields(const TelemetryRow& r) {
-  if (!header_done_) finishHeader();
+  if (!header_done_) finishHeader(&r);
   std::fprintf(file_, "%.17g", r.t_s);
   for (int i = 0; i < axes_; ++i) {
     const double v[] = {r.xm[i],     r.xm_hat[i], r.vm[i],     r.vm_hat[i], r.xs[i],
@@ -102,7 +139,7 @@ void CsvWriter::writeFields(const TelemetryRow& r) {
 
 void CsvWriter::close() {
   if (file_ == nullptr) return;
-  if (!header_done_) finishHeader();
+  if (!header_done_) finishHeader(nullptr);
   const bool failed = std::ferror(file_) != 0;
   const bool close_failed = std::fclose(file_) != 0;
   file_ = nullptr;

@@ -44,7 +44,7 @@ struct DeviceConfig {
   double hand_amplitude_m = 0.0;
   double hand_frequency_rad_per_s = 0.0;
   double hand_phase_rad = 0.0;
-  double hand_offset_m = 0.0;
+  std::array<double, 3> hand_offset_m{0.0, 0.0, 0.0};
   /// Geoms whose contacts follow an explicit spring-damper law (MuJoCo detects, we apply).
   struct Compliant {
     std::string geom;
@@ -52,6 +52,7 @@ struct DeviceConfig {
     double damping_Ns_per_m = 0.0;
   };
   std::vector<Compliant> compliant;
+  bool compensate_bias = false;  ///< the device adds gravity + Coriolis to the command
 };
 
 /// Everything a run needs, already converted to the core's configs. The same file configures

@@ -57,6 +57,9 @@ struct MasterPolicy {
     row.vm_hat = t.velocity_hat_m_per_s;
     row.fh_hat = t.human_force_hat_N;
     row.um = t.command_N;
+    row.master_cartesian = rd.cartesian_known;
+    row.xm_ee = rd.end_effector_m;
+    row.fh_ee = rd.cartesian_force_N;
   }
 
   /// Live status: the operator force estimate, the reflected force, the command.
@@ -167,6 +170,9 @@ struct SlavePolicy {
     row.fe_hat = t.env_force_hat_N;
     row.us = t.command_N;
     row.s_hat = t.sliding_variable;
+    row.slave_cartesian = rd.cartesian_known;
+    row.xs_ee = rd.end_effector_m;
+    row.fe_ee = rd.cartesian_force_N;
   }
 
   /// Live status: tracking error against the delayed master, the environment force estimate.

@@ -39,14 +39,14 @@ class MujocoDevice final : public hw::Device {
     /// Per axis (kJoint); kForce uses axis 0's profile as the force's magnitude.
     std::vector<core::HumanForce::Config> human;
     Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  ///< normalised at construction
-    // kHand: target(t) = p0 + direction (offset_m + amplitude_m sin(w t + phase)), p0 the
-    // site's initial position; F = K (target - p) - B p'.
+    // kHand: target(t) = p0 + offset_m + direction amplitude_m sin(w t + phase), p0 the site's
+    // initial position; F = K (target - p) - B p'.
     double stiffness_N_per_m = 0.0;
     double damping_Ns_per_m = 0.0;
     double amplitude_m = 0.0;
     double frequency_rad_per_s = 0.0;
     double phase_rad = 0.0;
-    double offset_m = 0.0;
+    Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();
   };
 
   /// A geom whose contacts follow an explicit compliant law instead of MuJoCo's constraint
@@ -68,6 +68,11 @@ class MujocoDevice final : public hw::Device {
     std::string end_effector_site;         ///< empty: no Cartesian truth
     Operator op;                           ///< master only
     std::vector<CompliantContact> compliant;
+    /// While active, the device adds MuJoCo's bias force (qfrc_bias: gravity, Coriolis and
+    /// centrifugal, at each sub-step's state) to the command, as a torque-controlled arm's own
+    /// controller does in its gravity-compensated torque mode; the command is then what acts
+    /// on top of that. Off: the command alone (the robot under gravity).
+    bool compensate_bias = false;
     // Sensor and actuator realism, as the simulated device's (per axis; 0 = ideal).
     std::vector<double> encoder_resolution_m;
     std::vector<double> noise_stddev_m;

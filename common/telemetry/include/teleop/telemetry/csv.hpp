@@ -20,8 +20,14 @@ enum class CsvColumns { kAll, kMaster, kSlave };
 /// The header names for `axes` axes: "t", "xm", ... or "t", "xm_0", ..., "xm_1", ...
 std::vector<std::string> csvHeader(int axes, CsvColumns columns = CsvColumns::kAll);
 
+/// The Cartesian columns a side adds when its device reports them (TelemetryRow), in order.
+const std::vector<std::string>& cartesianColumns(bool master);
+
 /// Writes rows with full double precision (%.17g) so that two runs can be compared exactly.
-/// Buffered stdio; one fprintf per value and no allocation per row.
+/// Buffered stdio; one fprintf per value and no allocation per row. The first row decides
+/// whether the Cartesian columns are written (a side's, when its device reports them): they come
+/// after the contract columns (before a node's link columns), so every file without them is as
+/// before.
 class CsvWriter {
  public:
   /// Throws std::runtime_error naming the file if it cannot be opened.
@@ -52,10 +58,14 @@ class CsvWriter {
   std::FILE* file_;
   bool header_done_ = false;
   bool link_columns_ = false;
+  bool master_cartesian_ = false;  ///< decided by the first row
+  bool slave_cartesian_ = false;
+  CsvColumns columns_;
   std::vector<std::string> header_;
 
-  void finishHeader();
+  void finishHeader(const TelemetryRow* first);
   void writeFields(const TelemetryRow& row);
+  void writeCartesian(const TelemetryRow& row);
 };
 
 }  // namespace teleop::telemetry

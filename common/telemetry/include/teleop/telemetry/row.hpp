@@ -12,6 +12,16 @@ struct TelemetryRow {
   core::AxisVector xs, xs_hat, vs, vs_hat;
   core::AxisVector fh, fh_hat, fe, fe_hat;
   core::AxisVector um, us, s_hat;
+  /// Cartesian truth, when a side's device knows its end effector (hw::Reading): the CSV then
+  /// has the columns xm_ee_{x,y,z}, Fh_ee_{x,y,z} (master) and xs_ee_{x,y,z}, Fe_ee_{x,y,z}
+  /// (slave) after the per-axis ones. World frame, m and N; Fe_ee is the force the slave exerts
+  /// on its environment.
+  bool master_cartesian = false;
+  bool slave_cartesian = false;
+  Eigen::Vector3d xm_ee = Eigen::Vector3d::Zero();
+  Eigen::Vector3d fh_ee = Eigen::Vector3d::Zero();
+  Eigen::Vector3d xs_ee = Eigen::Vector3d::Zero();
+  Eigen::Vector3d fe_ee = Eigen::Vector3d::Zero();
 
   /// Every vector sized to `axes` and zeroed.
   static TelemetryRow zeros(int axes) {
