@@ -82,6 +82,17 @@ def main():
             ("driver built with another layout", slave, ["--config", PAPER] + dev("libteleop_test_plugin_forged_eigen.so"), "layout"),
             ("driver configure fails", slave, ["--config", PAPER] + dev("libteleop_test_plugin.so", "fail_configure: true"), "device configure failed"),
         ]
+        mujoco_paper = os.path.join(ROOT, "config", "mujoco_paper.yaml")
+        probe = subprocess.run([sim, "--config", mujoco_paper, "--duration", "0.001", "--csv", os.devnull],
+                               capture_output=True, text=True, timeout=60)
+        if "needs a build with MuJoCo" not in probe.stderr:
+            cases += [
+                ("MuJoCo model with more joints than axes", slave, ["--config", mujoco_paper, "--set", "slave.device.model=mujoco/arm2_table.xml"], "has 2 joints, the config's axes is 1"),
+                ("MuJoCo model that is not a file", sim, ["--config", mujoco_paper, "--set", "slave.device.model=/dev/null", "--csv", os.path.join(tmp, "s.csv")], "is not a regular file"),
+                ("MuJoCo model that does not parse", master, ["--config", mujoco_paper, "--set", f"master.device.model={bad_xml}"], "does not load"),
+                ("MuJoCo site that the model lacks", master, ["--config", mujoco_paper, "--set", "master.device.end_effector=handle"], "has no site 'handle'"),
+                ("slave.environment with a MuJoCo slave", slave, ["--config", mujoco_paper, "--set", "slave.environment={type: free_space}"], "not used with device.driver: mujoco"),
+            ]
         for what, exe, args, word in cases:
             extra = common if exe != sim else []
             r = subprocess.run([exe, *args, *extra], capture_output=True, text=True, timeout=60)

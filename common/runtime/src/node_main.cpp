@@ -2,6 +2,7 @@
 // and every exception becomes one line and an exit code (2: bad input, 1: runtime failure).
 #include <cstdio>
 #include <exception>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,11 @@ int runNode(const NodeOptions& options) {
     std::fprintf(stderr, "%s: %s\n", name, e.what());
     return kExitBadInput;
   } catch (const hw::PluginError& e) {
+    std::fprintf(stderr, "%s: %s\n", name, e.what());
+    return kExitBadInput;
+  } catch (const std::invalid_argument& e) {
+    // A device the config describes that cannot be built from it (e.g. a MuJoCo model whose
+    // joints, sites or timestep do not fit the config): bad input, as a bad driver is.
     std::fprintf(stderr, "%s: %s\n", name, e.what());
     return kExitBadInput;
   } catch (const std::exception& e) {
