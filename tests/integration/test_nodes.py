@@ -110,6 +110,15 @@ class LockStep(unittest.TestCase):
                 self.assert_equal_to_sim(m_csv, s_csv, out)
                 self.assertIn(cartesian, read_csv(s_csv)[0])
                 self.assertIn("xm_ee_x", read_csv(m_csv)[0])
+                # merge_node_csv.py rebuilds teleop_sim's file, Cartesian columns included.
+                merged = self.w.file(f"run_{name}.csv")
+                r = subprocess.run([sys.executable, os.path.join(nodes.ROOT, "scripts",
+                                                                 "merge_node_csv.py"),
+                                    m_csv, s_csv, "--out", merged], capture_output=True,
+                                   text=True, timeout=60)
+                self.assertEqual(r.returncode, 0, r.stderr)
+                with open(merged) as a, open(out) as b:
+                    self.assertEqual(a.read(), b.read())
 
     def test_a_killed_peer_is_reported_not_waited_for_forever(self):
         domain = free_domain()

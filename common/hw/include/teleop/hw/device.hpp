@@ -39,7 +39,8 @@ struct Reading {
   /// `end_effector` site); false otherwise, and the two vectors are then left at zero.
   bool cartesian_known = false;
   Eigen::Vector3d end_effector_m = Eigen::Vector3d::Zero();  ///< world frame
-  /// World frame. Master: the operator's force on the end effector (its J^T F is true_force_N).
+  /// World frame. Master: the operator's force on the end effector (its J^T F is true_force_N;
+  /// zero when the operator acts on the joints directly).
   /// Slave: the contact force the robot exerts on its environment (sum over its contacts), so
   /// that pressing into a wall along +x gives a positive x, as F_e does.
   Eigen::Vector3d cartesian_force_N = Eigen::Vector3d::Zero();
