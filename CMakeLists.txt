@@ -57,6 +57,9 @@ if(TELEOP_BUILD_MUJOCO)
   find_package(mujoco CONFIG QUIET)
   if(mujoco_FOUND)
     add_subdirectory(common/mujoco)
+    # driver: mujoco in the factory the nodes and teleop_sim share.
+    target_link_libraries(teleop_hw PRIVATE teleop_mujoco_device)
+    target_compile_definitions(teleop_hw PRIVATE TELEOP_HAVE_MUJOCO=1)
   else()
     message(STATUS "MuJoCo not found: teleop::mujoco and its tests are not built")
   endif()
@@ -99,6 +102,9 @@ file(GLOB _teleop_configs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/*
 file(GLOB _teleop_dds_profiles CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/fastdds/*.xml)
 teleop_data(DESTINATION config FILES ${_teleop_configs})
 teleop_data(DESTINATION config/fastdds FILES ${_teleop_dds_profiles})
+# The MJCF models the configs name (device.model: mujoco/..., relative to the YAML).
+file(GLOB _teleop_mujoco_models CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/mujoco/*.xml)
+teleop_data(DESTINATION config/mujoco FILES ${_teleop_mujoco_models})
 
 # Install/export: others link the core library as teleop::core after find_package(teleop).
 include(CMakePackageConfigHelpers)
