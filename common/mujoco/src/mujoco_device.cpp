@@ -166,8 +166,6 @@ MujocoDevice::~MujocoDevice() {
   mj_deleteModel(model_);
 }
 
-double MujocoDevice::timestep_s() const { return model_->opt.timestep; }
-
 hw::Result MujocoDevice::configure() {
   mj_resetData(model_, data_);
   for (int i = 0; i < axes_; ++i) {
@@ -179,7 +177,7 @@ hw::Result MujocoDevice::configure() {
   stage1_fresh_ = true;
   solverContactForce(solver_joint_, solver_cartesian_N_);
   if (site_ >= 0) {
-    hand_origin_m_ = Eigen::Map<const Eigen::Vector3d>(data_->site_xpos + 3 * site_);
+    hand_origin_m_ = Eigen::Map<const Eigen::Vector3d>(sitePosition());
   }
   for (int i = 0; i < axes_; ++i) truth_[i] = data_->qpos[i];
   sensor_.emplace(core::SensorModel::Config{config_.encoder_resolution_m, config_.noise_stddev_m,
@@ -208,28 +206,26 @@ void MujocoDevice::positionStage() {
   stage1_fresh_ = true;
 }
 
+Eigen::Map<const MujocoDevice::JacobianMatrix> MujocoDevice::jacobian(int body,
+                                                                      const double* point) const {
+  mj_jac(model_, data_, jacp_.data(), nullptr, point, body);  // 3 x nv, row-major
+  return {jacp_.data(), 3, axes_};
+}
+
 void MujocoDevice::addJacobianTranspose(int body, const double* point, const Eigen::Vector3d& f,
                                         core::AxisVector& joint) const {
   if (!moving(model_, body)) return;
-  mj_jac(model_, data_, jacp_.data(), nullptr, point, body);
-  const int n = axes_;
-  for (int i = 0; i < n; ++i) {
-    joint[i] += jacp_[static_cast<std::size_t>(i)] * f.x() +
-                jacp_[static_cast<std::size_t>(n + i)] * f.y() +
-                jacp_[static_cast<std::size_t>(2 * n + i)] * f.z();
-  }
+  joint += jacobian(body, point).transpose() * f;
 }
 
 void MujocoDevice::pointVelocity(int body, const double* point, Eigen::Vector3d& v) const {
   v.setZero();
   if (!moving(model_, body)) return;
-  mj_jac(model_, data_, jacp_.data(), nullptr, point, body);
-  const int n = axes_;
-  for (int r = 0; r < 3; ++r) {
-    for (int i = 0; i < n; ++i) {
-      v(r) += jacp_[static_cast<std::size_t>(r * n + i)] * data_->qvel[i];
-    }
-  }
+  v = jacobian(body, point) * Eigen::Map<const Eigen::VectorXd>(data_->qvel, axes_);
+}
+
+const double* MujocoDevice::sitePosition() const {
+  return data_->site_xpos + static_cast<std::ptrdiff_t>(3) * site_;
 }
 
 void MujocoDevice::operatorForce(double t_s, Eigen::Vector3d& force_N,
@@ -241,7 +237,7 @@ void MujocoDevice::operatorForce(double t_s, Eigen::Vector3d& force_N,
     for (int i = 0; i < axes_; ++i) joint[i] = human_[static_cast<std::size_t>(i)].force_N(t_s);
     return;
   }
-  const double* p = data_->site_xpos + 3 * site_;
+  const double* p = sitePosition();
   if (op.kind == Operator::Kind::kForce) {
     force_N = human_.front().force_N(t_s) * op.direction;
   } else {
@@ -296,7 +292,8 @@ void MujocoDevice::solverContactForce(core::AxisVector& joint, Eigen::Vector3d& 
     // World frame: the frame's rows are its axes. This is the force on geom2 (-it on geom1).
     Eigen::Vector3d on2 = Eigen::Vector3d::Zero();
     for (int k = 0; k < 3; ++k) {
-      on2 += local[k] * Eigen::Vector3d(c.frame[3 * k], c.frame[3 * k + 1], c.frame[3 * k + 2]);
+      on2 += local[k] *
+             Eigen::Map<const Eigen::Vector3d>(c.frame + static_cast<std::ptrdiff_t>(3) * k);
     }
     const int b1 = model_->geom_bodyid[c.geom1];
     const int b2 = model_->geom_bodyid[c.geom2];
@@ -336,7 +333,7 @@ hw::Result MujocoDevice::read(double t_s, double /*dt_s*/, Reading& out) {
   }
   out.cartesian_known = site_ >= 0;
   if (site_ >= 0) {
-    out.end_effector_m = Eigen::Map<const Eigen::Vector3d>(data_->site_xpos + 3 * site_);
+    out.end_effector_m = Eigen::Map<const Eigen::Vector3d>(sitePosition());
   } else {
     out.end_effector_m.setZero();
     out.cartesian_force_N.setZero();

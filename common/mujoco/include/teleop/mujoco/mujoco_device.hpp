@@ -106,11 +106,13 @@ class MujocoDevice final : public hw::Device {
   }
 
   [[nodiscard]] int substepsPerPeriod() const { return substeps_; }
-  [[nodiscard]] double timestep_s() const;
   [[nodiscard]] const Config& config() const { return config_; }
 
  private:
-  using Jacobian = std::array<double, 3 * core::kMaxAxes>;
+  using Jacobian = std::array<double, 3 * static_cast<std::size_t>(core::kMaxAxes)>;
+  /// A point's translational Jacobian, 3 x n (n <= kMaxAxes: no allocation).
+  using JacobianMatrix =
+      Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor, 3, core::kMaxAxes>;
   void positionStage();  ///< mj_step1 at the current state, unless already done
   /// The operator's Cartesian force at time t (zero for kJoint) and its generalised force.
   void operatorForce(double t_s, Eigen::Vector3d& force_N, core::AxisVector& joint) const;
@@ -119,6 +121,9 @@ class MujocoDevice final : public hw::Device {
   void compliantForce(core::AxisVector& joint, Eigen::Vector3d& on_environment_N) const;
   /// MuJoCo-solved contacts of the sub-step just taken (efc_force), the same two quantities.
   void solverContactForce(core::AxisVector& joint, Eigen::Vector3d& on_environment_N) const;
+  /// mj_jac into the scratch buffer, viewed as 3 x n.
+  [[nodiscard]] Eigen::Map<const JacobianMatrix> jacobian(int body, const double* point) const;
+  [[nodiscard]] const double* sitePosition() const;
   /// J^T f at `point` of `body` (world frame), added to `joint`.
   void addJacobianTranspose(int body, const double* point, const Eigen::Vector3d& f,
                             core::AxisVector& joint) const;
