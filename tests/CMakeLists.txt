@@ -112,6 +112,9 @@ if(TELEOP_BUILD_DDS)
   # Header-only DDS-free parts of teleop::dds: no Fast DDS headers are compiled here.
   teleop_add_gtest(test_delay_injector SOURCES unit/test_delay_injector.cpp)
   teleop_add_gtest(test_no_alloc SOURCES unit/test_no_alloc.cpp LIBS teleop::control teleop::dds)
+  if(TARGET teleop_mujoco_device)
+    target_compile_definitions(test_no_alloc PRIVATE TELEOP_HAVE_MUJOCO=1)
+  endif()
   teleop_add_gtest(test_convert SOURCES unit/test_convert.cpp LIBS teleop::dds)
   target_include_directories(test_delay_injector PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include)
   # LinkHealth against forged samples (far-future stamps, seq 2^64-1): header only, DDS-free.

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <string>
 
 #include "teleop.h"
 #include "teleop/config/config.hpp"
@@ -161,6 +162,21 @@ TEST_P(NoAllocation, InProcessStep) {
   for (int k = 0; k < 3000; ++k) sim.step();
   EXPECT_EQ(counting.count(), 0);
 }
+
+#if TELEOP_HAVE_MUJOCO
+// Both ControlTicks on MuJoCo devices built by the nodes' factory (the wall's explicit law, the
+// table's solver contact, the hand, gravity compensation), as teleop_sim and the nodes run them.
+TEST(NoAllocationMujoco, InProcessStepOnMujocoDevices) {
+  for (const char* file : {"mujoco_paper.yaml", "arm2.yaml", "arm3.yaml"}) {
+    teleop::control::Simulation sim(
+        teleop::config::loadConfig(std::string(TELEOP_SOURCE_DIR "/config/") + file));
+    sim.step();
+    Counting counting;
+    for (int k = 0; k < 3000; ++k) sim.step();
+    EXPECT_EQ(counting.count(), 0) << file;
+  }
+}
+#endif
 
 TEST(NoAllocationCanFail, TheCounterSeesAnAllocation) {
   Counting counting;
