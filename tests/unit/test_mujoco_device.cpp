@@ -1,7 +1,8 @@
 // mujoco::MujocoDevice (driver: mujoco) on the models of config/mujoco and on small models
 // written here: the explicit wall law equals core::Environment's, the slide equals the linear
 // plant, the operator's joint forces are J^T F in closed form, the solver's table contact is
-// consistent (Fe = J^T F at the contact, inside the friction cone), every bad model and command
+// consistent (Fe = J^T F at the contact, inside the friction cone), dry joint friction holds and
+// slips and is not external, every bad model and command
 // gets its one-line error or status, and nothing allocates in read/write after configure.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -334,5 +335,32 @@ TEST(MujocoDevice, BadModelsAndConfigsAreOneLineErrors) {
     EXPECT_NE(e.find(c.message), std::string::npos) << c.what << ": '" << e << "'";
     EXPECT_EQ(e.find('\n'), std::string::npos) << c.what << ": not one line: " << e;
     EXPECT_EQ(e.rfind("MuJoCo device: model '", 0), 0U) << c.what << ": " << e;
+  }
+}
+
+TEST(MujocoDevice, DryJointFrictionHoldsAndSlipsAndIsNoExternalForce) {
+  // A 1 kg slide with frictionloss 2 N (MuJoCo's dry-friction constraint): 1 N does not move
+  // it, 5 N accelerates it at about (5 - 2) / 1 m/s^2; either way F_e stays 0 (friction is the
+  // robot's own, not its environment's).
+  const std::string path = writeModel("friction", R"(<mujoco><option timestep="1e-4"/><worldbody>
+      <body><joint name="x" type="slide" axis="1 0 0" frictionloss="2"/>
+      <inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/></body></worldbody></mujoco>)");
+  for (const double push_N : {1.0, 5.0}) {
+    MujocoDevice::Config c;
+    c.side = th::Side::kSlave;
+    c.model_path = path;
+    auto d = started(c);
+    th::Reading r;
+    for (int k = 0; k < 500; ++k) {
+      ASSERT_TRUE(d->read(k * 1e-3, 1e-3, r).ok());
+      ASSERT_EQ(r.true_force_N[0], 0.0);
+      ASSERT_TRUE(d->write(k * 1e-3, 1e-3, tc::AxisVector::Constant(1, push_N)).ok());
+    }
+    ASSERT_TRUE(d->read(0.5, 1e-3, r).ok());
+    if (push_N < 2.0) {
+      EXPECT_LT(std::abs(r.true_velocity_m_per_s[0]), 0.02) << "held by friction";
+    } else {
+      EXPECT_NEAR(r.true_velocity_m_per_s[0], 3.0 * 0.5, 0.15) << "slips at (5 - 2) / m";
+    }
   }
 }
