@@ -3,9 +3,10 @@
 # slide1_wall.xml), MuJoCo stepping at 0.1 ms (the models' timestep, 10 per control period).
 # The operator's 20 N sine acts on the master's joint; the slave's tool meets a plane at 0.1 m
 # whose contact MuJoCo detects and the device answers with the paper's 150 N/m spring
-# (docs/manipulators.md "The MuJoCo device"). Observers and controllers are today's linear ones
-# with the paper's parameters. tests/scenario/test_mujoco_scenario.cpp checks that it reproduces
-# config/paper.yaml (penetration, convergence, tracking).
+# (docs/manipulators.md "The MuJoCo device"). Observers and controllers are the joint-space ones
+# on MuJoCo's model of the cart (dynamics: rigid_body, slide1.xml), with the paper's gains.
+# tests/scenario/test_mujoco_scenario.cpp checks that it reproduces config/paper.yaml
+# (penetration, convergence, tracking).
 axes: 1
 
 timing:
@@ -26,6 +27,7 @@ master:
     operator: { type: joint }  # master.human on the joint, as the linear plant receives it
   plant:       { mass_kg: 5.0, damping_Ns_per_m: 1.5, stiffness_N_per_m: 1.0 }
   impedance:   { mass_kg: 5.0, damping_Ns_per_m: 50.0, stiffness_N_per_m: 125.0 }
+  dynamics:    { model: rigid_body, mjcf: mujoco/slide1.xml }
   observer:
     mode: paper
     lambda1_m_per_s: 10.0
@@ -51,6 +53,7 @@ slave:
     compliant_contact: { geom: wall, stiffness_N_per_m: 150.0, damping_Ns_per_m: 0.0 }
   plant:       { mass_kg: 5.0, damping_Ns_per_m: 1.5, stiffness_N_per_m: 1.0 }
   impedance:   { mass_kg: 5.0, damping_Ns_per_m: 50.0, stiffness_N_per_m: 125.0 }
+  dynamics:    { model: rigid_body, mjcf: mujoco/slide1.xml }
   observer:
     mode: paper
     lambda1_m_per_s: 10.0

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -146,12 +147,22 @@ struct ArmRun {
   double contact_x_min = 1e9, contact_x_max = -1e9;
   double worst_cone = 0.0;  ///< max |F_x| / |F_z| in contact (Coulomb: <= mu = 0.3)
   bool finite = true;
+  // Per joint, the joint-space scheme's quality (rigid_body path):
+  std::vector<double> fe_error_Nm;  ///< RMS of 50 ms averages of Fe^ - Fe, windows in contact
+  std::vector<double> fe_rms_Nm;    ///< RMS of the same windows' Fe
+  std::vector<double> fh_error_Nm;  ///< RMS of Fh^ - Fh from 1 s on
+  std::vector<double> fh_rms_Nm;
+  std::vector<double> tracking_rad;  ///< RMS of q_s(t) - q_m(t - T), clear of contact for 0.1 s
 };
 
 ArmRun runArm(const std::string& file) {
   const auto cfg = teleop::config::loadConfig(TELEOP_SOURCE_DIR "/config/" + file);
   teleop::control::Simulation sim(cfg);
+  const int n = cfg.axes;
+  const std::size_t delay = cfg.delayMasterToSlaveTicks();
   ArmRun r;
+  std::vector<teleop::core::AxisVector> xm, xs, fe, fe_hat, fh, fh_hat;
+  std::vector<bool> touching;
   while (!sim.done()) {
     const teleop::telemetry::TelemetryRow& row = sim.step();
     ++r.rows;
@@ -164,14 +175,68 @@ ArmRun runArm(const std::string& file) {
       r.contact_x_max = std::max(r.contact_x_max, row.xs_ee.x());
       r.worst_cone = std::max(r.worst_cone, std::abs(row.fe_ee.x()) / std::abs(row.fe_ee.z()));
     }
+    xm.push_back(row.xm);
+    xs.push_back(row.xs);
+    fe.push_back(row.fe);
+    fe_hat.push_back(row.fe_hat);
+    fh.push_back(row.fh);
+    fh_hat.push_back(row.fh_hat);
+    touching.push_back(row.fe_ee.norm() > 0.0);
+  }
+  const std::size_t w = 50, start = 1000;  // after the observers' first second
+  for (int j = 0; j < n; ++j) {
+    double e2 = 0.0, f2 = 0.0, h2 = 0.0, hf2 = 0.0, t2 = 0.0;
+    std::size_t windows = 0, samples = 0, free = 0;
+    for (std::size_t k = start; k + w <= xs.size(); k += w) {
+      std::size_t c = 0;
+      double e = 0.0, f = 0.0;
+      for (std::size_t i = k; i < k + w; ++i) {
+        c += touching[i] ? 1U : 0U;
+        e += fe_hat[i][j] - fe[i][j];
+        f += fe[i][j];
+      }
+      if (2 * c < w) continue;  // mostly in contact
+      const double wd = static_cast<double>(w);
+      e2 += (e / wd) * (e / wd);
+      f2 += (f / wd) * (f / wd);
+      ++windows;
+    }
+    std::size_t last_contact = 0;
+    bool any = false;
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+      if (touching[i]) {
+        last_contact = i;
+        any = true;
+      }
+      if (i < start) continue;
+      h2 += (fh_hat[i][j] - fh[i][j]) * (fh_hat[i][j] - fh[i][j]);
+      hf2 += fh[i][j] * fh[i][j];
+      ++samples;
+      if (i >= delay && (!any || i - last_contact > 100)) {
+        const double d = xs[i][j] - xm[i - delay][j];
+        t2 += d * d;
+        ++free;
+      }
+    }
+    r.fe_error_Nm.push_back(std::sqrt(e2 / static_cast<double>(std::max<std::size_t>(windows, 1))));
+    r.fe_rms_Nm.push_back(std::sqrt(f2 / static_cast<double>(std::max<std::size_t>(windows, 1))));
+    r.fh_error_Nm.push_back(std::sqrt(h2 / static_cast<double>(samples)));
+    r.fh_rms_Nm.push_back(std::sqrt(hf2 / static_cast<double>(samples)));
+    r.tracking_rad.push_back(std::sqrt(t2 / static_cast<double>(std::max<std::size_t>(free, 1))));
+    std::printf(
+        "%s joint %d: Fe^ error %.3f of %.3f N m (50 ms averages in contact), Fh^ error "
+        "%.3f of %.3f N m, free-motion tracking %.4f rad\n",
+        file.c_str(), j, r.fe_error_Nm.back(), r.fe_rms_Nm.back(), r.fh_error_Nm.back(),
+        r.fh_rms_Nm.back(), r.tracking_rad.back());
   }
   return r;
 }
 
 }  // namespace
 
-// config/arm2.yaml and arm3.yaml: what the device's world does under joint-space teleoperation
-// (the tracking quality is the control scheme's: today's per-joint linear path, docs).
+// config/arm2.yaml and arm3.yaml: the device's world under joint-space teleoperation, and the
+// rigid_body path's quality on it (issue 13: force-estimate error in contact, tracking in free
+// motion). The bounds sit about 1.5x above what this build measures (printed).
 TEST(MujocoArms, Arm2SlavePressesOnTheTableAndSlidesAlongIt) {
   const ArmRun r = runArm("arm2.yaml");
   EXPECT_TRUE(r.finite);
@@ -179,6 +244,17 @@ TEST(MujocoArms, Arm2SlavePressesOnTheTableAndSlidesAlongIt) {
   EXPECT_GT(r.contact_x_max - r.contact_x_min, 0.03) << "the tool slides along the table";
   EXPECT_LE(r.worst_cone, 0.3 + 1e-6) << "friction stays inside its cone";
   EXPECT_GT(r.worst_cone, 0.05) << "and there is friction";
+}
+
+TEST(MujocoArms, Arm2EstimatesTheContactTorquesAndTracksInFreeMotion) {
+  const ArmRun r = runArm("arm2.yaml");
+  ASSERT_EQ(r.fe_error_Nm.size(), 2U);
+  for (std::size_t j = 0; j < 2; ++j) {
+    EXPECT_GT(r.fe_rms_Nm[j], 0.2) << "joint " << j << " feels the table";
+    EXPECT_LT(r.fe_error_Nm[j], 0.45 * r.fe_rms_Nm[j]) << "joint " << j;
+    EXPECT_LT(r.fh_error_Nm[j], 0.3 * r.fh_rms_Nm[j]) << "joint " << j;
+    EXPECT_LT(r.tracking_rad[j], 0.04) << "joint " << j;
+  }
 }
 
 TEST(MujocoArms, Arm3RunsWithThreeJointsAndTouchesItsTable) {

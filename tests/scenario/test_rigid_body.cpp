@@ -102,10 +102,11 @@ TEST_P(RigidBodyPaper, ReproducesTheLinearRun) {
   const double te_linear = convergenceTime(linear, linear.fe_hat, linear.fe, level_N);
   const double te_rigid = convergenceTime(rigid, rigid.fe_hat, rigid.fe, level_N);
   const double rms_linear = freeTrackingRms(linear), rms_rigid = freeTrackingRms(rigid);
-  std::printf("%s: penetration %.2f / %.2f mm, F_h converged %.3f / %.3f s, F_e %.3f / %.3f s, "
-              "tracking RMS %.2f / %.2f mm (linear / rigid_body)\n",
-              mode.c_str(), 1e3 * pen_linear, 1e3 * pen_rigid, th_linear, th_rigid, te_linear,
-              te_rigid, 1e3 * rms_linear, 1e3 * rms_rigid);
+  std::printf(
+      "%s: penetration %.2f / %.2f mm, F_h converged %.3f / %.3f s, F_e %.3f / %.3f s, "
+      "tracking RMS %.2f / %.2f mm (linear / rigid_body)\n",
+      mode.c_str(), 1e3 * pen_linear, 1e3 * pen_rigid, th_linear, th_rigid, te_linear, te_rigid,
+      1e3 * rms_linear, 1e3 * rms_rigid);
   EXPECT_GT(pen_linear, 0.01);  // the run does reach into the wall
   EXPECT_NEAR(pen_rigid, pen_linear, 3e-3);
   EXPECT_NEAR(th_rigid, th_linear, 0.1);
