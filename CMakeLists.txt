@@ -65,6 +65,11 @@ add_subdirectory(common/config)
 add_subdirectory(common/telemetry)
 add_subdirectory(common/mcap)
 add_subdirectory(common/hw)
+if(TARGET teleop_mujoco_device)
+  # driver: mujoco in the factory the nodes and teleop_sim share.
+  target_link_libraries(teleop_hw PRIVATE teleop_mujoco_device)
+  target_compile_definitions(teleop_hw PRIVATE TELEOP_HAVE_MUJOCO=1)
+endif()
 add_subdirectory(common/control)
 add_subdirectory(tools/teleop_sim)
 add_subdirectory(examples/drivers/udp_device)
@@ -99,6 +104,9 @@ file(GLOB _teleop_configs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/*
 file(GLOB _teleop_dds_profiles CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/fastdds/*.xml)
 teleop_data(DESTINATION config FILES ${_teleop_configs})
 teleop_data(DESTINATION config/fastdds FILES ${_teleop_dds_profiles})
+# The MJCF models the configs name (device.model: mujoco/..., relative to the YAML).
+file(GLOB _teleop_mujoco_models CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/mujoco/*.xml)
+teleop_data(DESTINATION config/mujoco FILES ${_teleop_mujoco_models})
 
 # Install/export: others link the core library as teleop::core after find_package(teleop).
 include(CMakePackageConfigHelpers)
