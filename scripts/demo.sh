@@ -118,6 +118,16 @@ fi
   --title "master_node + slave_node over DDS ($clock)" >/dev/null
 "$py" "$root/scripts/plot.py" "$out/teleop_sim.csv" --out-dir "$out/figures/teleop_sim" \
   --title "teleop_sim (in-process reference)" >/dev/null
+# A manipulator run (MuJoCo devices with an end effector): joint, path and contact-force figures
+# in joint and Cartesian space, from teleop_sim's CSV (the recording has no Cartesian columns).
+if head -n 1 "$out/teleop_sim.csv" | grep -q xs_ee_x; then
+  slave_model=$(awk '/^slave:/ {s = 1} s && /^    model: / {print $2; exit}' "$config")
+  [[ $slave_model == /* ]] || slave_model=$(dirname "$config")/$slave_model
+  delay=$(awk '/delay_master_to_slave_s:/ {print $2; exit}' "$config")
+  "$py" "$root/scripts/plot_arm.py" "$out/teleop_sim.csv" --model "$slave_model" \
+    --delay "${delay:-0.05}" --out-dir "$out/figures/arm" --title "teleop_sim" >/dev/null ||
+    echo "demo: no arm figures for this model (plot_arm.py draws planar hinge chains)" >&2
+fi
 "$py" "$root/scripts/metrics.py" "$out/run.csv" > "$out/metrics.json"
 "$py" "$root/scripts/metrics.py" "$out/teleop_sim.csv" > "$out/teleop_sim_metrics.json"
 echo "demo: done. Output in $out"
@@ -125,4 +135,5 @@ echo "  run.mcap (every topic; open it in Foxglove), run_info.txt, run.csv (expo
 echo "  master.csv/slave.csv (each node's own telemetry with link columns), *.log"
 echo "  figures/fig1_positions.png fig2_environment_force.png fig3_human_force.png"
 echo "  metrics.json; teleop_sim.csv and figures/teleop_sim/ for the in-process reference"
+[[ ! -d $out/figures/arm ]] || echo "  figures/arm/: joints, end-effector path, contact torque and force vs estimate"
 [[ -z $serve ]] || echo "  $(grep -o "live view: [0-9]* clients served.*" "$out/record.log")"
