@@ -1,5 +1,8 @@
-# teleop::dds: RAII Fast DDS entities, wire conversions, delay injection and link health.
-add_library(teleop_dds src/entities.cpp src/convert.cpp)
+# teleop::dds: RAII Fast DDS entities, wire conversions (native and ROS 2 types), delay
+# injection and link health.
+add_library(teleop_dds src/entities.cpp src/convert.cpp src/ros2_types.cpp)
 add_library(teleop::dds ALIAS teleop_dds)
 target_include_directories(teleop_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(teleop_dds PUBLIC teleop::core teleop::idl fastrtps fastcdr PRIVATE teleop_warnings)
+# teleop::config for its header-only naming rules (pair_name.hpp, dds_naming.hpp).
+target_link_libraries(teleop_dds PUBLIC teleop::core teleop::config teleop::idl teleop::idl_ros2
+  fastrtps fastcdr PRIVATE teleop_warnings)

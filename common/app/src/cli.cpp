@@ -5,6 +5,7 @@
 #include <exception>
 
 #include "teleop/app/exit_codes.hpp"
+#include "teleop/config/dds_naming.hpp"
 #include "teleop/config/pair_name.hpp"
 
 namespace teleop::app {
@@ -56,6 +57,12 @@ CLI::Option* addParticipantProfile(CLI::App& app, std::string& name, const std::
 
 CLI::Option* addCsv(CLI::App& app, std::string& path, const std::string& help) {
   return app.add_option("--csv", path, help);
+}
+
+CLI::Option* addDdsNaming(CLI::App& app, std::string& naming, const std::string& help) {
+  static const CLI::Validator validator(
+      [](const std::string& text) { return config::ddsNamingProblem(text); }, "native|ros2");
+  return app.add_option("--dds-naming", naming, help)->check(validator);
 }
 
 CLI::Option* addPair(CLI::App& app, std::string& name, const std::string& help) {

@@ -220,6 +220,14 @@ SystemConfig build(YAML::Node root, Context& ctx) {
     if (!problem.empty()) top.fail("pair", problem);
     cfg.pair = name;
   }
+  top.allow("dds_naming");
+  if (top.has("dds_naming")) {
+    const YAML::Node n = top.get("dds_naming");
+    const std::string text = n.IsScalar() ? n.Scalar() : MapReader::scalarText(n);
+    const std::string problem = ddsNamingProblem(text);
+    if (!problem.empty()) top.fail("dds_naming", problem);
+    cfg.dds_naming = *parseDdsNaming(text);
+  }
 
   {
     MapReader t = top.child("timing");

@@ -82,6 +82,26 @@ Participant::Participant(std::uint32_t domain, const std::string& profile, const
   }
 }
 
+namespace {
+PairScope checkedScope(const PairScope& scope) {
+  if (scope.naming == config::DdsNaming::kRos2) {
+    const std::string problem = config::ros2PairProblem(scope.pair);
+    if (!problem.empty()) throw DdsError(problem);
+  }
+  return scope;
+}
+std::string partitionOf(const PairScope& scope) {
+  if (scope.naming == config::DdsNaming::kRos2 || scope.pair.empty()) return {};
+  return pairPartition(scope.pair);
+}
+}  // namespace
+
+Participant::Participant(std::uint32_t domain, const std::string& profile, const std::string& name,
+                         const PairScope& scope, fdds::DomainParticipantListener* listener)
+    : Participant(domain, profile, name, partitionOf(checkedScope(scope)), listener) {
+  scope_ = scope;
+}
+
 Participant::~Participant() {
   if (participant_ == nullptr) return;
   participant_->delete_contained_entities();
@@ -105,6 +125,27 @@ fdds::Subscriber* Participant::makeSubscriber(const std::string& partition) {
   return s;
 }
 
+fdds::Publisher* Participant::makePairPublisher(const std::string& pair) {
+  fdds::Publisher* p = makePublisher(partitionOf(checkedScope({scope_.naming, pair})));
+  entity_pairs_[p] = pair;
+  return p;
+}
+
+fdds::Subscriber* Participant::makePairSubscriber(const std::string& pair) {
+  fdds::Subscriber* s = makeSubscriber(partitionOf(checkedScope({scope_.naming, pair})));
+  entity_pairs_[s] = pair;
+  return s;
+}
+
+const std::string& Participant::pairOf(const void* publisher_or_subscriber) const {
+  const auto it = entity_pairs_.find(publisher_or_subscriber);
+  return it == entity_pairs_.end() ? scope_.pair : it->second;
+}
+
+std::string Participant::wireName(const std::string& name, const std::string& pair) const {
+  return topics::wireTopic(scope_.naming, pair, name.c_str());
+}
+
 bool Participant::hasWriterProfile(const std::string& name) const {
   fdds::DataWriterQos qos;
   return publisher_->get_datawriter_qos_from_profile(name, qos) == ReturnCode_t::RETCODE_OK;
@@ -115,7 +156,8 @@ bool Participant::hasReaderProfile(const std::string& name) const {
   return subscriber_->get_datareader_qos_from_profile(name, qos) == ReturnCode_t::RETCODE_OK;
 }
 
-fdds::Topic* Participant::makeTopic(const std::string& name, fdds::TypeSupport& type) {
+fdds::Topic* Participant::makeTopic(const std::string& wire_name, fdds::TypeSupport& type) {
+  const std::string& name = wire_name;
   if (participant_->find_type(type.get_type_name()).empty() &&
       type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
     throw DdsError("cannot register the type of topic '" + name + "'");

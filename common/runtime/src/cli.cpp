@@ -27,6 +27,10 @@ int nodeMain(hw::Side side, int argc, char** argv) {
   app::addPair(app, o.pair,
                "pair name: pairs only with a peer of the same pair (DDS partition "
                "teleop.pair.NAME; default: the config's pair, else 'default')");
+  app::addDdsNaming(app, o.dds_naming,
+                    "topic and type names: native (teleop/..., a partition per pair) or ros2 "
+                    "(rt/teleop/..., teleop_msgs types, the pair as a namespace: "
+                    "docs/interop.md); default: the config's dds_naming, else native");
   app::addDdsProfile(app, o.dds_profile,
                      "Fast DDS transport/participant XML (default: loopback.xml in the data "
                      "directory, share/teleop/config/fastdds; two hosts: a copy of lan.xml)");

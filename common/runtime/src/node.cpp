@@ -82,10 +82,13 @@ class Node {
       }
     }
 
-    // Every publisher and subscriber of this node (handshake included) in its pair's partition.
+    // Every publisher and subscriber of this node (handshake included) in its pair: its
+    // partition (native naming) or its topic namespace (ROS 2 naming).
     const std::string& pair = opt_.pair.empty() ? cfg_.pair : opt_.pair;
+    const config::DdsNaming naming =
+        opt_.dds_naming.empty() ? cfg_.dds_naming : *config::parseDdsNaming(opt_.dds_naming);
     dds::Participant participant(opt_.domain, opt_.participant_profile,
-                                 std::string("teleop_") + W::kName, dds::pairPartition(pair));
+                                 std::string("teleop_") + W::kName, dds::PairScope{naming, pair});
     StateWriter state_writer(participant, W::kOut.state, W::kOut.state_batch, lockstep_,
                              dds::profiles::kStateWriter, dds::profiles::kStateBatchWriter,
                              channel_.stuck);
@@ -102,8 +105,9 @@ class Node {
 
     status.publish(msg::Mode::WAITING_FOR_PEER, false, 0);
     if (!opt_.quiet) {
-      std::fprintf(stderr, "%s: waiting for %s on DDS domain %u, pair %s (session %08x)\n",
-                   W::kProcess, W::kPeer, opt_.domain, pair.c_str(), session_);
+      std::fprintf(stderr, "%s: waiting for %s on DDS domain %u, pair %s%s (session %08x)\n",
+                   W::kProcess, W::kPeer, opt_.domain, pair.c_str(),
+                   naming == config::DdsNaming::kRos2 ? ", ROS 2 naming" : "", session_);
     }
     const int wait = handshake.waitForPeer(state_writer.matches(), state_reader.matches(),
                                            telemetry_writer.matches(), status);

@@ -2,6 +2,7 @@
 // and every exception becomes one line and an exit code (2: bad input, 1: runtime failure).
 #include <cstdio>
 #include <exception>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,13 @@ int runNode(const NodeOptions& options) {
                    "warning: %s: link.jitter_s and link.loss_probability apply to real "
                    "time only; the lock-step run uses the exact delays\n",
                    cfg.source.c_str());
+    }
+    const std::string naming_text =
+        options.dds_naming.empty() ? config::ddsNamingName(cfg.dds_naming) : options.dds_naming;
+    if (naming_text == "ros2") {  // the pair must then be a namespace: say so before any set-up
+      const std::string problem =
+          config::ros2PairProblem(options.pair.empty() ? cfg.pair : options.pair);
+      if (!problem.empty()) throw std::runtime_error(problem);
     }
     dds::configureMiddlewareLog();
     dds::loadProfiles(options.dds_qos.empty() ? defaultDdsQos() : options.dds_qos);

@@ -35,6 +35,9 @@ CLI::Option* addCsv(CLI::App& app, std::string& path, const std::string& help);
 /// --pair NAME: which pair this process belongs to (teleop/config/pair_name.hpp's rule; the
 /// DDS partition "teleop.pair.NAME"); `help` says what the default is.
 CLI::Option* addPair(CLI::App& app, std::string& name, const std::string& help);
+/// --dds-naming native|ros2: how topics and types are named on the wire
+/// (teleop/config/dds_naming.hpp); `help` says what the default is.
+CLI::Option* addDdsNaming(CLI::App& app, std::string& naming, const std::string& help);
 /// --quiet: no live status or progress lines on stderr.
 CLI::Option* addQuiet(CLI::App& app, bool& quiet, const std::string& help = "no live status line");
 

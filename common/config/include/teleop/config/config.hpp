@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "teleop/config/dds_naming.hpp"
 #include "teleop/config/pair_name.hpp"
 #include "teleop/core/simulation_config.hpp"
 
@@ -39,6 +40,8 @@ struct SystemConfig {
   /// Key `pair`: which master and slave pair up on a shared domain (pair_name.hpp); a node's
   /// --pair wins over it.
   std::string pair = kDefaultPair;
+  /// Key `dds_naming`: native or ros2 (dds_naming.hpp); a node's --dds-naming wins over it.
+  DdsNaming dds_naming = DdsNaming::kNative;
   int axes = 1;
   double control_period_s = 0.0;
   double observer_substep_s = 0.0;

@@ -30,7 +30,9 @@
 #include <string>
 #include <vector>
 
+#include "teleop/config/dds_naming.hpp"
 #include "teleop/dds/guarded_type.hpp"
+#include "teleop/dds/ros2_types.hpp"
 
 namespace teleop::dds {
 
@@ -52,6 +54,14 @@ void loadProfiles(const std::string& xml_path);
 /// The DDS partition of the pair `name`: topics::kPairPartitionPrefix + name.
 [[nodiscard]] std::string pairPartition(const std::string& name);
 
+/// Which pair a participant's entities belong to and how they are named on the wire
+/// (teleop/config/dds_naming.hpp): native, the pair is the DDS partition "teleop.pair.<pair>";
+/// ROS 2, the pair is a topic namespace and every endpoint is in the default partition.
+struct PairScope {
+  config::DdsNaming naming = config::DdsNaming::kNative;
+  std::string pair;  ///< empty: none (the default partition; in ROS 2 naming, no namespace)
+};
+
 /// Owns a DomainParticipant with its default publisher and subscriber (and any made with
 /// makePublisher/makeSubscriber); deleting it deletes every entity it contains (so no
 /// shared-memory segments or ports are left behind).
@@ -64,6 +74,10 @@ class Participant {
   Participant(std::uint32_t domain, const std::string& profile, const std::string& name,
               const std::string& partition = {},
               fdds::DomainParticipantListener* listener = nullptr);
+  /// The default publisher and subscriber in `scope`'s pair, named as `scope` says. Throws
+  /// DdsError, also for a pair that cannot be a ROS 2 namespace in ROS 2 naming.
+  Participant(std::uint32_t domain, const std::string& profile, const std::string& name,
+              const PairScope& scope, fdds::DomainParticipantListener* listener = nullptr);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -78,30 +92,45 @@ class Participant {
   /// pair), owned by the participant. Throws DdsError.
   fdds::Publisher* makePublisher(const std::string& partition);
   fdds::Subscriber* makeSubscriber(const std::string& partition);
+  /// Another publisher / subscriber for the pair `pair` in this participant's naming: in its
+  /// partition (native), or in the default one with the Writers and Readers made on it named
+  /// in the pair's namespace (ROS 2). Throws DdsError.
+  fdds::Publisher* makePairPublisher(const std::string& pair);
+  fdds::Subscriber* makePairSubscriber(const std::string& pair);
+
+  [[nodiscard]] config::DdsNaming naming() const { return scope_.naming; }
+  /// The pair of one of this participant's publishers or subscribers (for the topic names).
+  [[nodiscard]] const std::string& pairOf(const void* publisher_or_subscriber) const;
 
   /// Whether the loaded XML has a <data_writer> / <data_reader> profile of that name (a
   /// --dds-qos file may predate one).
   [[nodiscard]] bool hasWriterProfile(const std::string& name) const;
   [[nodiscard]] bool hasReaderProfile(const std::string& name) const;
 
-  /// The topic `name` of type PubSubType, registering the type on first use, guarded
-  /// (guarded_type.hpp): a malformed sample is refused, never thrown into the middleware.
+  /// The topic `name` (one of topics.hpp's) of type PubSubType for `pair`, as this
+  /// participant's naming puts it on the wire (topics::wireTopic), registering the type on
+  /// first use: guarded (guarded_type.hpp) in native naming, its ROS 2 form (ros2_types.hpp)
+  /// in ROS 2 naming. A malformed sample is refused, never thrown into the middleware.
   template <class PubSubType>
-  fdds::Topic* topic(const std::string& name) {
-    auto it = topics_.find(name);
+  fdds::Topic* topic(const std::string& name, const std::string& pair) {
+    const std::string wire = wireName(name, pair);
+    auto it = topics_.find(wire);
     if (it != topics_.end()) return it->second;
-    fdds::TypeSupport type(new GuardedType<PubSubType>());
-    return makeTopic(name, type);
+    fdds::TypeSupport type(makeWireType<PubSubType>(scope_.naming));
+    return makeTopic(wire, type);
   }
 
  private:
-  fdds::Topic* makeTopic(const std::string& name, fdds::TypeSupport& type);
+  [[nodiscard]] std::string wireName(const std::string& name, const std::string& pair) const;
+  fdds::Topic* makeTopic(const std::string& wire_name, fdds::TypeSupport& type);
 
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
   std::string partition_;
-  std::map<std::string, fdds::Topic*> topics_;
+  PairScope scope_;
+  std::map<const void*, std::string> entity_pairs_;  // makePair*'s publishers and subscribers
+  std::map<std::string, fdds::Topic*> topics_;       // by wire name
 };
 
 /// The participant an entity belongs to: the GUID prefix (first 12 bytes of its handle).
@@ -160,9 +189,9 @@ class Writer : private fdds::DataWriterListener, public MatchCounter {
   Writer(Participant& participant, fdds::Publisher* publisher, const std::string& topic,
          const std::string& profile)
       : publisher_(publisher) {
-    writer_ =
-        publisher->create_datawriter_with_profile(participant.topic<PubSubType>(topic), profile,
-                                                  this, fdds::StatusMask::publication_matched());
+    writer_ = publisher->create_datawriter_with_profile(
+        participant.topic<PubSubType>(topic, participant.pairOf(publisher)), profile, this,
+        fdds::StatusMask::publication_matched());
     if (writer_ == nullptr) {
       throw DdsError("cannot create a writer on '" + topic + "' with profile '" + profile + "'");
     }
@@ -214,7 +243,7 @@ class Reader : private fdds::DataReaderListener, public MatchCounter {
          const std::string& profile, Callback on_sample)
       : subscriber_(subscriber), on_sample_(std::move(on_sample)) {
     reader_ = subscriber->create_datareader_with_profile(
-        participant.topic<PubSubType>(topic), profile, this,
+        participant.topic<PubSubType>(topic, participant.pairOf(subscriber)), profile, this,
         fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
     if (reader_ == nullptr) {
       throw DdsError("cannot create a reader on '" + topic + "' with profile '" + profile + "'");

@@ -62,42 +62,44 @@ template <class Sample>
 /// (RTPS serialized payloads; Fast DDS itself sends none).
 inline constexpr std::size_t kMaxTrailingPadding = 3;
 
+/// Deserializes `payload` into `sample` with the generated code of Sample, returning false,
+/// never throwing, for any payload that is not exactly one well-formed sample: a bad boolean or
+/// encapsulation (Fast CDR throws), too few bytes, more bytes than the sample plus padding (an
+/// oversized payload, or arrays longer than the IDL's). Enumerations are the caller's to check.
+template <class Sample>
+[[nodiscard]] bool deserializeBounded(eprosima::fastrtps::rtps::SerializedPayload_t* payload,
+                                      Sample& sample) {
+  try {
+    eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(payload->data), payload->length);
+    eprosima::fastcdr::Cdr cdr(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN,
+                               eprosima::fastcdr::Cdr::DDS_CDR);
+    cdr.read_encapsulation();
+    payload->encapsulation =
+        cdr.endianness() == eprosima::fastcdr::Cdr::BIG_ENDIANNESS ? CDR_BE : CDR_LE;
+    sample.deserialize(cdr);
+    return payload->length <= cdr.getSerializedDataLength() + kMaxTrailingPadding;
+  } catch (const eprosima::fastcdr::exception::Exception&) {
+    return false;
+  } catch (...) {  // nothing may escape into the middleware's thread
+    return false;
+  }
+}
+
 /// The generated PubSubType, with deserialize() returning false, never throwing, for any
-/// payload that is not exactly one well-formed sample: a bad boolean or encapsulation (Fast
-/// CDR throws), too few bytes, more bytes than the sample plus padding (an oversized payload,
-/// or arrays longer than the IDL's), an enumeration out of range. serialize() is untouched.
+/// payload that is not exactly one well-formed sample (deserializeBounded), or that has an
+/// enumeration out of range. serialize() is untouched.
 template <class PubSubType>
 class GuardedType : public PubSubType {
  public:
   using Sample = typename PubSubType::type;
 
   bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
-    if (!deserializeChecked(payload, data)) {
+    auto* sample = static_cast<Sample*>(data);
+    if (!deserializeBounded(payload, *sample) || !validEnums(*sample)) {
       ++malformedOnThisThread();
       return false;
     }
     return true;
-  }
-
- private:
-  static bool deserializeChecked(eprosima::fastrtps::rtps::SerializedPayload_t* payload,
-                                 void* data) {
-    try {
-      auto* sample = static_cast<Sample*>(data);
-      eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(payload->data), payload->length);
-      eprosima::fastcdr::Cdr cdr(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN,
-                                 eprosima::fastcdr::Cdr::DDS_CDR);
-      cdr.read_encapsulation();
-      payload->encapsulation =
-          cdr.endianness() == eprosima::fastcdr::Cdr::BIG_ENDIANNESS ? CDR_BE : CDR_LE;
-      sample->deserialize(cdr);
-      if (payload->length > cdr.getSerializedDataLength() + kMaxTrailingPadding) return false;
-      return validEnums(*sample);
-    } catch (const eprosima::fastcdr::exception::Exception&) {
-      return false;
-    } catch (...) {  // nothing may escape into the middleware's thread
-      return false;
-    }
   }
 };
 

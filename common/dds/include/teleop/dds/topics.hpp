@@ -3,6 +3,13 @@
 // here is a string, and nothing else depends on the middleware.
 #pragma once
 
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "teleop/config/dds_naming.hpp"
+#include "teleop/config/pair_name.hpp"
+
 namespace teleop::dds::topics {
 
 // Per tick in real time (one sample per control period).
@@ -40,6 +47,66 @@ inline constexpr SideTopics kMaster{kMasterState, kMasterStateBatch, kMasterTele
                                     kMasterTelemetryBatch, kMasterStatus};
 inline constexpr SideTopics kSlave{kSlaveState, kSlaveStateBatch, kSlaveTelemetry,
                                    kSlaveTelemetryBatch, kSlaveStatus};
+
+/// Every topic above, for code that must recognise one by name.
+inline constexpr const char* kAll[] = {kMasterState,          kSlaveState,         kMasterTelemetry,
+                                       kSlaveTelemetry,       kMasterStatus,       kSlaveStatus,
+                                       kRecorderStatus,       kMasterStateBatch,   kSlaveStateBatch,
+                                       kMasterTelemetryBatch, kSlaveTelemetryBatch};
+
+/// ROS 2 naming (teleop/config/dds_naming.hpp). rmw_fastrtps and rmw_cyclonedds put a ROS
+/// topic "/a/b" on the DDS topic "rt/a/b" and use no partitions; the pair becomes a namespace
+/// instead, left out for the default pair so its topics are the plain /teleop/master_state.
+inline constexpr const char* kRos2TopicPrefix = "rt/";
+
+/// The ROS 2 name of `topic` for `pair`: "/teleop/master_state", "/<pair>/teleop/master_state".
+[[nodiscard]] inline std::string ros2TopicName(const std::string& pair, const char* topic) {
+  const bool ns = !pair.empty() && pair != config::kDefaultPair;
+  return "/" + (ns ? pair + "/" : std::string()) + topic;
+}
+
+/// The DDS topic name of `topic` (one of the above) for `pair` in naming `n`: `topic` itself
+/// (native; the pair is the partition), or "rt" + ros2TopicName (ROS 2).
+[[nodiscard]] inline std::string wireTopic(config::DdsNaming n, const std::string& pair,
+                                           const char* topic) {
+  if (n == config::DdsNaming::kNative) return topic;
+  return std::string(kRos2TopicPrefix) + ros2TopicName(pair, topic).substr(1);
+}
+
+/// The pair of a ROS 2-named DDS topic of ours ("rt/teleop/master_state": the default pair,
+/// "rt/<pair>/teleop/master_state": <pair>); nothing for any other name (a foreign topic, a
+/// name that is no valid pair). What a recorder of every pair learns from discovery.
+[[nodiscard]] inline std::optional<std::string> pairOfRos2Topic(std::string_view wire) {
+  const std::string_view prefix = kRos2TopicPrefix;
+  if (wire.size() > 256 || wire.substr(0, prefix.size()) != prefix) return std::nullopt;
+  wire.remove_prefix(prefix.size());
+  for (const char* t : kAll) {
+    const std::string_view topic = t;
+    if (wire == topic) return std::string(config::kDefaultPair);
+    if (wire.size() < topic.size() + 2 || wire.substr(wire.size() - topic.size()) != topic ||
+        wire[wire.size() - topic.size() - 1] != '/') {
+      continue;
+    }
+    const std::string pair(wire.substr(0, wire.size() - topic.size() - 1));
+    if (!config::validPairName(pair) || !config::ros2PairProblem(pair).empty()) return std::nullopt;
+    return pair;
+  }
+  return std::nullopt;
+}
+
+/// The ROS 2 interface name of a ROS 2 DDS type name, as ROS 2 tools, MCAP's ros2 profile and
+/// Foxglove write it: "teleop_msgs::msg::dds_::MasterState_" -> "teleop_msgs/msg/MasterState".
+/// Any other name is returned unchanged.
+[[nodiscard]] inline std::string ros2InterfaceName(std::string_view dds_type) {
+  const std::string_view mid = "::msg::dds_::";
+  const std::size_t at = dds_type.find(mid);
+  if (at == std::string_view::npos || dds_type.empty() || dds_type.back() != '_') {
+    return std::string(dds_type);
+  }
+  const std::string_view name =
+      dds_type.substr(at + mid.size(), dds_type.size() - at - mid.size() - 1);
+  return std::string(dds_type.substr(0, at)) + "/msg/" + std::string(name);
+}
 
 }  // namespace teleop::dds::topics
 

@@ -35,6 +35,9 @@ struct NodeOptions {
   std::uint32_t domain = 0;
   /// --pair: the pair this node belongs to (its DDS partition); empty: the config's `pair`.
   std::string pair;
+  /// --dds-naming: "native" or "ros2" (teleop/config/dds_naming.hpp); empty: the config's
+  /// `dds_naming`. A peer of the other naming is never matched: it is a missing peer.
+  std::string dds_naming;
   std::string dds_profile;  ///< transport/participant XML; empty: config/fastdds/loopback.xml
   std::string dds_qos;      ///< QoS XML (writer/reader profiles); empty: config/fastdds/qos.xml
   std::string participant_profile = "teleop_participant";

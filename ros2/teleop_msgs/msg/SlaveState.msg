@@ -1,0 +1,9 @@
+# Slave -> master, once per control period (topic /teleop/slave_state). teleop::msg::SlaveState
+# of idl/teleop.idl, field for field.
+uint64 seq
+int64 stamp_ns
+uint32 session
+uint8 axes
+float64[6] env_force_hat_n      # F^_e
+float64[6] position_hat_m       # x^s1, for display
+float64[6] velocity_hat_m_per_s # x^s2, for display
