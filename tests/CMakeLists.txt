@@ -244,13 +244,31 @@ if(TELEOP_BUILD_DDS)
   # and play the master, handshake included, to a real slave_node. Cyclone on loopback only
   # (interop/cyclone/loopback.xml). Skipped (77) only where Cyclone DDS is not built.
   set(_teleop_cyclone_args)
+  set(_teleop_ros2_args)
   if(TELEOP_BUILD_CYCLONE_INTEROP)
     add_subdirectory(interop/cyclone)
     set(_teleop_cyclone_args --cyclone-reader $<TARGET_FILE:cyclone_reader>
                              --cyclone-master $<TARGET_FILE:cyclone_master>)
+    set(_teleop_ros2_args --cyclone-ros2-reader $<TARGET_FILE:cyclone_ros2_reader>
+                          --cyclone-ros2-master $<TARGET_FILE:cyclone_ros2_master>)
   endif()
   add_test(NAME interop.cyclone
     COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/interop/test_cyclone.py
             --bin-dir ${PROJECT_BINARY_DIR} ${_teleop_cyclone_args})
   set_tests_properties(interop.cyclone PROPERTIES TIMEOUT 90 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+  # --dds-naming ros2 (docs/interop.md, "ROS 2"): the same checks with Cyclone programs built
+  # from the IDL rosidl's rules make of ros2/teleop_msgs/msg/*.msg, the recorder in ROS 2
+  # naming, a naming mismatch as a missing peer, and the bad-input cases.
+  add_test(NAME interop.ros2
+    COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/interop/test_ros2.py
+            --bin-dir ${PROJECT_BINARY_DIR} ${_teleop_ros2_args})
+  set_tests_properties(interop.ros2 PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 endif()
+
+# ros2/teleop_msgs_dds.idl is what rosidl's rules make of ros2/teleop_msgs/msg/*.msg: an edited
+# .msg without a regenerated IDL (or a hand-edited IDL) fails here.
+add_test(NAME ros2.idl_matches_msg
+  COMMAND ${TELEOP_PYTHON} ${PROJECT_SOURCE_DIR}/ros2/msg_to_dds_idl.py
+          ${PROJECT_SOURCE_DIR}/ros2/teleop_msgs/msg teleop_msgs
+          --check ${PROJECT_SOURCE_DIR}/ros2/teleop_msgs_dds.idl)
+set_tests_properties(ros2.idl_matches_msg PROPERTIES TIMEOUT 30)

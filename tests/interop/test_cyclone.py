@@ -65,148 +65,178 @@ class CycloneCase(unittest.TestCase):
         self.w.cleanup()
 
 
+def read_pair(case, reader_name, node_extra=(), during=None):
+    """`reader_name` (a Cyclone reader) reads a real-time pair run with `node_extra` options;
+    asserts that it got every tick from its first on, each equal to the node CSVs. `during`
+    (if given) is called with the domain before the nodes start and returns a callable run
+    after they ended (e.g. a recorder's start and its check)."""
+    domain = free_domain()
+    reader = case.w.start(reader_name, ["--domain", str(domain), "--duration", "40",
+                                        "--out", case.w.path])
+    outputs = [case.w.file(f"{t}.csv") for t in
+               ("master_state", "slave_state", "master_telemetry", "slave_telemetry")]
+    deadline = time.monotonic() + 10
+    while not all(os.path.exists(p) for p in outputs) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    case.assertTrue(all(os.path.exists(p) for p in outputs), reader.stderr())
+    after = during(domain) if during else None
+    m_csv, s_csv = case.w.file("m.csv"), case.w.file("s.csv")
+    slave = case.w.start("slave_node",
+                         node_args(domain, "realtime", DURATION, s_csv, extra=node_extra))
+    master = case.w.start("master_node",
+                          node_args(domain, "realtime", DURATION, m_csv, extra=node_extra))
+    case.assertEqual(master.wait(60), 0, master.stderr())
+    case.assertEqual(slave.wait(60), 0, slave.stderr())
+    if after:
+        after()
+    # The reader ends by itself once every writer it had is gone.
+    case.assertEqual(reader.wait(20), 0, reader.stderr())
+    m, _ = rows_by(m_csv, "tick")
+    s, _ = rows_by(s_csv, "tick")
+    case.assertEqual((len(m), len(s)), (DURATION * 1000, DURATION * 1000))
+    common = [("stamp_ns", "stamp_ns")]
+    checks = {
+        "master_state": (m, common + [("position_hat_m", "xm_hat"),
+                                      ("velocity_hat_m_per_s", "vm_hat"),
+                                      ("human_force_hat_N", "Fh_hat")]),
+        "slave_state": (s, common + [("env_force_hat_N", "Fe_hat"),
+                                     ("position_hat_m", "xs_hat"),
+                                     ("velocity_hat_m_per_s", "vs_hat")]),
+        "master_telemetry": (m, common + [
+            ("mode", "mode"), ("peer_seq", "peer_seq"), ("true_position_m", "xm"),
+            ("position_hat_m", "xm_hat"), ("true_velocity_m_per_s", "vm"),
+            ("velocity_hat_m_per_s", "vm_hat"), ("true_force_N", "Fh"),
+            ("force_hat_N", "Fh_hat"), ("command_N", "um")]),
+        "slave_telemetry": (s, common + [
+            ("mode", "mode"), ("peer_seq", "peer_seq"), ("true_position_m", "xs"),
+            ("position_hat_m", "xs_hat"), ("true_velocity_m_per_s", "vs"),
+            ("velocity_hat_m_per_s", "vs_hat"), ("true_force_N", "Fe"),
+            ("force_hat_N", "Fe_hat"), ("command_N", "us"), ("sliding_variable", "s_hat")]),
+    }
+    sessions = {}
+    for topic, (node_rows, pairs) in checks.items():
+        got, count = rows_by(case.w.file(f"{topic}.csv"), "seq")
+        case.assertEqual(count, len(got), f"{topic}: a tick was delivered twice")
+        # Discovery across vendors takes up to about a second on this machine: the ticks
+        # before it are not delivered (VOLATILE), the rest must be, every one of them.
+        case.assertGreater(len(got), 1500, f"{topic}: only {len(got)} samples")
+        first = min(got)
+        case.assertEqual(sorted(got), list(range(first, DURATION * 1000)),
+                         f"{topic}: ticks missing after the first ({first})")
+        case.assertEqual({g["axes"] for g in got.values()}, {"1"}, topic)
+        sessions[topic] = {g["session"] for g in got.values()}
+        case.assertEqual(len(sessions[topic]), 1, f"{topic}: sessions {sessions[topic]}")
+        bad = mismatches(got, node_rows, pairs, topic)
+        case.assertEqual(bad[:5], [], f"{len(bad)} mismatches")
+    case.assertEqual(sessions["master_state"], sessions["master_telemetry"])
+    case.assertEqual(sessions["slave_state"], sessions["slave_telemetry"])
+    for topic, role in (("master_telemetry", "0"), ("slave_telemetry", "1")):
+        got, _ = rows_by(case.w.file(f"{topic}.csv"), "seq")
+        case.assertEqual({g["role"] for g in got.values()}, {role}, topic)
+
+
 class ReadPair(CycloneCase):
     def test_cyclone_reads_state_and_telemetry_equal_to_the_node_csvs(self):
-        domain = free_domain()
-        reader = self.w.start("cyclone_reader", ["--domain", str(domain), "--duration", "40",
-                                                 "--out", self.w.path])
-        outputs = [self.w.file(f"{t}.csv") for t in
-                   ("master_state", "slave_state", "master_telemetry", "slave_telemetry")]
-        deadline = time.monotonic() + 10
-        while not all(os.path.exists(p) for p in outputs) and time.monotonic() < deadline:
-            time.sleep(0.05)
-        self.assertTrue(all(os.path.exists(p) for p in outputs), reader.stderr())
-        m_csv, s_csv = self.w.file("m.csv"), self.w.file("s.csv")
-        slave = self.w.start("slave_node", node_args(domain, "realtime", DURATION, s_csv))
-        master = self.w.start("master_node", node_args(domain, "realtime", DURATION, m_csv))
-        self.assertEqual(master.wait(60), 0, master.stderr())
-        self.assertEqual(slave.wait(60), 0, slave.stderr())
-        # The reader ends by itself once every writer it had is gone.
-        self.assertEqual(reader.wait(20), 0, reader.stderr())
-        m, _ = rows_by(m_csv, "tick")
-        s, _ = rows_by(s_csv, "tick")
-        self.assertEqual((len(m), len(s)), (DURATION * 1000, DURATION * 1000))
-        common = [("stamp_ns", "stamp_ns")]
-        checks = {
-            "master_state": (m, common + [("position_hat_m", "xm_hat"),
-                                          ("velocity_hat_m_per_s", "vm_hat"),
-                                          ("human_force_hat_N", "Fh_hat")]),
-            "slave_state": (s, common + [("env_force_hat_N", "Fe_hat"),
-                                         ("position_hat_m", "xs_hat"),
-                                         ("velocity_hat_m_per_s", "vs_hat")]),
-            "master_telemetry": (m, common + [
-                ("mode", "mode"), ("peer_seq", "peer_seq"), ("true_position_m", "xm"),
-                ("position_hat_m", "xm_hat"), ("true_velocity_m_per_s", "vm"),
-                ("velocity_hat_m_per_s", "vm_hat"), ("true_force_N", "Fh"),
-                ("force_hat_N", "Fh_hat"), ("command_N", "um")]),
-            "slave_telemetry": (s, common + [
-                ("mode", "mode"), ("peer_seq", "peer_seq"), ("true_position_m", "xs"),
-                ("position_hat_m", "xs_hat"), ("true_velocity_m_per_s", "vs"),
-                ("velocity_hat_m_per_s", "vs_hat"), ("true_force_N", "Fe"),
-                ("force_hat_N", "Fe_hat"), ("command_N", "us"), ("sliding_variable", "s_hat")]),
-        }
-        sessions = {}
-        for topic, (node_rows, pairs) in checks.items():
-            got, count = rows_by(self.w.file(f"{topic}.csv"), "seq")
-            self.assertEqual(count, len(got), f"{topic}: a tick was delivered twice")
-            # Discovery across vendors takes up to about a second on this machine: the ticks
-            # before it are not delivered (VOLATILE), the rest must be, every one of them.
-            self.assertGreater(len(got), 1500, f"{topic}: only {len(got)} samples")
-            first = min(got)
-            self.assertEqual(sorted(got), list(range(first, DURATION * 1000)),
-                             f"{topic}: ticks missing after the first ({first})")
-            self.assertEqual({g["axes"] for g in got.values()}, {"1"}, topic)
-            sessions[topic] = {g["session"] for g in got.values()}
-            self.assertEqual(len(sessions[topic]), 1, f"{topic}: sessions {sessions[topic]}")
-            bad = mismatches(got, node_rows, pairs, topic)
-            self.assertEqual(bad[:5], [], f"{len(bad)} mismatches")
-        self.assertEqual(sessions["master_state"], sessions["master_telemetry"])
-        self.assertEqual(sessions["slave_state"], sessions["slave_telemetry"])
-        for topic, role in (("master_telemetry", "0"), ("slave_telemetry", "1")):
-            got, _ = rows_by(self.w.file(f"{topic}.csv"), "seq")
-            self.assertEqual({g["role"] for g in got.values()}, {role}, topic)
+        read_pair(self, "cyclone_reader")
+
+
+AMPLITUDE_M, FREQUENCY_HZ = 0.05, 0.5
+
+
+def reference(seq):
+    return AMPLITUDE_M * math.sin(2 * math.pi * FREQUENCY_HZ * seq * 1e-3)
+
+
+def fake_master(case, fake_name, node_extra=()):
+    """`fake_name` (a Cyclone master) drives a real slave_node run with `node_extra` options:
+    a handshake start, the sine tracked, nothing rejected, its SlaveState equal to the CSV."""
+    domain = free_domain()
+    cm_csv, s_csv = case.w.file("cyclone_master.csv"), case.w.file("s.csv")
+    fake = case.w.start(fake_name, [
+        "--domain", str(domain), "--duration", str(DURATION + 4), "--peer-timeout", "20",
+        "--amplitude", str(AMPLITUDE_M), "--frequency", str(FREQUENCY_HZ),
+        "--out", cm_csv])
+    slave = case.w.start("slave_node",
+                         node_args(domain, "realtime", DURATION, s_csv, extra=node_extra))
+    case.assertEqual(slave.wait(60), 0, slave.stderr())
+    # It ends on the slave's final status (finished), well before its own duration.
+    case.assertEqual(fake.wait(20), 0, fake.stderr())
+    case.assertIn("slave finished", fake.stderr())
+    err = slave.stderr()
+    case.assertIn(f"finished after {DURATION * 1000} ticks", err)
+    case.assertRegex(err, r"link: \d+ samples received, 0 lost, 0 rejected")
+    case.assertNotIn("malformed", err)  # the hostile-input line appears only when > 0
+    case.assertIn("0 fault(s); 1 peer session(s)", err)
+    case.assertNotIn("joining it", err)  # a handshake start, not a late join
+    s, _ = rows_by(s_csv, "tick")
+    ticks = sorted(s)
+    case.assertEqual(ticks, list(range(DURATION * 1000)))
+    # Waiting until the first master sample has crossed the 250 ms delay, then running to
+    # the end: never safe, never waiting again.
+    modes = [int(s[k]["mode"]) for k in ticks]
+    waiting = modes.index(RUNNING)
+    case.assertEqual(set(modes[:waiting]), {WAITING} if waiting else set())
+    case.assertEqual(set(modes[waiting:]), {RUNNING})
+    case.assertLess(waiting, 400)
+    # The slave tracks the sine it was given, on the ticks it used (peer_seq), delayed by
+    # the configured 250 ms (within the start offset of one latency).
+    after = [k for k in ticks if k >= 1000]
+    lag = sorted(k - int(s[k]["peer_seq"]) for k in after)
+    case.assertIn(lag[len(lag) // 2], (249, 250, 251, 252))
+    err_m = [float(s[k]["xs"]) - reference(int(s[k]["peer_seq"])) for k in after]
+    rms = math.sqrt(sum(e * e for e in err_m) / len(err_m))
+    case.assertLess(rms, 3e-3, f"tracking RMS {rms} m")
+    case.assertGreater(max(abs(float(s[k]["xs"])) for k in after), 0.8 * AMPLITUDE_M)
+    # What Cyclone read of the slave's state is what the slave wrote.
+    got, count = rows_by(cm_csv, "seq")
+    case.assertEqual(count, len(got))
+    case.assertGreater(len(got), 0.9 * DURATION * 1000)
+    bad = mismatches(got, s, [("stamp_ns", "stamp_ns"), ("env_force_hat_N", "Fe_hat"),
+                              ("position_hat_m", "xs_hat"),
+                              ("velocity_hat_m_per_s", "vs_hat")], "SlaveState")
+    case.assertEqual(bad[:5], [], f"{len(bad)} mismatches")
 
 
 class FakeMaster(CycloneCase):
-    AMPLITUDE_M, FREQUENCY_HZ = 0.05, 0.5
-
-    def reference(self, seq):
-        return self.AMPLITUDE_M * math.sin(2 * math.pi * self.FREQUENCY_HZ * seq * 1e-3)
-
     def test_cyclone_master_drives_a_real_slave_node(self):
-        domain = free_domain()
-        cm_csv, s_csv = self.w.file("cyclone_master.csv"), self.w.file("s.csv")
-        fake = self.w.start("cyclone_master", [
-            "--domain", str(domain), "--duration", str(DURATION + 4), "--peer-timeout", "20",
-            "--amplitude", str(self.AMPLITUDE_M), "--frequency", str(self.FREQUENCY_HZ),
-            "--out", cm_csv])
-        slave = self.w.start("slave_node", node_args(domain, "realtime", DURATION, s_csv))
-        self.assertEqual(slave.wait(60), 0, slave.stderr())
-        # It ends on the slave's final status (finished), well before its own duration.
-        self.assertEqual(fake.wait(20), 0, fake.stderr())
-        self.assertIn("slave finished", fake.stderr())
-        err = slave.stderr()
-        self.assertIn(f"finished after {DURATION * 1000} ticks", err)
-        self.assertRegex(err, r"link: \d+ samples received, 0 lost, 0 rejected")
-        self.assertNotIn("malformed", err)  # the hostile-input line appears only when > 0
-        self.assertIn("0 fault(s); 1 peer session(s)", err)
-        self.assertNotIn("joining it", err)  # a handshake start, not a late join
-        s, _ = rows_by(s_csv, "tick")
-        ticks = sorted(s)
-        self.assertEqual(ticks, list(range(DURATION * 1000)))
-        # Waiting until the first master sample has crossed the 250 ms delay, then running to
-        # the end: never safe, never waiting again.
-        modes = [int(s[k]["mode"]) for k in ticks]
-        waiting = modes.index(RUNNING)
-        self.assertEqual(set(modes[:waiting]), {WAITING} if waiting else set())
-        self.assertEqual(set(modes[waiting:]), {RUNNING})
-        self.assertLess(waiting, 400)
-        # The slave tracks the sine it was given, on the ticks it used (peer_seq), delayed by
-        # the configured 250 ms (within the start offset of one latency).
-        after = [k for k in ticks if k >= 1000]
-        lag = sorted(k - int(s[k]["peer_seq"]) for k in after)
-        self.assertIn(lag[len(lag) // 2], (249, 250, 251, 252))
-        err_m = [float(s[k]["xs"]) - self.reference(int(s[k]["peer_seq"])) for k in after]
-        rms = math.sqrt(sum(e * e for e in err_m) / len(err_m))
-        self.assertLess(rms, 3e-3, f"tracking RMS {rms} m")
-        self.assertGreater(max(abs(float(s[k]["xs"])) for k in after), 0.8 * self.AMPLITUDE_M)
-        # What Cyclone read of the slave's state is what the slave wrote.
-        got, count = rows_by(cm_csv, "seq")
-        self.assertEqual(count, len(got))
-        self.assertGreater(len(got), 0.9 * DURATION * 1000)
-        bad = mismatches(got, s, [("stamp_ns", "stamp_ns"), ("env_force_hat_N", "Fe_hat"),
-                                  ("position_hat_m", "xs_hat"),
-                                  ("velocity_hat_m_per_s", "vs_hat")], "SlaveState")
-        self.assertEqual(bad[:5], [], f"{len(bad)} mismatches")
+        fake_master(self, "cyclone_master")
+
+
+def assert_bad_input(case, cases):
+    """Each (program, args, needle) exits 2 with one stderr line that contains needle."""
+    for name, args, needle in cases:
+        with case.subTest(name=name, args=args):
+            r = subprocess.run([nodes.BIN[name], *args], capture_output=True, text=True,
+                               timeout=20, cwd=case.w.path)
+            case.assertEqual(r.returncode, 2, r.stderr)
+            lines = r.stderr.strip().splitlines()
+            case.assertEqual(len(lines), 1, r.stderr)
+            case.assertIn(needle, lines[0])
 
 
 class BadInput(CycloneCase):
     def test_bad_options_give_one_line_and_exit_2(self):
-        cases = [
+        assert_bad_input(self, [
             ("cyclone_master", ["--domain", "999", "--out", "x.csv"], "--domain"),
             ("cyclone_master", ["--pair", "a*b", "--out", "x.csv"], "--pair"),
             ("cyclone_master", ["--out", "x.csv", "--frequency", "fast"], "--frequency"),
             ("cyclone_master", [], "--out"),
             ("cyclone_reader", ["--domain", "3", "--bogus"], "unknown option"),
             ("cyclone_reader", ["--domain", "3", "--out", "/nonexistent/dir"], "cannot open"),
-        ]
-        for name, args, needle in cases:
-            with self.subTest(name=name, args=args):
-                r = subprocess.run([nodes.BIN[name], *args], capture_output=True, text=True,
-                                   timeout=20, cwd=self.w.path)
-                self.assertEqual(r.returncode, 2, r.stderr)
-                lines = r.stderr.strip().splitlines()
-                self.assertEqual(len(lines), 1, r.stderr)
-                self.assertIn(needle, lines[0])
+        ])
 
 
-def main():
+def run_tests(programs):
+    """The test runner's main: --bin-dir and the Cyclone programs `programs` ({option: name},
+    e.g. {"--cyclone-reader": "cyclone_reader"}); exits 77 (skipped) if one was not given."""
     ap = argparse.ArgumentParser()
     ap.add_argument("--bin-dir", required=True)
-    ap.add_argument("--cyclone-reader")
-    ap.add_argument("--cyclone-master")
+    for option in programs:
+        ap.add_argument(option)
     args, rest = ap.parse_known_args()
-    if not (args.cyclone_reader and args.cyclone_master):
+    given = {name: getattr(args, option[2:].replace("-", "_")) for option, name in
+             programs.items()}
+    if not all(given.values()):
         print("SKIP: the Cyclone DDS programs were not built (install cyclonedds-dev and "
               "cyclonedds-tools: scripts/install_deps.sh)")
         return 77
@@ -214,9 +244,9 @@ def main():
     nodes.BIN.update({
         "master_node": os.path.join(bin_dir, "master_node", "master_node"),
         "slave_node": os.path.join(bin_dir, "slave_node", "slave_node"),
-        "cyclone_reader": os.path.abspath(args.cyclone_reader),
-        "cyclone_master": os.path.abspath(args.cyclone_master),
+        "teleop_record": os.path.join(bin_dir, "tools", "teleop_record", "teleop_record"),
     })
+    nodes.BIN.update({name: os.path.abspath(path) for name, path in given.items()})
     # Read by Cyclone only; the nodes take their Fast DDS profiles as always.
     os.environ["CYCLONEDDS_URI"] = "file://" + CYCLONE_XML
     prog = unittest.main(argv=[sys.argv[0], *rest], exit=False, verbosity=2)
@@ -224,4 +254,5 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_tests({"--cyclone-reader": "cyclone_reader",
+                        "--cyclone-master": "cyclone_master"}))

@@ -68,7 +68,7 @@ class StartHandshake {
     auto timedOut = [&] {
       std::fprintf(stderr,
                    "%s: no %s found on DDS domain %u within %g s (start it with the same "
-                   "--domain and --dds-profile)\n",
+                   "--domain, --pair, --dds-naming and --dds-profile)\n",
                    W::kProcess, W::kPeer, opt_.domain, opt_.peer_timeout_s);
       return kExitRuntimeError;
     };

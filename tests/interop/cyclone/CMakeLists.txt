@@ -11,14 +11,30 @@ endif()
 # idlc warns that its own default may become appendable.
 idlc_generate(TARGET teleop_cyclone_types FILES ${PROJECT_SOURCE_DIR}/idl/teleop.idl
   DEFAULT_EXTENSIBILITY final)
-# The generated C once, in a library of its own: idlc's interface target would compile it into
-# each program, with our C++ warning flags.
-add_library(teleop_cyclone_c STATIC)
-target_link_libraries(teleop_cyclone_c PRIVATE teleop_cyclone_types PUBLIC CycloneDDS::ddsc)
-target_include_directories(teleop_cyclone_c PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
-foreach(prog cyclone_reader cyclone_master)
-  add_executable(${prog} ${prog}.cpp)
-  target_link_libraries(${prog} PRIVATE teleop_cyclone_c teleop_warnings)
-  target_include_directories(${prog} PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include
-    ${PROJECT_SOURCE_DIR}/common/config/include)
+# The types of --dds-naming ros2: the IDL rosidl's rules make of ros2/teleop_msgs/msg/*.msg.
+idlc_generate(TARGET teleop_cyclone_ros2_types FILES ${PROJECT_SOURCE_DIR}/ros2/teleop_msgs_dds.idl
+  DEFAULT_EXTENSIBILITY final)
+# The generated C once per IDL, in a library of its own: idlc's interface target would compile it
+# into each program, with our C++ warning flags.
+foreach(types teleop_cyclone teleop_cyclone_ros2)
+  add_library(${types}_c STATIC)
+  target_link_libraries(${types}_c PRIVATE ${types}_types PUBLIC CycloneDDS::ddsc)
+  target_include_directories(${types}_c PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+endforeach()
+# Each program twice, from one source: on idl/teleop.idl's types and names, and (cyclone_ros2_*,
+# TELEOP_INTEROP_ROS2: cyclone_types.hpp) on the ROS 2 ones.
+foreach(prog reader master)
+  foreach(variant "" ros2_)
+    set(exe cyclone_${variant}${prog})
+    add_executable(${exe} cyclone_${prog}.cpp)
+    if(variant)
+      target_link_libraries(${exe} PRIVATE teleop_cyclone_ros2_c teleop_warnings)
+      target_compile_definitions(${exe} PRIVATE TELEOP_INTEROP_ROS2)
+    else()
+      target_link_libraries(${exe} PRIVATE teleop_cyclone_c teleop_warnings)
+    endif()
+    target_compile_definitions(${exe} PRIVATE TELEOP_INTEROP_PROG="${exe}")
+    target_include_directories(${exe} PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include
+      ${PROJECT_SOURCE_DIR}/common/config/include)
+  endforeach()
 endforeach()

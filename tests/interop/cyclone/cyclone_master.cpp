@@ -1,6 +1,8 @@
 // cyclone_master: a Cyclone DDS program that plays the master to a real slave_node: the start
 // handshake as master_node plays it (common/runtime/src/handshake.hpp), then MasterState at
 // 1 kHz with a sine reference, reading the slave's SlaveState and writing it to CSV.
+// cyclone_ros2_master is the same program on the ROS 2 types and names (cyclone_types.hpp): a
+// ROS 2 master on rmw_cyclonedds, as far as the wire can tell.
 //
 // Usage: cyclone_master --domain N [--pair NAME] [--duration S] --out FILE
 //                       [--amplitude M] [--frequency HZ] [--peer-timeout S]
@@ -28,7 +30,7 @@
 
 namespace {
 
-constexpr const char* kProg = "cyclone_master";
+constexpr const char* kProg = TELEOP_INTEROP_PROG;   // cyclone_master or cyclone_ros2_master
 constexpr std::int64_t kPeriodNs = 1000000;          // 1 kHz, config/paper.yaml's period
 constexpr std::int64_t kStartLeadNs = 100000000;     // as master_node: 100 ms
 constexpr std::int64_t kStatusPeriodNs = 100000000;  // status at 10 Hz while running
@@ -86,22 +88,22 @@ class Master {
     interop::Qos wq;
     interop::stateWriterQos(wq.get());
     state_writer_ = create(dds_create_writer(
-        ep_.publisher, ep_.topic(kProg, &teleop_msg_MasterState_desc, tp::kMasterState), wq.get(),
-        nullptr));
+        ep_.publisher, ep_.topic(kProg, interop::wire::kMasterStateDesc, tp::kMasterState),
+        wq.get(), nullptr));
     interop::Qos rq;
     interop::deepReaderQos(rq.get());
     state_reader_ = create(dds_create_reader(
-        ep_.subscriber, ep_.topic(kProg, &teleop_msg_SlaveState_desc, tp::kSlaveState), rq.get(),
+        ep_.subscriber, ep_.topic(kProg, interop::wire::kSlaveStateDesc, tp::kSlaveState), rq.get(),
         nullptr));
     interop::Qos sw;
     interop::statusWriterQos(sw.get());
     status_writer_ = create(dds_create_writer(
-        ep_.publisher, ep_.topic(kProg, &teleop_msg_Status_desc, tp::kMasterStatus), sw.get(),
+        ep_.publisher, ep_.topic(kProg, interop::wire::kStatusDesc, tp::kMasterStatus), sw.get(),
         nullptr));
     interop::Qos sr;
     interop::statusReaderQos(sr.get());
     status_reader_ = create(dds_create_reader(
-        ep_.subscriber, ep_.topic(kProg, &teleop_msg_Status_desc, tp::kSlaveStatus), sr.get(),
+        ep_.subscriber, ep_.topic(kProg, interop::wire::kStatusDesc, tp::kSlaveStatus), sr.get(),
         nullptr));
     if (session_ == 0) session_ = 1;
     csv_ = std::fopen(o.common.out.c_str(), "w");
@@ -117,7 +119,7 @@ class Master {
   Master& operator=(const Master&) = delete;
 
   int run() {
-    publishStatus(teleop_msg_WAITING_FOR_PEER, 0, 0, false);
+    publishStatus(interop::wire::kWaitingForPeer, 0, 0, false);
     if (!waitForReadySlave()) {
       if (interop::g_stop.load()) return 0;
       std::fprintf(stderr,
@@ -127,7 +129,7 @@ class Master {
     }
     const std::int64_t start_ns = interop::monotonicNs() + kStartLeadNs;
     while (interop::monotonicNs() < start_ns - kStartLeadNs / 10) {
-      publishStatus(teleop_msg_RUNNING, 0, start_ns - interop::monotonicNs(), false);
+      publishStatus(interop::wire::kRunning, 0, start_ns - interop::monotonicNs(), false);
       sleepUntil(interop::monotonicNs() + kStartLeadNs / 10);
     }
     const auto ticks = static_cast<std::uint64_t>(o_.common.duration_s * 1e9 / kPeriodNs);
@@ -138,12 +140,12 @@ class Master {
       takeSlaveStates();
       publishState(k);
       if (interop::monotonicNs() >= next_status) {
-        publishStatus(teleop_msg_RUNNING, k + 1, 0, false);
+        publishStatus(interop::wire::kRunning, k + 1, 0, false);
         next_status += kStatusPeriodNs;
         takeSlaveStatus();
       }
     }
-    publishStatus(teleop_msg_STOPPED, k, 0, true);
+    publishStatus(interop::wire::kStopped, k, 0, true);
     dds_wait_for_acks(status_writer_, DDS_MSECS(1000));
     std::fprintf(
         stderr, "%s: %llu ticks published; %llu SlaveState received (seq %llu..%llu); slave %s\n",
@@ -160,17 +162,17 @@ class Master {
  private:
   dds_entity_t create(dds_entity_t e) { return interop::check(kProg, e, "endpoint"); }
 
-  void publishStatus(teleop_msg_Mode mode, std::uint64_t tick, std::int64_t start_in_ns,
+  void publishStatus(interop::wire::Mode mode, std::uint64_t tick, std::int64_t start_in_ns,
                      bool finished) {
-    teleop_msg_Status s{};
-    s.role = teleop_msg_MASTER;
-    s.mode = mode;
-    s.session = session_;
-    s.tick = tick;
-    s.start_in_ns = start_in_ns;
-    s.state_published = published_;
-    s.telemetry_published = 0;
-    s.finished = finished;
+    interop::wire::Status s{};
+    s.TF(role) = interop::wire::kRoleMaster;
+    s.TF(mode) = mode;
+    s.TF(session) = session_;
+    s.TF(tick) = tick;
+    s.TF(start_in_ns) = start_in_ns;
+    s.TF(state_published) = published_;
+    s.TF(telemetry_published) = 0;
+    s.TF(finished) = finished;
     dds_write(status_writer_, &s);
   }
 
@@ -181,9 +183,10 @@ class Master {
     const dds_return_t n = dds_take(status_reader_, samples, infos, 16, 16);
     for (int i = 0; i < n; ++i) {
       if (!infos[i].valid_data) continue;
-      const auto* s = static_cast<const teleop_msg_Status*>(samples[i]);
-      slave_ready_ = slave_ready_ || s->mode == teleop_msg_READY || s->mode == teleop_msg_RUNNING;
-      slave_finished_ = slave_finished_ || s->finished;
+      const auto* s = static_cast<const interop::wire::Status*>(samples[i]);
+      slave_ready_ = slave_ready_ || s->TF(mode) == interop::wire::kReady ||
+                     s->TF(mode) == interop::wire::kRunning;
+      slave_finished_ = slave_finished_ || s->TF(finished);
     }
     if (n > 0) dds_return_loan(status_reader_, samples, n);
   }
@@ -212,16 +215,16 @@ class Master {
       if (n <= 0) return;
       for (int i = 0; i < n; ++i) {
         if (!infos[i].valid_data) continue;
-        const auto* s = static_cast<const teleop_msg_SlaveState*>(samples[i]);
-        const int axes = s->axes > 6 ? 6 : s->axes;
-        std::fprintf(csv_, "%llu,%lld,%u,%u", static_cast<unsigned long long>(s->seq),
-                     static_cast<long long>(s->stamp_ns), s->session, s->axes);
-        interop::putArray(csv_, s->env_force_hat_N, axes);
-        interop::putArray(csv_, s->position_hat_m, axes);
-        interop::putArray(csv_, s->velocity_hat_m_per_s, axes);
+        const auto* s = static_cast<const interop::wire::SlaveState*>(samples[i]);
+        const int axes = s->TF(axes) > 6 ? 6 : s->TF(axes);
+        std::fprintf(csv_, "%llu,%lld,%u,%u", static_cast<unsigned long long>(s->TF(seq)),
+                     static_cast<long long>(s->TF(stamp_ns)), s->TF(session), s->TF(axes));
+        interop::putArray(csv_, s->TW(env_force_hat_N, env_force_hat_n), axes);
+        interop::putArray(csv_, s->TF(position_hat_m), axes);
+        interop::putArray(csv_, s->TF(velocity_hat_m_per_s), axes);
         std::fputc('\n', csv_);
-        if (received_ == 0) first_seq_ = s->seq;
-        last_seq_ = s->seq;
+        if (received_ == 0) first_seq_ = s->TF(seq);
+        last_seq_ = s->TF(seq);
         ++received_;
         latest_ = *s;
         have_latest_ = true;
@@ -236,21 +239,22 @@ class Master {
     const double x = o_.amplitude_m * std::sin(w * t);
     const double v = o_.amplitude_m * w * std::cos(w * t);
     const double a = -w * w * x;
-    const double fe_d = have_latest_ ? latest_.env_force_hat_N[0] : 0.0;  // F^_e^d, reflected
+    const double fe_d =
+        have_latest_ ? latest_.TW(env_force_hat_N, env_force_hat_n)[0] : 0.0;  // F^_e^d, reflected
     const double fh =
         kTargetMassKg * a + kTargetDampingNsPerM * v + kTargetStiffnessNPerM * x + fe_d;
-    teleop_msg_MasterState m{};
-    m.seq = k;
-    m.stamp_ns = interop::monotonicNs();  // real time: the sender's CLOCK_MONOTONIC
-    m.session = session_;
-    m.axes = 1;
-    m.position_hat_m[0] = x;
-    m.velocity_hat_m_per_s[0] = v;
-    m.human_force_hat_N[0] = fh;
-    m.injection_m_per_s2[0] = fh / kMassKg;
-    m.env_force_hat_echo_N[0] = fe_d;
-    m.echo_seq = have_latest_ ? latest_.seq : 0;
-    m.echo_valid = have_latest_;
+    interop::wire::MasterState m{};
+    m.TF(seq) = k;
+    m.TF(stamp_ns) = interop::monotonicNs();  // real time: the sender's CLOCK_MONOTONIC
+    m.TF(session) = session_;
+    m.TF(axes) = 1;
+    m.TF(position_hat_m)[0] = x;
+    m.TF(velocity_hat_m_per_s)[0] = v;
+    m.TW(human_force_hat_N, human_force_hat_n)[0] = fh;
+    m.TF(injection_m_per_s2)[0] = fh / kMassKg;
+    m.TW(env_force_hat_echo_N, env_force_hat_echo_n)[0] = fe_d;
+    m.TF(echo_seq) = have_latest_ ? latest_.TF(seq) : 0;
+    m.TF(echo_valid) = have_latest_;
     if (dds_write(state_writer_, &m) == DDS_RETCODE_OK) ++published_;
   }
 
@@ -268,7 +272,7 @@ class Master {
   std::uint64_t received_ = 0;
   std::uint64_t first_seq_ = 0;
   std::uint64_t last_seq_ = 0;
-  teleop_msg_SlaveState latest_{};
+  interop::wire::SlaveState latest_{};
   bool have_latest_ = false;
 };
 

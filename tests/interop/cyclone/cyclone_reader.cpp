@@ -1,6 +1,7 @@
 // cyclone_reader: a Cyclone DDS participant that reads a pair's per-tick topics (both states,
 // both telemetries) and writes every sample it got to CSV, one file per topic, for the test to
-// compare with the nodes' own CSVs tick by tick.
+// compare with the nodes' own CSVs tick by tick. cyclone_ros2_reader is the same program on the
+// ROS 2 types and names (cyclone_types.hpp): what a ROS 2 subscriber of a pair gets.
 //
 // Usage: cyclone_reader --domain N [--pair NAME] [--duration S] --out DIR
 // It prints "ready" on stdout once its readers exist, and ends after --duration seconds, on
@@ -12,7 +13,7 @@
 
 namespace {
 
-constexpr const char* kProg = "cyclone_reader";
+constexpr const char* kProg = TELEOP_INTEROP_PROG;  // cyclone_reader or cyclone_ros2_reader
 constexpr int kMaxTake = 64;
 
 int axesOf(std::uint8_t axes) { return axes > 6 ? 6 : axes; }
@@ -46,36 +47,44 @@ constexpr const char* kTelemetryFields[] = {
     "force_hat_N",         "peer_force_N",    "reference_position_m",
     "command_N",           "sliding_variable"};
 
-void writeMasterState(std::FILE* f, const teleop_msg_MasterState& s) {
-  const int n = axesOf(s.axes);
-  std::fprintf(f, "%llu,%lld,%u,%u", static_cast<unsigned long long>(s.seq),
-               static_cast<long long>(s.stamp_ns), s.session, s.axes);
-  for (const double* a : {s.position_hat_m, s.velocity_hat_m_per_s, s.human_force_hat_N,
-                          s.injection_m_per_s2, s.env_force_hat_echo_N}) {
+using interop::wire::MasterState;
+using interop::wire::SlaveState;
+using interop::wire::Telemetry;
+
+void writeMasterState(std::FILE* f, const MasterState& s) {
+  const int n = axesOf(s.TF(axes));
+  std::fprintf(f, "%llu,%lld,%u,%u", static_cast<unsigned long long>(s.TF(seq)),
+               static_cast<long long>(s.TF(stamp_ns)), s.TF(session), s.TF(axes));
+  for (const double* a : {s.TF(position_hat_m), s.TF(velocity_hat_m_per_s),
+                          s.TW(human_force_hat_N, human_force_hat_n), s.TF(injection_m_per_s2),
+                          s.TW(env_force_hat_echo_N, env_force_hat_echo_n)}) {
     interop::putArray(f, a, n);
   }
   std::fputc('\n', f);
 }
 
-void writeSlaveState(std::FILE* f, const teleop_msg_SlaveState& s) {
-  const int n = axesOf(s.axes);
-  std::fprintf(f, "%llu,%lld,%u,%u", static_cast<unsigned long long>(s.seq),
-               static_cast<long long>(s.stamp_ns), s.session, s.axes);
-  for (const double* a : {s.env_force_hat_N, s.position_hat_m, s.velocity_hat_m_per_s}) {
-    interop::putArray(f, a, n);
-  }
-  std::fputc('\n', f);
-}
-
-void writeTelemetry(std::FILE* f, const teleop_msg_Telemetry& t) {
-  const int n = axesOf(t.axes);
-  std::fprintf(f, "%llu,%lld,%u,%d,%d,%u,%llu", static_cast<unsigned long long>(t.seq),
-               static_cast<long long>(t.stamp_ns), t.session, static_cast<int>(t.role),
-               static_cast<int>(t.mode), t.axes, static_cast<unsigned long long>(t.peer_seq));
+void writeSlaveState(std::FILE* f, const SlaveState& s) {
+  const int n = axesOf(s.TF(axes));
+  std::fprintf(f, "%llu,%lld,%u,%u", static_cast<unsigned long long>(s.TF(seq)),
+               static_cast<long long>(s.TF(stamp_ns)), s.TF(session), s.TF(axes));
   for (const double* a :
-       {t.measured_position_m, t.true_position_m, t.true_velocity_m_per_s, t.true_force_N,
-        t.position_hat_m, t.velocity_hat_m_per_s, t.force_hat_N, t.peer_force_N,
-        t.reference_position_m, t.command_N, t.sliding_variable}) {
+       {s.TW(env_force_hat_N, env_force_hat_n), s.TF(position_hat_m), s.TF(velocity_hat_m_per_s)}) {
+    interop::putArray(f, a, n);
+  }
+  std::fputc('\n', f);
+}
+
+void writeTelemetry(std::FILE* f, const Telemetry& t) {
+  const int n = axesOf(t.TF(axes));
+  std::fprintf(f, "%llu,%lld,%u,%d,%d,%u,%llu", static_cast<unsigned long long>(t.TF(seq)),
+               static_cast<long long>(t.TF(stamp_ns)), t.TF(session), static_cast<int>(t.TF(role)),
+               static_cast<int>(t.TF(mode)), t.TF(axes),
+               static_cast<unsigned long long>(t.TF(peer_seq)));
+  for (const double* a :
+       {t.TF(measured_position_m), t.TF(true_position_m), t.TF(true_velocity_m_per_s),
+        t.TW(true_force_N, true_force_n), t.TF(position_hat_m), t.TF(velocity_hat_m_per_s),
+        t.TW(force_hat_N, force_hat_n), t.TW(peer_force_N, peer_force_n),
+        t.TF(reference_position_m), t.TW(command_N, command_n), t.TF(sliding_variable)}) {
     interop::putArray(f, a, n);
   }
   std::fputc('\n', f);
@@ -103,7 +112,7 @@ void writeAs(std::FILE* f, const void* s) {
 }
 template <class T>
 int axesAs(const void* s) {
-  return axesOf(static_cast<const T*>(s)->axes);
+  return axesOf(static_cast<const T*>(s)->TF(axes));
 }
 
 }  // namespace
@@ -122,18 +131,14 @@ int main(int argc, char** argv) {
 
   namespace tp = teleop::dds::topics;
   std::array<Channel, 4> ch{{
-      {tp::kMasterState, &teleop_msg_MasterState_desc,
-       writeAs<teleop_msg_MasterState, writeMasterState>, axesAs<teleop_msg_MasterState>,
-       kMasterStateFields, std::size(kMasterStateFields), false},
-      {tp::kSlaveState, &teleop_msg_SlaveState_desc,
-       writeAs<teleop_msg_SlaveState, writeSlaveState>, axesAs<teleop_msg_SlaveState>,
-       kSlaveStateFields, std::size(kSlaveStateFields), false},
-      {tp::kMasterTelemetry, &teleop_msg_Telemetry_desc,
-       writeAs<teleop_msg_Telemetry, writeTelemetry>, axesAs<teleop_msg_Telemetry>,
-       kTelemetryFields, std::size(kTelemetryFields), true},
-      {tp::kSlaveTelemetry, &teleop_msg_Telemetry_desc,
-       writeAs<teleop_msg_Telemetry, writeTelemetry>, axesAs<teleop_msg_Telemetry>,
-       kTelemetryFields, std::size(kTelemetryFields), true},
+      {tp::kMasterState, interop::wire::kMasterStateDesc, writeAs<MasterState, writeMasterState>,
+       axesAs<MasterState>, kMasterStateFields, std::size(kMasterStateFields), false},
+      {tp::kSlaveState, interop::wire::kSlaveStateDesc, writeAs<SlaveState, writeSlaveState>,
+       axesAs<SlaveState>, kSlaveStateFields, std::size(kSlaveStateFields), false},
+      {tp::kMasterTelemetry, interop::wire::kTelemetryDesc, writeAs<Telemetry, writeTelemetry>,
+       axesAs<Telemetry>, kTelemetryFields, std::size(kTelemetryFields), true},
+      {tp::kSlaveTelemetry, interop::wire::kTelemetryDesc, writeAs<Telemetry, writeTelemetry>,
+       axesAs<Telemetry>, kTelemetryFields, std::size(kTelemetryFields), true},
   }};
 
   interop::Endpoints ep(kProg, o);
