@@ -147,15 +147,16 @@ def reference(seq):
     return AMPLITUDE_M * math.sin(2 * math.pi * FREQUENCY_HZ * seq * 1e-3)
 
 
-def fake_master(case, fake_name, node_extra=()):
-    """`fake_name` (a Cyclone master) drives a real slave_node run with `node_extra` options:
-    a handshake start, the sine tracked, nothing rejected, its SlaveState equal to the CSV."""
+def fake_master(case, fake_name, node_extra=(), fake_extra=()):
+    """`fake_name` (a Cyclone master, given `fake_extra` options) drives a real slave_node run
+    with `node_extra` options: a handshake start, the sine tracked, nothing rejected, its
+    SlaveState equal to the CSV."""
     domain = free_domain()
     cm_csv, s_csv = case.w.file("cyclone_master.csv"), case.w.file("s.csv")
     fake = case.w.start(fake_name, [
         "--domain", str(domain), "--duration", str(DURATION + 4), "--peer-timeout", "20",
         "--amplitude", str(AMPLITUDE_M), "--frequency", str(FREQUENCY_HZ),
-        "--out", cm_csv])
+        "--out", cm_csv, *fake_extra])
     slave = case.w.start("slave_node",
                          node_args(domain, "realtime", DURATION, s_csv, extra=node_extra))
     case.assertEqual(slave.wait(60), 0, slave.stderr())

@@ -12,7 +12,25 @@ add_custom_command(
   COMMENT "embedding teleop.idl into teleop_record"
   VERBATIM)
 
-add_executable(teleop_record main.cpp recorder.cpp recorder_topic.hpp inspect.cpp ${_idl_header})
+# The ROS 2 messages a --dds-naming ros2 recording names as its schemas (MCAP's ros2 profile:
+# encoding ros2msg, the .msg text; none of the recorded types nests another).
+set(_msg_headers)
+foreach(msg MasterState SlaveState Telemetry Status)
+  set(_in ${PROJECT_SOURCE_DIR}/ros2/teleop_msgs/msg/${msg}.msg)
+  set(_out ${CMAKE_CURRENT_BINARY_DIR}/generated/teleop_msgs_${msg}_text.hpp)
+  add_custom_command(
+    OUTPUT ${_out}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated
+    COMMAND ${CMAKE_COMMAND} -DIN=${_in} -DOUT=${_out} -DVAR=${msg}Msg
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_idl.cmake
+    DEPENDS ${_in} ${CMAKE_CURRENT_SOURCE_DIR}/embed_idl.cmake
+    COMMENT "embedding ${msg}.msg into teleop_record"
+    VERBATIM)
+  list(APPEND _msg_headers ${_out})
+endforeach()
+
+add_executable(teleop_record main.cpp recorder.cpp recorder_topic.hpp inspect.cpp ${_idl_header}
+  ${_msg_headers})
 target_include_directories(teleop_record PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(teleop_record PRIVATE teleop::dds teleop::idl teleop::mcap teleop::telemetry
   teleop::runtime teleop::core teleop::app Threads::Threads teleop_warnings)

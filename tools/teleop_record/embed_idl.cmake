@@ -2,6 +2,11 @@
 # channel) into a C++ header as a byte array, so the recorder carries exactly the idl/teleop.idl
 # it was built from. Run as: cmake -DIN=teleop.idl -DOUT=teleop_idl_text.hpp -P embed_idl.cmake
 # (a byte array rather than a raw string: no delimiter or literal-length limits to worry about).
+# -DVAR=Name names the constants kNameSize, kNameBytes, kNameFileName (default: Idl); the
+# ROS 2 .msg files (the ros2msg schemas of --dds-naming ros2) are embedded the same way.
+if(NOT VAR)
+  set(VAR Idl)
+endif()
 file(READ "${IN}" hex HEX)
 string(LENGTH "${hex}" hex_length)
 math(EXPR size "${hex_length} / 2")
@@ -12,9 +17,9 @@ file(WRITE "${OUT}.tmp"
   "#pragma once\n"
   "#include <cstddef>\n"
   "namespace teleop::record::generated {\n"
-  "inline constexpr std::size_t kIdlSize = ${size};\n"
-  "inline constexpr unsigned char kIdlBytes[kIdlSize + 1] = {${bytes}0x00};\n"
-  "inline constexpr const char* kIdlFileName = \"${name}\";\n"
+  "inline constexpr std::size_t k${VAR}Size = ${size};\n"
+  "inline constexpr unsigned char k${VAR}Bytes[k${VAR}Size + 1] = {${bytes}0x00};\n"
+  "inline constexpr const char* k${VAR}FileName = \"${name}\";\n"
   "}  // namespace teleop::record::generated\n")
 file(COPY_FILE "${OUT}.tmp" "${OUT}" ONLY_IF_DIFFERENT)
 file(REMOVE "${OUT}.tmp")

@@ -18,6 +18,7 @@
 
 #include "record.hpp"
 #include "teleop.h"
+#include "teleop/dds/ros2_types.hpp"
 #include "teleop/dds/topics.hpp"
 #include "teleop/mcap/reader.hpp"
 #include "teleop/telemetry/csv.hpp"
@@ -62,12 +63,17 @@ std::string metadataValue(const mcap::Channel& ch, const std::string& key) {
   return it == ch.metadata.end() ? "?" : it->second;
 }
 
-/// Deserializes the CDR payload of a Telemetry message with its PubSubType.
+/// The schema names of a telemetry channel: native (omgidl), or ROS 2 naming's (ros2msg).
+constexpr const char* kTelemetrySchema = "teleop::msg::Telemetry";
+constexpr const char* kRos2TelemetrySchema = "teleop_msgs/msg/Telemetry";
+
+/// Deserializes the CDR payload of a Telemetry message with its PubSubType, or (`ros2`: a
+/// --dds-naming ros2 recording) from teleop_msgs/msg/Telemetry's CDR.
 class TelemetryDecoder {
  public:
-  TelemetryDecoder() : payload_(type_.m_typeSize) {}
+  TelemetryDecoder() : payload_(std::max(type_.m_typeSize, ros2_.m_typeSize)) {}
 
-  void decode(const mcap::Message& m, const std::string& topic, msg::Telemetry& out) {
+  void decode(const mcap::Message& m, const std::string& topic, msg::Telemetry& out, bool ros2) {
     if (m.size > payload_.max_size || m.size < 4) {
       throw BadRecording("a " + topic + " message of " + std::to_string(m.size) +
                          " bytes is not a CDR teleop::msg::Telemetry");
@@ -77,7 +83,7 @@ class TelemetryDecoder {
     payload_.pos = 0;
     bool ok = false;
     try {
-      ok = type_.deserialize(&payload_, &out);
+      ok = ros2 ? ros2_.deserialize(&payload_, &out) : type_.deserialize(&payload_, &out);
     } catch (const std::exception&) {
       ok = false;
     }
@@ -89,6 +95,7 @@ class TelemetryDecoder {
 
  private:
   msg::TelemetryPubSubType type_;
+  dds::Ros2Type<msg::TelemetryPubSubType> ros2_;
   SerializedPayload_t payload_;
 };
 
@@ -97,6 +104,7 @@ struct Stream {
   const char* topic = nullptr;
   const char* node = nullptr;
   std::uint16_t channel = 0;
+  bool ros2 = false;  // the channel holds teleop_msgs/msg/Telemetry (ROS 2 naming)
   std::uint64_t count = 0;
   std::map<std::uint32_t, std::uint64_t> sessions;
   int axes = 0;
@@ -194,21 +202,34 @@ std::string pairOf(const mcap::Channel& ch) {
   return it == ch.metadata.end() ? std::string() : it->second;
 }
 
+/// Whether `ch` is our `topic`: by name, or in a ROS 2-named recording (channel topics
+/// "/teleop/...", "/<pair>/teleop/...") by its metadata `teleop_topic`.
+bool isTopic(const mcap::Channel& ch, const char* topic) {
+  const auto it = ch.metadata.find("teleop_topic");
+  return ch.topic == topic || (it != ch.metadata.end() && it->second == topic);
+}
+
+/// Whether channel `id` holds ROS 2 naming's telemetry (its schema, checked by telemetryChannel).
+bool ros2Channel(const mcap::Reader& r, std::uint16_t id) {
+  const auto schema = r.schemas().find(r.channels().at(id).schema_id);
+  return schema != r.schemas().end() && schema->second.name == kRos2TelemetrySchema;
+}
+
 /// The channel of `topic` for `pair` (empty: the only pair the file has). A file of several
 /// pairs without --pair, or without the one asked for, is an error naming the pairs it holds.
 std::uint16_t telemetryChannel(const mcap::Reader& r, const char* topic, const std::string& pair) {
   std::uint16_t found = 0;
   std::set<std::string> pairs;
   for (const auto& [id, ch] : r.channels()) {
-    if (ch.topic != topic) continue;
+    if (!isTopic(ch, topic)) continue;
     const std::string p = pairOf(ch);
     pairs.insert(p.empty() ? "(none)" : p);
     if (!pair.empty() && p != pair) continue;
     const auto schema = r.schemas().find(ch.schema_id);
     if (ch.message_encoding != "cdr" || schema == r.schemas().end() ||
-        schema->second.name != "teleop::msg::Telemetry") {
-      throw BadRecording(std::string("channel ") + topic +
-                         " is not cdr-encoded teleop::msg::Telemetry");
+        (schema->second.name != kTelemetrySchema && schema->second.name != kRos2TelemetrySchema)) {
+      throw BadRecording(std::string("channel ") + topic + " is not cdr-encoded " +
+                         kTelemetrySchema + " or " + kRos2TelemetrySchema);
     }
     if (found == 0) found = id;
   }
@@ -303,21 +324,25 @@ int runExport(const std::string& path, const std::string& csv_path, double perio
     while (r.next(m)) {
       auto it = role.find(m.channel_id);
       if (it == role.end()) {
-        const std::string& topic = r.channels().at(m.channel_id).topic;
+        const mcap::Channel& ch = r.channels().at(m.channel_id);
         int k = 0;
         for (int i = 0; i < 2; ++i) {
-          if (topic != streams[i].topic) continue;
+          if (!isTopic(ch, streams[i].topic)) continue;
           streams[i].channel = telemetryChannel(r, streams[i].topic, pair);
+          streams[i].ros2 = ros2Channel(r, streams[i].channel);
           if (streams[i].channel == m.channel_id) k = i + 1;
         }
         it = role.emplace(m.channel_id, k).first;
       }
       if (it->second == 0) continue;
       Stream& s = streams[it->second - 1];
-      decoder.decode(m, s.topic, t);
+      decoder.decode(m, s.topic, t, s.ros2);
       s.add(t);
     }
-    for (Stream& s : streams) s.channel = telemetryChannel(r, s.topic, pair);
+    for (Stream& s : streams) {
+      s.channel = telemetryChannel(r, s.topic, pair);
+      s.ros2 = ros2Channel(r, s.channel);
+    }
     for (const Stream& s : streams) {
       if (s.count == 0) throw BadRecording(std::string("no ") + s.topic + " messages");
       if (s.sessions.size() > 1) {
@@ -385,7 +410,7 @@ int runExport(const std::string& path, const std::string& csv_path, double perio
     while (r.next(m)) {
       for (int k = 0; k < 2; ++k) {
         if (m.channel_id != streams[k].channel) continue;
-        decoder.decode(m, streams[k].topic, t);
+        decoder.decode(m, streams[k].topic, t, streams[k].ros2);
         pending[k].push_back(halfOf(t, k == 0));
         join();
       }

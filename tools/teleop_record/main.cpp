@@ -33,8 +33,12 @@ int run(int argc, char** argv) {
   app::addDuration(app, o.duration_s, "stop after this many seconds (default: no limit)");
   app::addDomain(app, o.domain);
   app::addPair(app, o.pair,
-               "record this pair only (DDS partition teleop.pair.NAME; default: every pair, "
-               "each on its own channels)");
+               "record this pair only (DDS partition teleop.pair.NAME, or in ROS 2 naming the "
+               "namespace /NAME; default: every pair, each on its own channels)");
+  std::string naming = "native";
+  app::addDdsNaming(app, naming,
+                    "the nodes' --dds-naming: native, or ros2 (records rt/[<pair>/]teleop/* as "
+                    "ROS 2 channels /teleop/..., ros2msg schemas: docs/interop.md)");
   app::addDdsProfile(app, o.dds_profile,
                      "Fast DDS transport/participant XML (default: recorder_loopback.xml in the "
                      "data directory, share/teleop/config/fastdds: loopback.xml's transport with "
@@ -69,6 +73,7 @@ int run(int argc, char** argv) {
   info->add_option("file", in_path, "recording")->required();
 
   if (const auto rc = app::parse(app, argc, argv, "teleop_record")) return *rc;
+  o.naming = *teleop::config::parseDdsNaming(naming);
 
   if (exp->parsed()) return teleop::record::runExport(in_path, csv_path, period_s, export_pair);
   if (info->parsed()) return teleop::record::runInfo(in_path);

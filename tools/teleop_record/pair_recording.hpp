@@ -1,7 +1,9 @@
 // One pair's part of a recording: its readers, all on one subscriber in the pair's DDS
 // partition (so every sample they take is known to be this pair's: SampleInfo does not carry
 // the partition), its READY writer in the same partition (so only this pair's nodes hear it),
-// the nodes' finished counts for its loss check, and its MCAP channels (metadata `pair`).
+// the nodes' finished counts for its loss check, and its MCAP channels (metadata `pair`). In
+// ROS 2 naming the pair is the namespace of the topics instead, which tells the pairs apart
+// just as well, and the channels are ROS 2's (schemas.hpp).
 // recorder.cpp owns the pairs, the run and the summary.
 #pragma once
 
@@ -17,6 +19,7 @@
 
 #include "record.hpp"
 #include "recorder_topic.hpp"
+#include "schemas.hpp"
 #include "teleop.h"
 #include "teleop/dds/entities.hpp"
 #include "teleop/dds/topics.hpp"
@@ -45,9 +48,10 @@ class PairRecording {
   PairRecording(const RecordOptions& o, dds::Participant& participant, std::string name,
                 bool batches, bool& status_printed)
       : name_(std::move(name)),
-        partition_(dds::pairPartition(name_)),
-        subscriber_(participant.makeSubscriber(partition_)),
-        ready_writer_(participant, participant.makePublisher(partition_),
+        naming_(participant.naming()),
+        partition_(naming_ == config::DdsNaming::kNative ? dds::pairPartition(name_) : ""),
+        subscriber_(participant.makePairSubscriber(name_)),
+        ready_writer_(participant, participant.makePairPublisher(name_),
                       dds::topics::kRecorderStatus, dds::profiles::kStatusWriter),
         status_printed_(status_printed) {
     namespace topics = dds::topics;
@@ -88,26 +92,40 @@ class PairRecording {
   }
 
   [[nodiscard]] const std::string& name() const { return name_; }
+  /// Where the pair is on the wire, for messages: "DDS partition teleop.pair.x" or
+  /// "ROS 2 topics /x/teleop/*".
+  [[nodiscard]] std::string where() const {
+    if (naming_ == config::DdsNaming::kNative) return "DDS partition " + partition_;
+    return "ROS 2 topics " + dds::topics::ros2TopicName(name_, "teleop/*");
+  }
   [[nodiscard]] std::size_t topicCount() const { return topics_.size(); }
   [[nodiscard]] const Topic& topic(std::size_t i) const { return *topics_[i]; }
 
   /// Writer thread, before the pair's first drain: its channels, the schemas shared by name.
-  void addChannels(mcap::Writer& writer, std::map<std::string, std::uint16_t>& schema_ids,
-                   std::string_view idl) {
+  /// Channel topics: ours (native), or the ROS 2 names ("/teleop/master_state",
+  /// "/<pair>/teleop/..."); metadata `teleop_topic` is ours either way (what export looks for).
+  void addChannels(mcap::Writer& writer, std::map<std::string, std::uint16_t>& schema_ids) {
+    const bool ros2 = naming_ == config::DdsNaming::kRos2;
     for (auto& t : topics_) {
       if (!t->ownChannel()) continue;
       auto it = schema_ids.find(t->typeName());
       if (it == schema_ids.end()) {
-        it =
-            schema_ids.emplace(t->typeName(), writer.addSchema(t->typeName(), "omgidl", idl)).first;
+        const ChannelSchema s = channelSchema(naming_, t->typeName());
+        it = schema_ids.emplace(t->typeName(), writer.addSchema(s.name, s.encoding, s.data)).first;
       }
+      const auto topicName = [&](const std::string& ours) {
+        return ros2 ? dds::topics::ros2TopicName(name_, ours.c_str()) : ours;
+      };
       std::map<std::string, std::string> metadata = t->qosMetadata();
       if (t->name() != dds::topics::kMasterStatus && t->name() != dds::topics::kSlaveStatus) {
-        metadata["lockstep_topic"] = t->name() + dds::topics::kBatchSuffix;  // its ticks
+        metadata["lockstep_topic"] = topicName(t->name() + dds::topics::kBatchSuffix);  // its ticks
       }
       metadata["pair"] = name_;
-      metadata["dds_partition"] = partition_;
-      t->setChannel(writer.addChannel(it->second, t->name(), "cdr", metadata));
+      metadata["teleop_topic"] = t->name();
+      metadata["dds_naming"] = config::ddsNamingName(naming_);
+      metadata["dds_topic"] = dds::topics::wireTopic(naming_, name_, t->name().c_str());
+      if (!ros2) metadata["dds_partition"] = partition_;
+      t->setChannel(writer.addChannel(it->second, topicName(t->name()), "cdr", metadata));
     }
   }
 
@@ -166,8 +184,7 @@ class PairRecording {
   /// After the writer thread ended: this pair's counts and loss check on stderr. Adds to
   /// `checked` whether anything could be checked; returns false on a loss.
   bool report(bool& checked) const {
-    std::fprintf(stderr, "teleop_record: pair %s (DDS partition %s):\n", name_.c_str(),
-                 partition_.c_str());
+    std::fprintf(stderr, "teleop_record: pair %s (%s):\n", name_.c_str(), where().c_str());
     for (const auto& t : topics_) {
       if (!t->ownChannel()) continue;
       std::fprintf(stderr, "teleop_record:   %-24s %8" PRIu64 " messages %10" PRIu64 " bytes\n",
@@ -251,7 +268,8 @@ class PairRecording {
   }
 
   std::string name_;
-  std::string partition_;
+  config::DdsNaming naming_;
+  std::string partition_;                            // native naming; empty in ROS 2 naming
   fdds::Subscriber* subscriber_;                     // owned by the participant
   dds::Writer<msg::StatusPubSubType> ready_writer_;  // teleop/recorder_status, this partition
   std::vector<std::unique_ptr<Topic>> topics_;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "teleop/app/exit_codes.hpp"
+#include "teleop/config/dds_naming.hpp"
 #include "teleop/mcap/format.hpp"
 
 namespace teleop::record {
@@ -26,6 +27,10 @@ struct RecordOptions {
   /// --pair: record this pair only (its DDS partition); empty: every pair discovery shows
   /// (at most 8 at once), each on its own channels.
   std::string pair;
+  /// --dds-naming: the nodes' naming (teleop/config/dds_naming.hpp). ROS 2: the pairs are topic
+  /// namespaces, the channels are ROS 2's (topics /teleop/..., ros2msg schemas, MCAP profile
+  /// "ros2"), the payloads ROS 2's CDR.
+  config::DdsNaming naming = config::DdsNaming::kNative;
   /// Empty: recorder_loopback.xml in the data directory (teleop/app/data_dir.hpp; in the
   /// source tree beside this file): loopback.xml's transport, frequent discovery
   /// announcements, larger socket buffers.

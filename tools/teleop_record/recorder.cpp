@@ -33,7 +33,6 @@
 #include "teleop/runtime/clock.hpp"
 #include "teleop/runtime/stop_signal.hpp"
 #include "teleopPubSubTypes.h"
-#include "teleop_idl_text.hpp"
 
 namespace teleop::record {
 namespace {
@@ -46,10 +45,6 @@ constexpr const char* kRecorderParticipant = "teleop_record_participant";
 using teleop::runtime::g_stop;
 using teleop::runtime::installStopHandlers;
 using teleop::runtime::monotonicNs;
-
-std::string_view idlText() {
-  return {reinterpret_cast<const char*>(generated::kIdlBytes), generated::kIdlSize};
-}
 
 }  // namespace
 
@@ -78,20 +73,32 @@ std::string megabytes(std::uint64_t bytes) {
 }
 
 /// Learns the pairs on the domain from discovery: every remote writer or reader in a partition
-/// "teleop.pair.<valid name>" names one. Runs on Fast DDS's discovery thread, so it only notes
-/// the name; the recorder's main thread creates the pair's readers (creating entities inside a
-/// discovery callback risks the middleware's own locks). At most kMaxPairs names are kept.
+/// "teleop.pair.<valid name>" names one (native naming), or every one on a topic
+/// "rt/[<pair>/]teleop/..." of ours (ROS 2 naming: topics::pairOfRos2Topic). Runs on Fast DDS's
+/// discovery thread, so it only notes the name; the recorder's main thread creates the pair's
+/// readers (creating entities inside a discovery callback risks the middleware's own locks). At
+/// most kMaxPairs names are kept.
 class PairDiscovery final : public fdds::DomainParticipantListener {
  public:
   static constexpr std::size_t kMaxPairs = 8;
 
+  explicit PairDiscovery(config::DdsNaming naming) : naming_(naming) {}
+
   void on_publisher_discovery(fdds::DomainParticipant*,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
-    note(info.info.m_qos.m_partition.names());
+    if (naming_ == config::DdsNaming::kRos2) {
+      noteRos2(info.info.topicName().to_string());
+    } else {
+      note(info.info.m_qos.m_partition.names());
+    }
   }
   void on_subscriber_discovery(fdds::DomainParticipant*,
                                eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
-    note(info.info.m_qos.m_partition.names());
+    if (naming_ == config::DdsNaming::kRos2) {
+      noteRos2(info.info.topicName().to_string());
+    } else {
+      note(info.info.m_qos.m_partition.names());
+    }
   }
 
   /// Main thread: the names noted since the last call; `refused` those beyond kMaxPairs.
@@ -111,17 +118,28 @@ class PairDiscovery final : public fdds::DomainParticipantListener {
     for (const std::string& p : partitions) {
       if (p.compare(0, prefix.size(), prefix) != 0) continue;
       const std::string name = p.substr(prefix.size());
-      if (!config::validPairName(name) || known_.count(name) != 0) continue;
-      if (known_.size() >= kMaxPairs) {
-        if (refused_names_.insert(name).second && refused_names_.size() <= 64) {
-          refused_.push_back(name);
-        }
-        continue;
-      }
-      known_.insert(name);
-      new_.push_back(name);
+      if (config::validPairName(name)) noteLocked(name);
     }
   }
+  void noteRos2(const std::string& topic) {
+    const std::optional<std::string> pair = topics::pairOfRos2Topic(topic);
+    if (!pair) return;
+    const std::lock_guard<std::mutex> lock(mutex_);
+    noteLocked(*pair);
+  }
+  void noteLocked(const std::string& name) {
+    if (known_.count(name) != 0) return;
+    if (known_.size() >= kMaxPairs) {
+      if (refused_names_.insert(name).second && refused_names_.size() <= 64) {
+        refused_.push_back(name);
+      }
+      return;
+    }
+    known_.insert(name);
+    new_.push_back(name);
+  }
+
+  config::DdsNaming naming_;
 
   std::mutex mutex_;
   std::set<std::string> known_;
@@ -151,6 +169,9 @@ class Recorder {
     }
     if (!o.pair.empty()) addPair(o.pair);
   }
+
+  /// Where pair `i` is on the wire (PairRecording::where).
+  [[nodiscard]] std::string pairWhere(std::size_t i) const { return pairs_[i]->where(); }
 
   /// Topics per pair.
   [[nodiscard]] std::size_t topicsPerPair() const { return batches_ ? 10 : 6; }
@@ -241,8 +262,9 @@ class Recorder {
     for (const std::string& name : discovery_->takeNew(refused)) {
       addPair(name);
       if (!opt_.quiet) {
-        std::fprintf(stderr, "%steleop_record: recording pair %s (DDS partition %s)\n",
-                     status_printed_ ? "\n" : "", name.c_str(), dds::pairPartition(name).c_str());
+        std::fprintf(stderr, "%steleop_record: recording pair %s (%s)\n",
+                     status_printed_ ? "\n" : "", name.c_str(),
+                     pairs_[pairCount() - 1]->where().c_str());
       }
     }
     for (const std::string& name : refused) {
@@ -287,7 +309,7 @@ class Recorder {
         const bool finishing = finish_.load();
         const std::size_t pairs = pairCount();
         for (; with_channels < pairs; ++with_channels) {
-          pairs_[with_channels]->addChannels(writer_, schema_ids, idlText());
+          pairs_[with_channels]->addChannels(writer_, schema_ids);
         }
         std::size_t n = 0;
         for (std::size_t p = 0; p < pairs; ++p) n += pairs_[p]->drain(writer_, 256);
@@ -373,6 +395,8 @@ int runRecorder(const RecordOptions& o) {
     wo.library = "teleop_record (teleop-mcap)";
     wo.compression = o.compression;
     wo.chunk_size = o.chunk_size;
+    // MCAP's ros2 profile: ros2msg schemas, cdr messages (what ros2 bag and Foxglove expect).
+    if (o.naming == config::DdsNaming::kRos2) wo.profile = "ros2";
     writer.open(o.out_path, wo);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "teleop_record: %s\n", e.what());
@@ -383,13 +407,15 @@ int runRecorder(const RecordOptions& o) {
   std::unique_ptr<dds::Participant> participant;
   // Every pair: learnt from discovery. Declared before the participant, deleted after it.
   std::unique_ptr<PairDiscovery> discovery;
-  if (o.pair.empty()) discovery = std::make_unique<PairDiscovery>();
+  if (o.pair.empty()) discovery = std::make_unique<PairDiscovery>(o.naming);
   try {
     const std::string profile = !o.participant_profile.empty() ? o.participant_profile
                                 : o.dds_profile.empty()        ? kRecorderParticipant
                                                                : profiles::kParticipant;
+    // No pair of its own: each PairRecording makes its pair's subscriber and publisher.
     participant = std::make_unique<dds::Participant>(o.domain, profile, "teleop_record",
-                                                     std::string(), discovery.get());
+                                                     dds::PairScope{o.naming, std::string()},
+                                                     discovery.get());
     recorder = std::make_unique<Recorder>(o, *participant, writer, discovery.get());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "teleop_record: %s\n", e.what());
@@ -403,9 +429,11 @@ int runRecorder(const RecordOptions& o) {
     return kExitBadInput;
   }
   // Tests and scripts wait for this line before starting the nodes.
+  const bool ros2 = o.naming == config::DdsNaming::kRos2;
   const std::string which =
-      o.pair.empty() ? std::string("every pair (DDS partition ") + topics::kAllPairsPartition + ")"
-                     : "pair " + o.pair + " (DDS partition " + dds::pairPartition(o.pair) + ")";
+      !o.pair.empty() ? "pair " + o.pair + " (" + recorder->pairWhere(0) + ")"
+      : ros2          ? std::string("every pair (ROS 2 topics rt/[<pair>/]teleop/*)")
+             : std::string("every pair (DDS partition ") + topics::kAllPairsPartition + ")";
   std::fprintf(stderr, "teleop_record: ready: recording %zu topics of %s on DDS domain %u to %s\n",
                recorder->topicsPerPair(), which.c_str(), o.domain, o.out_path.c_str());
   try {

@@ -126,8 +126,9 @@ class TypedTopic final : public Topic {
   TypedTopic(dds::Participant& participant, fdds::Subscriber* subscriber, const std::string& name,
              const std::string& profile, std::size_t capacity, OnStatus on_written = {})
       : Topic(name, profile),
+        type_(dds::makeWireType<PubSub>(participant.naming())),
         queue_(capacity),
-        payload_(type_.m_typeSize),
+        payload_(type_->m_typeSize),
         on_written_(std::move(on_written)) {
     reader_ = std::make_unique<dds::Reader<PubSub>>(
         participant, subscriber, name, profile,
@@ -143,7 +144,7 @@ class TypedTopic final : public Topic {
     while (n < max && queue_.pop(out_)) {
       payload_.length = 0;
       payload_.pos = 0;
-      if (!type_.serialize(&out_.sample, &payload_)) {
+      if (!type_->serialize(&out_.sample, &payload_)) {
         throw std::runtime_error("cannot serialize a sample of " + name_);
       }
       writer.write(channel_, out_.sequence, out_.log_time_ns, out_.publish_time_ns, payload_.data,
@@ -163,7 +164,7 @@ class TypedTopic final : public Topic {
   [[nodiscard]] std::map<std::string, std::string> qosMetadata() const override {
     const fdds::DataReaderQos qos = data_reader_->get_qos();
     return {
-        {"dds_type", type_.getName()},
+        {"dds_type", type_->getName()},
         {"qos_profile", profile_},
         {"reliability", reliabilityName(qos.reliability().kind)},
         {"durability", durabilityName(qos.durability().kind)},
@@ -172,7 +173,7 @@ class TypedTopic final : public Topic {
         {"max_samples", std::to_string(qos.resource_limits().max_samples)},
     };
   }
-  [[nodiscard]] const char* typeName() const override { return type_.getName(); }
+  [[nodiscard]] const char* typeName() const override { return type_->getName(); }
   [[nodiscard]] bool matchedParticipant(const dds::ParticipantKey& peer) const override {
     return reader_ != nullptr && reader_->matchedParticipant(peer);
   }
@@ -210,7 +211,9 @@ class TypedTopic final : public Topic {
     if (!queue_.push(in_)) overflow_.fetch_add(1, std::memory_order_relaxed);
   }
 
-  PubSub type_;  // serialization on the writer thread (not the instance the participant holds)
+  // Serialization on the writer thread (not the instance the participant holds), in the
+  // participant's naming: the payload is recorded as it was on the wire.
+  std::unique_ptr<fdds::TopicDataType> type_;
   dds::SpscQueue<Item> queue_;
   Item in_;   // listener scratch
   Item out_;  // writer scratch
@@ -242,8 +245,10 @@ class BatchTopic final : public Topic {
              const std::string& profile, std::size_t capacity, Topic& ticks_topic)
       : Topic(name, profile),
         ticks_topic_(ticks_topic),
+        batch_type_(dds::makeWireType<BatchPubSub>(participant.naming())),
+        tick_type_(dds::makeWireType<TickPubSub>(participant.naming())),
         queue_(capacity),
-        payload_(tick_type_.m_typeSize) {
+        payload_(tick_type_->m_typeSize) {
     reader_ = std::make_unique<dds::Reader<BatchPubSub>>(
         participant, subscriber, name, profile,
         [this](const Batch& b, const fdds::SampleInfo&) { onBatch(b); });
@@ -265,7 +270,7 @@ class BatchTopic final : public Topic {
         auto& tick = out_.batch.ticks()[i];
         payload_.length = 0;
         payload_.pos = 0;
-        if (!tick_type_.serialize(&tick, &payload_)) {
+        if (!tick_type_->serialize(&tick, &payload_)) {
           throw std::runtime_error("cannot serialize a tick of " + name_);
         }
         writer.write(ticks_topic_.channel(), static_cast<std::uint32_t>(tick.seq() + 1),
@@ -283,7 +288,7 @@ class BatchTopic final : public Topic {
     reader_.reset();
   }
   [[nodiscard]] std::map<std::string, std::string> qosMetadata() const override { return {}; }
-  [[nodiscard]] const char* typeName() const override { return batch_type_.getName(); }
+  [[nodiscard]] const char* typeName() const override { return batch_type_->getName(); }
   [[nodiscard]] bool matchedParticipant(const dds::ParticipantKey& peer) const override {
     return reader_ != nullptr && reader_->matchedParticipant(peer);
   }
@@ -309,8 +314,8 @@ class BatchTopic final : public Topic {
   }
 
   Topic& ticks_topic_;
-  BatchPubSub batch_type_;
-  TickPubSub tick_type_;
+  std::unique_ptr<fdds::TopicDataType> batch_type_;
+  std::unique_ptr<fdds::TopicDataType> tick_type_;  // the ticks as the per-tick topic's
   dds::SpscQueue<Item> queue_;
   Item in_;
   Item out_;
