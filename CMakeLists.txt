@@ -98,6 +98,11 @@ file(GLOB _teleop_configs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/*
 file(GLOB _teleop_dds_profiles CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/fastdds/*.xml)
 teleop_data(DESTINATION config FILES ${_teleop_configs})
 teleop_data(DESTINATION config/fastdds FILES ${_teleop_dds_profiles})
+# The ROS 2 interface package (docs/interop.md, "ROS 2"), for users of an installed teleop-dds
+# to build in their ROS 2 workspace, and the DDS IDL rosidl's rules make of it.
+install(DIRECTORY ros2/teleop_msgs DESTINATION ${CMAKE_INSTALL_DATADIR}/teleop/ros2)
+install(FILES ros2/teleop_msgs_dds.idl ros2/msg_to_dds_idl.py
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/teleop/ros2)
 
 # Install/export: others link the core library as teleop::core after find_package(teleop).
 include(CMakePackageConfigHelpers)

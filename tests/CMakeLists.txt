@@ -98,6 +98,8 @@ if(TELEOP_BUILD_DDS)
   teleop_add_gtest(test_delay_injector SOURCES unit/test_delay_injector.cpp)
   teleop_add_gtest(test_no_alloc SOURCES unit/test_no_alloc.cpp LIBS teleop::control teleop::dds)
   teleop_add_gtest(test_convert SOURCES unit/test_convert.cpp LIBS teleop::dds)
+  # --dds-naming ros2: names, the pair as a namespace, the ROS 2 layouts byte by byte.
+  teleop_add_gtest(test_ros2_naming SOURCES unit/test_ros2_naming.cpp LIBS teleop::dds)
   target_include_directories(test_delay_injector PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include)
   # LinkHealth against forged samples (far-future stamps, seq 2^64-1): header only, DDS-free.
   teleop_add_gtest(test_link_health SOURCES unit/test_link_health.cpp)

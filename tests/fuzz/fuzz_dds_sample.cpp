@@ -1,7 +1,8 @@
 // libFuzzer target: the bytes a DDS reader is handed, through the same code the listeners run.
 // Input: byte 0 picks the topic type (mod 7) and, for the state types, the node's axis count
-// (byte 0 / 7 % MAX_AXES + 1); the rest is the serialized payload (encapsulation first). Each
-// payload goes through GuardedType<...>::deserialize (guarded_type.hpp) and, when accepted,
+// (byte 0 / 7 % MAX_AXES + 1); byte 0 / 42 odd picks the ROS 2 form of the type (ros2_types.hpp,
+// --dds-naming ros2); the rest is the serialized payload (encapsulation first). Each payload goes
+// through GuardedType<...>::deserialize (guarded_type.hpp) or Ros2Type's and, when accepted,
 // through what the node does next: dds::check / dds::validCount, then fromWire for a state that
 // passed. Any crash, sanitizer report or escaped exception is a finding.
 #include <fastdds/rtps/common/SerializedPayload.h>
@@ -15,6 +16,7 @@
 #include "teleop/core/messages.hpp"
 #include "teleop/dds/convert.hpp"
 #include "teleop/dds/guarded_type.hpp"
+#include "teleop/dds/ros2_types.hpp"
 #include "teleopPubSubTypes.h"
 
 namespace {
@@ -25,9 +27,13 @@ namespace dds = teleop::dds;
 
 /// Bounded like Fast DDS bounds it: a payload larger than the type's maximum never reaches
 /// deserialize (the reader's payload pool is sized to m_typeSize).
+bool g_ros2 = false;  // this input's naming (byte 0)
+
 template <class PubSubType>
 bool deserialize(const std::uint8_t* data, std::size_t size, typename PubSubType::type& out) {
-  static dds::GuardedType<PubSubType> type;
+  static dds::GuardedType<PubSubType> native;
+  static dds::Ros2Type<PubSubType> ros2;
+  PubSubType& type = g_ros2 ? static_cast<PubSubType&>(ros2) : native;
   if (size > type.m_typeSize) return false;
   SerializedPayload_t payload(static_cast<std::uint32_t>(size));
   if (size > 0) std::memcpy(payload.data, data, size);
@@ -63,6 +69,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size < 1) return 0;
   const int kind = data[0] % 7;
   const int axes = data[0] / 7 % msg::MAX_AXES + 1;
+  g_ros2 = data[0] / 42 % 2 == 1;
   const std::uint8_t* p = data + 1;
   const std::size_t n = size - 1;
   switch (kind) {

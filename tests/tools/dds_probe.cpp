@@ -4,7 +4,7 @@
 // middleware let it create each reader/writer and how many remote endpoints it matched.
 //
 //   dds_probe --dds-profile FILE [--dds-qos FILE] [--participant-profile NAME] [--domain N]
-//             [--pair NAME (default)]
+//             [--pair NAME (default)] [--dds-naming native|ros2 (native)]
 //             [--subscribe TOPIC]... [--publish TOPIC]... [--seconds S (5)]
 //             [--count M (200)] [--rate HZ (500)] [--garbage] [--match-wait S (3)]
 //             [--delay S (0)] [--raw | --forge future-stamp|max-seq | --start-in S]
@@ -26,6 +26,10 @@
 // --forge: on *master_state/*slave_state, copies of the newest genuine sample read there (its
 // live session, so they pass the session check) with a far-future stamp and seq + 1
 // ('future-stamp') or seq 2^64-1 ('max-seq'); publishing also waits for that first sample.
+//
+// --dds-naming ros2: topics and types named as ROS 2 names them, the pair a namespace, as a
+// node's --dds-naming ros2 (teleop/config/dds_naming.hpp); TOPIC is still given as ours
+// (teleop/master_state). --raw is native naming only (its bytes are the native layouts).
 //
 // Output (stdout, one fact per line, for the tests to parse):
 //   participant created
@@ -67,6 +71,7 @@
 #include "dds_probe_raw.hpp"
 #include "teleop.h"
 #include "teleop/app/exit_codes.hpp"
+#include "teleop/config/dds_naming.hpp"
 #include "teleop/config/pair_name.hpp"
 #include "teleop/dds/convert.hpp"
 #include "teleop/dds/entities.hpp"
@@ -499,6 +504,7 @@ int main(int argc, char** argv) {
   std::string forge_name;
   double start_in_s = -1.0;
   std::string pair = teleop::config::kDefaultPair;
+  std::string naming = "native";
   app.add_option("--dds-profile", profile_file, "Fast DDS participant XML")->required();
   app.add_option("--dds-qos", qos_file, "Fast DDS QoS XML (default: config/fastdds/qos.xml)");
   app.add_option("--participant-profile", participant_profile, "participant profile name");
@@ -508,6 +514,10 @@ int main(int argc, char** argv) {
                  "subscribers join, as a node's --pair (default: default)")
       ->check(CLI::Validator(
           [](const std::string& text) { return teleop::config::pairNameProblem(text); }, "NAME"));
+  app.add_option("--dds-naming", naming, "native or ros2, as a node's --dds-naming")
+      ->check(CLI::Validator(
+          [](const std::string& text) { return teleop::config::ddsNamingProblem(text); },
+          "native|ros2"));
   app.add_option("--subscribe", subscribe, "count samples received on this topic (repeatable)");
   app.add_option("--publish", publish, "publish samples on this topic (repeatable)");
   app.add_option("--seconds", seconds, "how long the probe runs")->check(CLI::Range(0.1, 600.0));
@@ -560,6 +570,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "dds_probe: --raw, --garbage and --forge exclude each other\n");
     return kExitUsage;
   }
+  if (raw_bytes && naming != "native") {
+    std::fprintf(stderr, "dds_probe: --raw sends native layouts: not with --dds-naming %s\n",
+                 naming.c_str());
+    return kExitUsage;
+  }
   if (raw_bytes && !subscribe.empty()) {
     std::fprintf(stderr,
                  "dds_probe: --raw publishes only (its types are raw bytes): no --subscribe\n");
@@ -601,8 +616,9 @@ int main(int argc, char** argv) {
 
   std::unique_ptr<tdds::Participant> participant;
   try {
-    participant = std::make_unique<tdds::Participant>(domain, participant_profile, "dds_probe",
-                                                      tdds::pairPartition(pair));
+    participant = std::make_unique<tdds::Participant>(
+        domain, participant_profile, "dds_probe",
+        tdds::PairScope{*teleop::config::parseDdsNaming(naming), pair});
   } catch (const tdds::DdsError& e) {
     std::printf("participant refused: %s\n", e.what());
     return kExitNoParticipant;
