@@ -1,8 +1,9 @@
 // What both Cyclone DDS interoperability programs share: the command line, the QoS that
 // matches config/fastdds/qos.xml, the pair's partition and the participant.
 //
-// Why a separate vendor at all: these programs are built from idl/teleop.idl by Cyclone's own
-// idlc and use nothing of Fast DDS, so they show that what our nodes put on the wire is plain
+// Why a separate vendor at all: these programs are built from idl/teleop.idl (or, the ROS 2
+// variants, ros2/teleop_msgs_dds.idl: cyclone_types.hpp) by Cyclone's own idlc and use nothing
+// of Fast DDS, so they show that what our nodes put on the wire is plain
 // DDS (docs/interop.md). Topic and partition names come from teleop/dds/topics.hpp and the pair
 // name rule from teleop/config/pair_name.hpp (both header-only, no Fast DDS), so a renamed
 // topic breaks this test instead of silently matching nothing.
