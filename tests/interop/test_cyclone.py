@@ -246,6 +246,7 @@ def run_tests(programs):
         "master_node": os.path.join(bin_dir, "master_node", "master_node"),
         "slave_node": os.path.join(bin_dir, "slave_node", "slave_node"),
         "teleop_record": os.path.join(bin_dir, "tools", "teleop_record", "teleop_record"),
+        "teleop_sim": os.path.join(bin_dir, "tools", "teleop_sim", "teleop_sim"),
     })
     nodes.BIN.update({name: os.path.abspath(path) for name, path in given.items()})
     # Read by Cyclone only; the nodes take their Fast DDS profiles as always.

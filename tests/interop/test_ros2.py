@@ -7,6 +7,8 @@ is: the types teleop_msgs::msg::dds_::*_, the topics rt/teleop/*, the default pa
 ReadPairRos2: cyclone_ros2_reader reads a real-time ROS 2-named pair; every sample equals the
 node CSVs (as test_cyclone.py's ReadPair does for native naming); teleop_record --dds-naming ros2
 records the same run, loses nothing, and writes ROS 2 channels (/teleop/..., ros2msg schemas).
+LockStepRos2: a lock-step pair in ROS 2 naming (its ticks on the *_batch topics) equals
+teleop_sim exactly and is recorded completely (decoded by the .msg schemas).
 FakeMasterRos2: cyclone_ros2_master plays the master to a real slave_node whose config says
 dds_naming: ros2, both in the pair (namespace) arm1; the slave starts from the handshake and
 tracks it.
@@ -21,6 +23,7 @@ import re
 import struct
 import subprocess
 import sys
+import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(os.path.dirname(HERE), "integration"))
@@ -124,6 +127,8 @@ def check_ros2_recording(case, path, m_csv, s_csv):
         sid, meta = by_topic[topic]
         case.assertEqual(schemas[sid][:2], (schema, "ros2msg"), topic)
         case.assertEqual(meta["dds_topic"], "rt" + topic)
+        if not topic.endswith("_status"):
+            case.assertEqual(meta["lockstep_topic"], topic + "_batch")
     for topic, csv_path, pairs in (
             ("/teleop/master_telemetry", m_csv, [("position_hat_m", "xm_hat"), ("command_n", "um"),
                                                  ("force_hat_n", "Fh_hat")]),
@@ -167,6 +172,34 @@ class ReadPairRos2(CycloneCase):
                            capture_output=True, text=True, timeout=60)
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertEqual(len(read_csv(exported)[1]), 4000)
+
+
+class LockStepRos2(CycloneCase):
+    def test_lockstep_pair_in_ros2_naming_equals_teleop_sim_and_is_recorded(self):
+        # Lock-step is paced by the data, not the clock: exact whatever the machine's load, and
+        # it carries its ticks on the *_batch topics (MasterStateBatch_ ... TelemetryBatch_).
+        sim = self.w.file("sim.csv")
+        r = subprocess.run([nodes.BIN["teleop_sim"], "--config", nodes.PAPER, "--duration", "2",
+                            "--csv", sim, "--quiet"], capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        domain, rec_path = free_domain(), self.w.file("lockstep.mcap")
+        rec = self.w.start("teleop_record", ["--out", rec_path, "--domain", str(domain),
+                                             "--quiet", *ROS2])
+        deadline = time.monotonic() + 30
+        while "ready:" not in rec.stderr() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        m_csv, s_csv = self.w.file("m.csv"), self.w.file("s.csv")
+        extra = ROS2 + ["--wait-for-recorder"]
+        procs = [self.w.start(name, node_args(domain, "lockstep", 2, path, extra=extra))
+                 for name, path in (("slave_node", s_csv), ("master_node", m_csv))]
+        for p in procs:
+            self.assertEqual(p.wait(120), 0, p.stderr())
+            self.assertIn("finished after 2000 ticks", p.stderr())
+        for path in (m_csv, s_csv):
+            self.assertIsNone(nodes.sim_mismatch(path, sim))
+        self.assertEqual(rec.wait(60), 0, rec.stderr())
+        self.assertIn("loss check passed: nothing lost", rec.stderr())
+        check_ros2_recording(self, rec_path, m_csv, s_csv)
 
 
 class FakeMasterRos2(CycloneCase):
