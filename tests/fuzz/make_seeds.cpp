@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "teleop.h"
+#include "teleop/dds/ros2_types.hpp"
 #include "teleop/dds/topics.hpp"
 #include "teleop/mcap/writer.hpp"
 #include "teleopPubSubTypes.h"
@@ -25,12 +26,18 @@ using eprosima::fastrtps::rtps::SerializedPayload_t;
 namespace msg = teleop::msg;
 namespace mcap = teleop::mcap;
 
-template <class PubSubType>
+template <class PubSubType, class Type = PubSubType>
 std::string serialize(typename PubSubType::type& sample) {
-  PubSubType type;
+  Type type;
   SerializedPayload_t payload(type.m_typeSize);
   if (!type.serialize(&sample, &payload)) throw std::runtime_error("serialize failed");
   return std::string(reinterpret_cast<const char*>(payload.data), payload.length);
+}
+
+/// The sample as --dds-naming ros2 puts it on the wire (teleop::dds::Ros2Type).
+template <class PubSubType>
+std::string serializeRos2(typename PubSubType::type& sample) {
+  return serialize<PubSubType, teleop::dds::Ros2Type<PubSubType>>(sample);
 }
 
 void writeFile(const std::string& path, const std::string& bytes) {
@@ -80,33 +87,42 @@ msg::Telemetry telemetry(std::uint64_t k, msg::Role role) {
 }
 
 void ddsSeeds(const std::string& dir) {
-  auto put = [&](const char* name, int kind, const std::string& payload) {
-    writeFile(dir + "/" + name, std::string(1, static_cast<char>(kind)) + payload);
+  // Each sample twice: native, and (type byte + 42, which fuzz_dds_sample reads as the same
+  // type with --dds-naming ros2's type support) as its ROS 2 form (ros2_types.hpp).
+  auto put = [&](const char* name, int kind, const std::string& native, const std::string& ros2) {
+    writeFile(dir + "/" + name, std::string(1, static_cast<char>(kind)) + native);
+    writeFile(dir + "/" + name + "_ros2", std::string(1, static_cast<char>(kind + 42)) + ros2);
   };
   msg::MasterState m = masterState(7);
-  put("master_state", 0, serialize<msg::MasterStatePubSubType>(m));
+  put("master_state", 0, serialize<msg::MasterStatePubSubType>(m),
+      serializeRos2<msg::MasterStatePubSubType>(m));
   msg::SlaveState s = slaveState(7);
-  put("slave_state", 1, serialize<msg::SlaveStatePubSubType>(s));
+  put("slave_state", 1, serialize<msg::SlaveStatePubSubType>(s),
+      serializeRos2<msg::SlaveStatePubSubType>(s));
   msg::Telemetry t = telemetry(7, msg::Role::SLAVE);
-  put("telemetry", 2, serialize<msg::TelemetryPubSubType>(t));
+  put("telemetry", 2, serialize<msg::TelemetryPubSubType>(t),
+      serializeRos2<msg::TelemetryPubSubType>(t));
   msg::Status st;
   st.role(msg::Role::MASTER);
   st.mode(msg::Mode::READY);
   st.session(42);
   st.start_in_ns(500000000);
-  put("status", 3, serialize<msg::StatusPubSubType>(st));
+  put("status", 3, serialize<msg::StatusPubSubType>(st), serializeRos2<msg::StatusPubSubType>(st));
   static msg::MasterStateBatch mb;
   mb.count(3);
   for (std::uint64_t i = 0; i < 3; ++i) mb.ticks()[i] = masterState(i);
-  put("master_state_batch", 4, serialize<msg::MasterStateBatchPubSubType>(mb));
+  put("master_state_batch", 4, serialize<msg::MasterStateBatchPubSubType>(mb),
+      serializeRos2<msg::MasterStateBatchPubSubType>(mb));
   static msg::SlaveStateBatch sb;
   sb.count(3);
   for (std::uint64_t i = 0; i < 3; ++i) sb.ticks()[i] = slaveState(i);
-  put("slave_state_batch", 5, serialize<msg::SlaveStateBatchPubSubType>(sb));
+  put("slave_state_batch", 5, serialize<msg::SlaveStateBatchPubSubType>(sb),
+      serializeRos2<msg::SlaveStateBatchPubSubType>(sb));
   static msg::TelemetryBatch tb;
   tb.count(2);
   for (std::uint64_t i = 0; i < 2; ++i) tb.ticks()[i] = telemetry(i, msg::Role::MASTER);
-  put("telemetry_batch", 6, serialize<msg::TelemetryBatchPubSubType>(tb));
+  put("telemetry_batch", 6, serialize<msg::TelemetryBatchPubSubType>(tb),
+      serializeRos2<msg::TelemetryBatchPubSubType>(tb));
 }
 
 void mcapSeed(const std::string& path, mcap::Compression compression) {

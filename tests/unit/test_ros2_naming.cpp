@@ -112,7 +112,7 @@ TEST(Ros2Types, TelemetryIsLaidOutAsTheMsgSays) {
   ASSERT_EQ(serialize(type, t, payload), 4U + 616U);
   EXPECT_EQ(type.getSerializedSizeProvider(nullptr)(), 4U + 616U);
   const std::uint8_t* b = payload.data;
-  EXPECT_EQ(b[1], 0x01);  // CDR_LE
+  EXPECT_EQ(b[1], 0x01);    // CDR_LE
   EXPECT_EQ(b[4 + 20], 1);  // ROLE_SLAVE
   EXPECT_EQ(b[4 + 21], 3);  // MODE_SAFE
   EXPECT_EQ(b[4 + 22], 2);
