@@ -250,9 +250,11 @@ if(TELEOP_BUILD_DDS)
   if(TELEOP_BUILD_CYCLONE_INTEROP)
     add_subdirectory(interop/cyclone)
     set(_teleop_cyclone_args --cyclone-reader $<TARGET_FILE:cyclone_reader>
-                             --cyclone-master $<TARGET_FILE:cyclone_master>)
+                             --cyclone-master $<TARGET_FILE:cyclone_master>
+                             --cyclone-slave $<TARGET_FILE:cyclone_slave>)
     set(_teleop_ros2_args --cyclone-ros2-reader $<TARGET_FILE:cyclone_ros2_reader>
-                          --cyclone-ros2-master $<TARGET_FILE:cyclone_ros2_master>)
+                          --cyclone-ros2-master $<TARGET_FILE:cyclone_ros2_master>
+                          --cyclone-ros2-slave $<TARGET_FILE:cyclone_ros2_slave>)
   endif()
   add_test(NAME interop.cyclone
     COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/interop/test_cyclone.py

@@ -8,9 +8,13 @@ equals, tick by tick, what the nodes wrote to their CSVs.
 FakeMaster: cyclone_master plays the master (handshake, MasterState at 1 kHz with a sine) to a
 real slave_node, which starts, runs, tracks the sine and rejects nothing; the SlaveState
 cyclone_master read equals the slave's CSV.
+FakeSlave: cyclone_slave plays the slave (handshake, SlaveState at 1 kHz from the master's
+tick 0) to a real master_node, which starts, uses the delayed samples and loses, rejects and
+faults on nothing; the MasterState cyclone_slave read equals the master's CSV.
 BadInput: the Cyclone programs refuse bad options with one line and exit 2.
 
-Usage: test_cyclone.py --bin-dir BUILD_DIR [--cyclone-reader EXE --cyclone-master EXE]
+Usage: test_cyclone.py --bin-dir BUILD_DIR [--cyclone-reader EXE --cyclone-master EXE
+                                            --cyclone-slave EXE]
 Exits 77 (skipped) when the Cyclone programs were not built (CycloneDDS not installed).
 """
 import argparse
@@ -203,6 +207,49 @@ class FakeMaster(CycloneCase):
         fake_master(self, "cyclone_master")
 
 
+def fake_slave(case, fake_name, node_extra=(), fake_extra=()):
+    """`fake_name` (a Cyclone slave, given `fake_extra` options) plays the slave to a real
+    master_node run with `node_extra` options: a handshake start, the delayed samples used,
+    nothing lost or rejected, no fault, and the MasterState it read equal to the CSV."""
+    domain = free_domain()
+    cs_csv, m_csv = case.w.file("cyclone_slave.csv"), case.w.file("m.csv")
+    fake = case.w.start(fake_name, ["--domain", str(domain), "--duration", str(DURATION + 4),
+                                    "--peer-timeout", "20", "--out", cs_csv, *fake_extra])
+    master = case.w.start("master_node",
+                          node_args(domain, "realtime", DURATION, m_csv, extra=node_extra))
+    case.assertEqual(master.wait(60), 0, master.stderr())
+    case.assertEqual(fake.wait(20), 0, fake.stderr())  # it ends on the master's final status
+    case.assertIn("master finished", fake.stderr())
+    err = master.stderr()
+    case.assertIn(f"finished after {DURATION * 1000} ticks", err)
+    case.assertRegex(err, r"link: \d+ samples received, 0 lost, 0 rejected")
+    case.assertNotIn("malformed", err)
+    case.assertIn("0 fault(s); 1 peer session(s)", err)
+    case.assertNotIn("joining it", err)
+    m, _ = rows_by(m_csv, "tick")
+    ticks = sorted(m)
+    case.assertEqual(ticks, list(range(DURATION * 1000)))
+    modes = [int(m[k]["mode"]) for k in ticks]
+    waiting = modes.index(RUNNING)
+    case.assertEqual(set(modes[:waiting]), {WAITING} if waiting else set())
+    case.assertEqual(set(modes[waiting:]), {RUNNING})
+    case.assertLess(waiting, 400)
+    lag = sorted(k - int(m[k]["peer_seq"]) for k in ticks if k >= 1000)
+    case.assertIn(lag[len(lag) // 2], (249, 250, 251, 252))
+    got, count = rows_by(cs_csv, "seq")
+    case.assertEqual(count, len(got))
+    case.assertGreater(len(got), 0.9 * DURATION * 1000)
+    bad = mismatches(got, m, [("stamp_ns", "stamp_ns"), ("position_hat_m", "xm_hat"),
+                              ("velocity_hat_m_per_s", "vm_hat"),
+                              ("human_force_hat_N", "Fh_hat")], "MasterState")
+    case.assertEqual(bad[:5], [], f"{len(bad)} mismatches")
+
+
+class FakeSlave(CycloneCase):
+    def test_cyclone_slave_is_accepted_and_followed_by_a_real_master_node(self):
+        fake_slave(self, "cyclone_slave")
+
+
 def assert_bad_input(case, cases):
     """Each (program, args, needle) exits 2 with one stderr line that contains needle."""
     for name, args, needle in cases:
@@ -224,6 +271,7 @@ class BadInput(CycloneCase):
             ("cyclone_master", [], "--out"),
             ("cyclone_reader", ["--domain", "3", "--bogus"], "unknown option"),
             ("cyclone_reader", ["--domain", "3", "--out", "/nonexistent/dir"], "cannot open"),
+            ("cyclone_slave", ["--out", "x.csv", "--peer-timeout", "0"], "--peer-timeout"),
         ])
 
 
@@ -257,4 +305,5 @@ def run_tests(programs):
 
 if __name__ == "__main__":
     sys.exit(run_tests({"--cyclone-reader": "cyclone_reader",
-                        "--cyclone-master": "cyclone_master"}))
+                        "--cyclone-master": "cyclone_master",
+                        "--cyclone-slave": "cyclone_slave"}))

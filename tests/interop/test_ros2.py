@@ -12,10 +12,12 @@ teleop_sim exactly and is recorded completely (decoded by the .msg schemas).
 FakeMasterRos2: cyclone_ros2_master plays the master to a real slave_node whose config says
 dds_naming: ros2, both in the pair (namespace) arm1; the slave starts from the handshake and
 tracks it.
+FakeSlaveRos2: cyclone_ros2_slave plays the slave to a real ROS 2-named master_node.
 Mismatch: a native master and a ROS 2 slave never pair: both report no peer and exit 1.
 BadInput: a pair that cannot be a ROS 2 namespace, an unknown naming: one line, exit 2.
 
-Usage: test_ros2.py --bin-dir BUILD_DIR [--cyclone-ros2-reader EXE --cyclone-ros2-master EXE]
+Usage: test_ros2.py --bin-dir BUILD_DIR [--cyclone-ros2-reader EXE --cyclone-ros2-master EXE
+                                         --cyclone-ros2-slave EXE]
 Exits 77 (skipped) when the Cyclone programs were not built (CycloneDDS not installed).
 """
 import os
@@ -29,8 +31,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(os.path.dirname(HERE), "integration"))
 from nodes import free_domain, node_args, read_csv  # noqa: E402
 import nodes  # noqa: E402
-from test_cyclone import (CycloneCase, assert_bad_input, fake_master, read_pair,  # noqa: E402
-                          run_tests)
+from test_cyclone import (CycloneCase, assert_bad_input, fake_master, fake_slave,  # noqa: E402
+                          read_pair, run_tests)
 
 ROS2 = ["--dds-naming", "ros2"]
 # XCDR1 sizes of the .msg primitive types used (alignment = size).
@@ -210,6 +212,11 @@ class FakeMasterRos2(CycloneCase):
                     ["--pair", "arm1"])
 
 
+class FakeSlaveRos2(CycloneCase):
+    def test_ros2_cyclone_slave_is_accepted_and_followed_by_a_ros2_master_node(self):
+        fake_slave(self, "cyclone_ros2_slave", ROS2)
+
+
 class Mismatch(CycloneCase):
     def test_native_master_and_ros2_slave_are_a_missing_peer(self):
         domain = free_domain()
@@ -237,4 +244,5 @@ class BadInput(CycloneCase):
 
 if __name__ == "__main__":
     sys.exit(run_tests({"--cyclone-ros2-reader": "cyclone_ros2_reader",
-                        "--cyclone-ros2-master": "cyclone_ros2_master"}))
+                        "--cyclone-ros2-master": "cyclone_ros2_master",
+                        "--cyclone-ros2-slave": "cyclone_ros2_slave"}))

@@ -19,6 +19,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <initializer_list>
 #include <string>
 
 #include "cyclone_types.hpp"
@@ -194,10 +195,139 @@ struct Endpoints {
   }
 };
 
+/// Sleeps until `t_ns` on CLOCK_MONOTONIC (or a stop signal).
+inline void sleepUntil(std::int64_t t_ns) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(t_ns / 1000000000LL);
+  ts.tv_nsec = static_cast<long>(t_ns % 1000000000LL);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR && !g_stop.load()) {
+  }
+}
+
+/// What a program playing a node has: its own state and status writers, the peer's state and
+/// status readers, with the QoS of config/fastdds/qos.xml (qos.xml's state_writer and
+/// status_writer; deep readers, and a transient-local status reader), and its CSV.
+struct NodeEndpoints {
+  dds_entity_t state_writer = 0;
+  dds_entity_t state_reader = 0;
+  dds_entity_t status_writer = 0;
+  dds_entity_t status_reader = 0;
+  std::FILE* csv = nullptr;
+
+  /// `own`/`peer`: the state topics (topics.hpp) and their types; exits on any failure.
+  NodeEndpoints(const char* prog, Endpoints& ep, const char* own_state,
+                const dds_topic_descriptor_t* own_desc, const char* own_status,
+                const char* peer_state, const dds_topic_descriptor_t* peer_desc,
+                const char* peer_status, const std::string& csv_path, const char* csv_header) {
+    Qos wq;
+    stateWriterQos(wq.get());
+    state_writer = check(
+        prog,
+        dds_create_writer(ep.publisher, ep.topic(prog, own_desc, own_state), wq.get(), nullptr),
+        "state writer");
+    Qos rq;
+    deepReaderQos(rq.get());
+    state_reader = check(
+        prog,
+        dds_create_reader(ep.subscriber, ep.topic(prog, peer_desc, peer_state), rq.get(), nullptr),
+        "state reader");
+    Qos sw;
+    statusWriterQos(sw.get());
+    status_writer =
+        check(prog,
+              dds_create_writer(ep.publisher, ep.topic(prog, wire::kStatusDesc, own_status),
+                                sw.get(), nullptr),
+              "status writer");
+    Qos sr;
+    statusReaderQos(sr.get());
+    status_reader =
+        check(prog,
+              dds_create_reader(ep.subscriber, ep.topic(prog, wire::kStatusDesc, peer_status),
+                                sr.get(), nullptr),
+              "status reader");
+    csv = std::fopen(csv_path.c_str(), "w");
+    if (csv == nullptr) {
+      usageError(prog, "cannot open '" + csv_path + "' for writing: " + std::strerror(errno));
+    }
+    std::fputs(csv_header, csv);
+  }
+  ~NodeEndpoints() { std::fclose(csv); }
+  NodeEndpoints(const NodeEndpoints&) = delete;
+  NodeEndpoints& operator=(const NodeEndpoints&) = delete;
+
+  /// Both directions of the state topic have matched (the peer's endpoints: nothing else
+  /// runs on a test's domain).
+  [[nodiscard]] bool stateMatched() const {
+    dds_publication_matched_status_t w{};
+    dds_subscription_matched_status_t r{};
+    dds_get_publication_matched_status(state_writer, &w);
+    dds_get_subscription_matched_status(state_reader, &r);
+    return w.current_count >= 1 && r.current_count >= 1;
+  }
+
+  /// Publishes this node's Status (telemetry_published 0: these programs publish none).
+  template <class Role>
+  void publishStatus(Role role, wire::Mode mode, std::uint32_t session, std::uint64_t tick,
+                     std::int64_t start_in_ns, std::uint64_t state_published, bool finished) {
+    wire::Status s{};
+    s.TF(role) = role;
+    s.TF(mode) = mode;
+    s.TF(session) = session;
+    s.TF(tick) = tick;
+    s.TF(start_in_ns) = start_in_ns;
+    s.TF(state_published) = state_published;
+    s.TF(telemetry_published) = 0;
+    s.TF(finished) = finished;
+    dds_write(status_writer, &s);
+  }
+};
+
 /// Prints `n` doubles as ",v0,v1,..." with 17 significant digits (the node CSVs' format, so a
 /// value that crossed the wire unchanged prints identically).
 inline void putArray(std::FILE* f, const double* v, int n) {
   for (int i = 0; i < n; ++i) std::fprintf(f, ",%.17g", v[i]);
 }
+
+/// Takes every sample `reader` holds, calling `on_sample(const T&)` for each valid one
+/// (Cyclone lends its buffers; they go back after each batch).
+template <class T, class F>
+void takeAll(dds_entity_t reader, F&& on_sample) {
+  constexpr int kBatch = 64;
+  void* samples[kBatch] = {};
+  dds_sample_info_t infos[kBatch];
+  for (;;) {
+    for (void*& p : samples) p = nullptr;
+    const dds_return_t n = dds_take(reader, samples, infos, kBatch, kBatch);
+    if (n <= 0) return;
+    for (int i = 0; i < n; ++i) {
+      if (infos[i].valid_data) on_sample(*static_cast<const T*>(samples[i]));
+    }
+    dds_return_loan(reader, samples, n);
+  }
+}
+
+/// What a program playing a node keeps of the peer's state samples: the CSV line (the scalars,
+/// then `arrays` of the sample's axes), the count, the first and last seq and the latest.
+template <class State>
+struct PeerStates {
+  std::uint64_t received = 0;
+  std::uint64_t first_seq = 0;
+  std::uint64_t last_seq = 0;
+  State latest{};
+  bool have_latest = false;
+
+  void add(std::FILE* csv, const State& s, std::initializer_list<const double*> arrays) {
+    const int axes = s.TF(axes) > 6 ? 6 : s.TF(axes);
+    std::fprintf(csv, "%llu,%lld,%u,%u", static_cast<unsigned long long>(s.TF(seq)),
+                 static_cast<long long>(s.TF(stamp_ns)), s.TF(session), s.TF(axes));
+    for (const double* a : arrays) putArray(csv, a, axes);
+    std::fputc('\n', csv);
+    if (received == 0) first_seq = s.TF(seq);
+    last_seq = s.TF(seq);
+    ++received;
+    latest = s;
+    have_latest = true;
+  }
+};
 
 }  // namespace interop

@@ -71,50 +71,18 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
-void sleepUntil(std::int64_t t_ns) {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(t_ns / 1000000000LL);
-  ts.tv_nsec = static_cast<long>(t_ns % 1000000000LL);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR &&
-         !interop::g_stop.load()) {
-  }
-}
-
 class Master {
  public:
   explicit Master(const Options& o)
-      : o_(o), ep_(kProg, o.common), session_(static_cast<std::uint32_t>(interop::monotonicNs())) {
-    namespace tp = teleop::dds::topics;
-    interop::Qos wq;
-    interop::stateWriterQos(wq.get());
-    state_writer_ = create(dds_create_writer(
-        ep_.publisher, ep_.topic(kProg, interop::wire::kMasterStateDesc, tp::kMasterState),
-        wq.get(), nullptr));
-    interop::Qos rq;
-    interop::deepReaderQos(rq.get());
-    state_reader_ = create(dds_create_reader(
-        ep_.subscriber, ep_.topic(kProg, interop::wire::kSlaveStateDesc, tp::kSlaveState), rq.get(),
-        nullptr));
-    interop::Qos sw;
-    interop::statusWriterQos(sw.get());
-    status_writer_ = create(dds_create_writer(
-        ep_.publisher, ep_.topic(kProg, interop::wire::kStatusDesc, tp::kMasterStatus), sw.get(),
-        nullptr));
-    interop::Qos sr;
-    interop::statusReaderQos(sr.get());
-    status_reader_ = create(dds_create_reader(
-        ep_.subscriber, ep_.topic(kProg, interop::wire::kStatusDesc, tp::kSlaveStatus), sr.get(),
-        nullptr));
+      : o_(o),
+        ep_(kProg, o.common),
+        node_(kProg, ep_, teleop::dds::topics::kMasterState, interop::wire::kMasterStateDesc,
+              teleop::dds::topics::kMasterStatus, teleop::dds::topics::kSlaveState,
+              interop::wire::kSlaveStateDesc, teleop::dds::topics::kSlaveStatus, o.common.out,
+              "seq,stamp_ns,session,axes,env_force_hat_N,position_hat_m,velocity_hat_m_per_s\n"),
+        session_(static_cast<std::uint32_t>(interop::monotonicNs())) {
     if (session_ == 0) session_ = 1;
-    csv_ = std::fopen(o.common.out.c_str(), "w");
-    if (csv_ == nullptr) {
-      interop::usageError(
-          kProg, "cannot open '" + o.common.out + "' for writing: " + std::strerror(errno));
-    }
-    std::fputs("seq,stamp_ns,session,axes,env_force_hat_N,position_hat_m,velocity_hat_m_per_s\n",
-               csv_);
   }
-  ~Master() { std::fclose(csv_); }
   Master(const Master&) = delete;
   Master& operator=(const Master&) = delete;
 
@@ -130,13 +98,13 @@ class Master {
     const std::int64_t start_ns = interop::monotonicNs() + kStartLeadNs;
     while (interop::monotonicNs() < start_ns - kStartLeadNs / 10) {
       publishStatus(interop::wire::kRunning, 0, start_ns - interop::monotonicNs(), false);
-      sleepUntil(interop::monotonicNs() + kStartLeadNs / 10);
+      interop::sleepUntil(interop::monotonicNs() + kStartLeadNs / 10);
     }
     const auto ticks = static_cast<std::uint64_t>(o_.common.duration_s * 1e9 / kPeriodNs);
     std::uint64_t k = 0;
     std::int64_t next_status = start_ns;
     for (; k < ticks && !interop::g_stop.load() && !slave_finished_; ++k) {
-      sleepUntil(start_ns + static_cast<std::int64_t>(k) * kPeriodNs);
+      interop::sleepUntil(start_ns + static_cast<std::int64_t>(k) * kPeriodNs);
       takeSlaveStates();
       publishState(k);
       if (interop::monotonicNs() >= next_status) {
@@ -146,13 +114,14 @@ class Master {
       }
     }
     publishStatus(interop::wire::kStopped, k, 0, true);
-    dds_wait_for_acks(status_writer_, DDS_MSECS(1000));
+    dds_wait_for_acks(node_.status_writer, DDS_MSECS(1000));
     std::fprintf(
         stderr, "%s: %llu ticks published; %llu SlaveState received (seq %llu..%llu); slave %s\n",
-        kProg, static_cast<unsigned long long>(k), static_cast<unsigned long long>(received_),
-        static_cast<unsigned long long>(first_seq_), static_cast<unsigned long long>(last_seq_),
+        kProg, static_cast<unsigned long long>(k), static_cast<unsigned long long>(peer_.received),
+        static_cast<unsigned long long>(peer_.first_seq),
+        static_cast<unsigned long long>(peer_.last_seq),
         slave_finished_ ? "finished" : "still running");
-    if (received_ == 0 && !interop::g_stop.load()) {
+    if (peer_.received == 0 && !interop::g_stop.load()) {
       std::fprintf(stderr, "%s: no SlaveState was received during the run\n", kProg);
       return 1;
     }
@@ -160,35 +129,20 @@ class Master {
   }
 
  private:
-  dds_entity_t create(dds_entity_t e) { return interop::check(kProg, e, "endpoint"); }
-
   void publishStatus(interop::wire::Mode mode, std::uint64_t tick, std::int64_t start_in_ns,
                      bool finished) {
-    interop::wire::Status s{};
-    s.TF(role) = interop::wire::kRoleMaster;
-    s.TF(mode) = mode;
-    s.TF(session) = session_;
-    s.TF(tick) = tick;
-    s.TF(start_in_ns) = start_in_ns;
-    s.TF(state_published) = published_;
-    s.TF(telemetry_published) = 0;
-    s.TF(finished) = finished;
-    dds_write(status_writer_, &s);
+    node_.publishStatus(interop::wire::kRoleMaster, mode, session_, tick, start_in_ns, published_,
+                        finished);
   }
 
   /// The slave's statuses so far: READY (or RUNNING) once it is ready, finished at its end.
   void takeSlaveStatus() {
-    void* samples[16] = {};
-    dds_sample_info_t infos[16];
-    const dds_return_t n = dds_take(status_reader_, samples, infos, 16, 16);
-    for (int i = 0; i < n; ++i) {
-      if (!infos[i].valid_data) continue;
-      const auto* s = static_cast<const interop::wire::Status*>(samples[i]);
-      slave_ready_ = slave_ready_ || s->TF(mode) == interop::wire::kReady ||
-                     s->TF(mode) == interop::wire::kRunning;
-      slave_finished_ = slave_finished_ || s->TF(finished);
-    }
-    if (n > 0) dds_return_loan(status_reader_, samples, n);
+    interop::takeAll<interop::wire::Status>(
+        node_.status_reader, [&](const interop::wire::Status& s) {
+          slave_ready_ = slave_ready_ || s.TF(mode) == interop::wire::kReady ||
+                         s.TF(mode) == interop::wire::kRunning;
+          slave_finished_ = slave_finished_ || s.TF(finished);
+        });
   }
 
   bool waitForReadySlave() {
@@ -196,41 +150,19 @@ class Master {
         interop::monotonicNs() + static_cast<std::int64_t>(o_.peer_timeout_s * 1e9);
     while (!interop::g_stop.load() && interop::monotonicNs() < deadline) {
       takeSlaveStatus();
-      dds_publication_matched_status_t w{};
-      dds_subscription_matched_status_t r{};
-      dds_get_publication_matched_status(state_writer_, &w);
-      dds_get_subscription_matched_status(state_reader_, &r);
-      if (slave_ready_ && w.current_count >= 1 && r.current_count >= 1) return true;
-      sleepUntil(interop::monotonicNs() + 1000000);
+      if (slave_ready_ && node_.stateMatched()) return true;
+      interop::sleepUntil(interop::monotonicNs() + 1000000);
     }
     return false;
   }
 
   void takeSlaveStates() {
-    void* samples[64] = {};
-    dds_sample_info_t infos[64];
-    for (;;) {
-      for (void*& p : samples) p = nullptr;
-      const dds_return_t n = dds_take(state_reader_, samples, infos, 64, 64);
-      if (n <= 0) return;
-      for (int i = 0; i < n; ++i) {
-        if (!infos[i].valid_data) continue;
-        const auto* s = static_cast<const interop::wire::SlaveState*>(samples[i]);
-        const int axes = s->TF(axes) > 6 ? 6 : s->TF(axes);
-        std::fprintf(csv_, "%llu,%lld,%u,%u", static_cast<unsigned long long>(s->TF(seq)),
-                     static_cast<long long>(s->TF(stamp_ns)), s->TF(session), s->TF(axes));
-        interop::putArray(csv_, s->TW(env_force_hat_N, env_force_hat_n), axes);
-        interop::putArray(csv_, s->TF(position_hat_m), axes);
-        interop::putArray(csv_, s->TF(velocity_hat_m_per_s), axes);
-        std::fputc('\n', csv_);
-        if (received_ == 0) first_seq_ = s->TF(seq);
-        last_seq_ = s->TF(seq);
-        ++received_;
-        latest_ = *s;
-        have_latest_ = true;
-      }
-      dds_return_loan(state_reader_, samples, n);
-    }
+    interop::takeAll<interop::wire::SlaveState>(
+        node_.state_reader, [&](const interop::wire::SlaveState& s) {
+          peer_.add(node_.csv, s,
+                    {s.TW(env_force_hat_N, env_force_hat_n), s.TF(position_hat_m),
+                     s.TF(velocity_hat_m_per_s)});
+        });
   }
 
   void publishState(std::uint64_t k) {
@@ -239,8 +171,8 @@ class Master {
     const double x = o_.amplitude_m * std::sin(w * t);
     const double v = o_.amplitude_m * w * std::cos(w * t);
     const double a = -w * w * x;
-    const double fe_d =
-        have_latest_ ? latest_.TW(env_force_hat_N, env_force_hat_n)[0] : 0.0;  // F^_e^d, reflected
+    const double fe_d = peer_.have_latest ? peer_.latest.TW(env_force_hat_N, env_force_hat_n)[0]
+                                          : 0.0;  // F^_e^d, reflected
     const double fh =
         kTargetMassKg * a + kTargetDampingNsPerM * v + kTargetStiffnessNPerM * x + fe_d;
     interop::wire::MasterState m{};
@@ -253,27 +185,19 @@ class Master {
     m.TW(human_force_hat_N, human_force_hat_n)[0] = fh;
     m.TF(injection_m_per_s2)[0] = fh / kMassKg;
     m.TW(env_force_hat_echo_N, env_force_hat_echo_n)[0] = fe_d;
-    m.TF(echo_seq) = have_latest_ ? latest_.TF(seq) : 0;
-    m.TF(echo_valid) = have_latest_;
-    if (dds_write(state_writer_, &m) == DDS_RETCODE_OK) ++published_;
+    m.TF(echo_seq) = peer_.have_latest ? peer_.latest.TF(seq) : 0;
+    m.TF(echo_valid) = peer_.have_latest;
+    if (dds_write(node_.state_writer, &m) == DDS_RETCODE_OK) ++published_;
   }
 
   const Options& o_;
   interop::Endpoints ep_;
+  interop::NodeEndpoints node_;
   std::uint32_t session_;
-  dds_entity_t state_writer_ = 0;
-  dds_entity_t state_reader_ = 0;
-  dds_entity_t status_writer_ = 0;
-  dds_entity_t status_reader_ = 0;
-  std::FILE* csv_ = nullptr;
   bool slave_ready_ = false;
   bool slave_finished_ = false;
   std::uint64_t published_ = 0;
-  std::uint64_t received_ = 0;
-  std::uint64_t first_seq_ = 0;
-  std::uint64_t last_seq_ = 0;
-  interop::wire::SlaveState latest_{};
-  bool have_latest_ = false;
+  interop::PeerStates<interop::wire::SlaveState> peer_;
 };
 
 }  // namespace

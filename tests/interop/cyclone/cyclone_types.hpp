@@ -34,6 +34,7 @@ inline constexpr Mode kReady = teleop_msgs_msg_dds__Status_Constants_MODE_READY_
 inline constexpr Mode kRunning = teleop_msgs_msg_dds__Status_Constants_MODE_RUNNING_;
 inline constexpr Mode kStopped = teleop_msgs_msg_dds__Status_Constants_MODE_STOPPED_;
 inline constexpr std::uint8_t kRoleMaster = teleop_msgs_msg_dds__Status_Constants_ROLE_MASTER_;
+inline constexpr std::uint8_t kRoleSlave = teleop_msgs_msg_dds__Status_Constants_ROLE_SLAVE_;
 }  // namespace interop::wire
 
 #else
@@ -58,5 +59,6 @@ inline constexpr Mode kReady = teleop_msg_READY;
 inline constexpr Mode kRunning = teleop_msg_RUNNING;
 inline constexpr Mode kStopped = teleop_msg_STOPPED;
 inline constexpr teleop_msg_Role kRoleMaster = teleop_msg_MASTER;
+inline constexpr teleop_msg_Role kRoleSlave = teleop_msg_SLAVE;
 }  // namespace interop::wire
 #endif
