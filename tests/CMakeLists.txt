@@ -266,7 +266,7 @@ if(TELEOP_BUILD_DDS)
   add_test(NAME interop.ros2
     COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/interop/test_ros2.py
             --bin-dir ${PROJECT_BINARY_DIR} ${_teleop_ros2_args})
-  set_tests_properties(interop.ros2 PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+  set_tests_properties(interop.ros2 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 endif()
 
 # ros2/teleop_msgs_dds.idl is what rosidl's rules make of ros2/teleop_msgs/msg/*.msg: an edited

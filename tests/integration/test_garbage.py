@@ -47,6 +47,10 @@ def rejected(stderr):
 
 
 class Garbage(unittest.TestCase):
+    # Options of the nodes and the probe alike (tests/interop/test_ros2.py runs this class with
+    # --dds-naming ros2).
+    NAMING = ()
+
     def setUp(self):
         self.w = Workdir()
         self.probes = []
@@ -77,7 +81,8 @@ class Garbage(unittest.TestCase):
         p = subprocess.Popen([nodes.BIN["dds_probe"], "--dds-profile", self.probe_profile(),
                               "--domain", str(domain), "--publish", topics[0], "--publish",
                               topics[1], "--garbage", "--count", str(INJECTED), "--rate",
-                              str(rate), "--match-wait", "30", "--seconds", "120"],
+                              str(rate), "--match-wait", "30", "--seconds", "120",
+                              *self.NAMING],
                              stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
         self.probes.append((p, out))
         return p, path, topics
@@ -111,8 +116,10 @@ class Garbage(unittest.TestCase):
         probe = self.start_injector(domain, 2000, STATE_BATCH)
         time.sleep(0.5)
         m_csv, s_csv = self.w.file("m.csv"), self.w.file("s.csv")
-        slave = self.w.start("slave_node", node_args(domain, "lockstep", duration, s_csv))
-        master = self.w.start("master_node", node_args(domain, "lockstep", duration, m_csv))
+        slave = self.w.start("slave_node",
+                             node_args(domain, "lockstep", duration, s_csv, extra=self.NAMING))
+        master = self.w.start("master_node",
+                              node_args(domain, "lockstep", duration, m_csv, extra=self.NAMING))
         for p in (master, slave):
             self.assertEqual(p.wait(120), 0, p.stderr())
             self.assertIn(f"finished after {duration * 1000} ticks", p.stderr())
@@ -130,7 +137,7 @@ class Garbage(unittest.TestCase):
         domain = free_domain()
         probe = self.start_injector(domain, 1000, STATE)
         time.sleep(0.5)
-        rt = ["--rt-priority", "20"]
+        rt = ["--rt-priority", "20", *self.NAMING]
         slave = self.w.start("slave_node", node_args(domain, "realtime", duration, extra=rt))
         master = self.w.start("master_node", node_args(domain, "realtime", duration, extra=rt))
         for p in (master, slave):

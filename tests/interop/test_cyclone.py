@@ -295,6 +295,7 @@ def run_tests(programs):
         "slave_node": os.path.join(bin_dir, "slave_node", "slave_node"),
         "teleop_record": os.path.join(bin_dir, "tools", "teleop_record", "teleop_record"),
         "teleop_sim": os.path.join(bin_dir, "tools", "teleop_sim", "teleop_sim"),
+        "dds_probe": os.path.join(bin_dir, "tests", "dds_probe"),
     })
     nodes.BIN.update({name: os.path.abspath(path) for name, path in given.items()})
     # Read by Cyclone only; the nodes take their Fast DDS profiles as always.

@@ -13,6 +13,8 @@ FakeMasterRos2: cyclone_ros2_master plays the master to a real slave_node whose 
 dds_naming: ros2, both in the pair (namespace) arm1; the slave starts from the handshake and
 tracks it.
 FakeSlaveRos2: cyclone_ros2_slave plays the slave to a real ROS 2-named master_node.
+GarbageRos2: hostile ROS 2-typed batches from dds_probe --dds-naming ros2 on a lock-step pair are
+each rejected and counted once; the pair still equals teleop_sim.
 Mismatch: a native master and a ROS 2 slave never pair: both report no peer and exit 1.
 BadInput: a pair that cannot be a ROS 2 namespace, an unknown naming: one line, exit 2.
 
@@ -31,6 +33,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(os.path.dirname(HERE), "integration"))
 from nodes import free_domain, node_args, read_csv  # noqa: E402
 import nodes  # noqa: E402
+import test_garbage  # noqa: E402
 from test_cyclone import (CycloneCase, assert_bad_input, fake_master, fake_slave,  # noqa: E402
                           read_pair, run_tests)
 
@@ -215,6 +218,14 @@ class FakeMasterRos2(CycloneCase):
 class FakeSlaveRos2(CycloneCase):
     def test_ros2_cyclone_slave_is_accepted_and_followed_by_a_ros2_master_node(self):
         fake_slave(self, "cyclone_ros2_slave", ROS2)
+
+
+class GarbageRos2(test_garbage.Garbage):
+    """test_garbage's lock-step case in ROS 2 naming: dds_probe --dds-naming ros2 --garbage
+    publishes ROS 2-typed batches a node must reject; each is counted exactly once, and the pair
+    still equals teleop_sim. (Its real-time case is left to test_garbage: it measures the link.)"""
+    NAMING = tuple(ROS2)
+    test_realtime_run_raises_no_fault_and_counts_every_garbage_sample = None
 
 
 class Mismatch(CycloneCase):

@@ -30,24 +30,24 @@ namespace {
   X(position_hat_m, position_hat_m) X(velocity_hat_m_per_s, velocity_hat_m_per_s)
 
 // Telemetry's fields but role and mode.
-#define TELEOP_TELEMETRY_FIELDS(X)                                                              \
-  X(seq, seq)                                                                                   \
-  X(stamp_ns, stamp_ns)                                                                         \
-  X(session, session)                                                                           \
-  X(axes, axes)                                                                                 \
-  X(truth_known, truth_known)                                                                   \
-  X(measured_position_m, measured_position_m)                                                   \
-  X(true_position_m, true_position_m)                                                           \
-  X(true_velocity_m_per_s, true_velocity_m_per_s)                                               \
-  X(true_force_N, true_force_n)                                                                 \
-  X(position_hat_m, position_hat_m)                                                             \
-  X(velocity_hat_m_per_s, velocity_hat_m_per_s)                                                 \
-  X(force_hat_N, force_hat_n) X(peer_force_N, peer_force_n)                                     \
-      X(reference_position_m, reference_position_m) X(command_N, command_n)                     \
-          X(sliding_variable, sliding_variable) X(peer_valid, peer_valid) X(peer_seq, peer_seq) \
-              X(peer_age_ns, peer_age_ns) X(samples_received, samples_received)                 \
-                  X(samples_lost, samples_lost) X(samples_rejected, samples_rejected)           \
-                      X(overruns, overruns) X(actuator_saturations, actuator_saturations)
+#define TELEOP_TELEMETRY_FIELDS(X)                                                                \
+  X(seq, seq)                                                                                     \
+  X(stamp_ns, stamp_ns)                                                                           \
+  X(session, session)                                                                             \
+  X(axes, axes)                                                                                   \
+  X(truth_known, truth_known)                                                                     \
+  X(measured_position_m, measured_position_m)                                                     \
+  X(true_position_m, true_position_m)                                                             \
+  X(true_velocity_m_per_s, true_velocity_m_per_s)                                                 \
+  X(true_force_N, true_force_n)                                                                   \
+  X(position_hat_m, position_hat_m)                                                               \
+  X(velocity_hat_m_per_s, velocity_hat_m_per_s)                                                   \
+  X(force_hat_N, force_hat_n)                                                                     \
+  X(peer_force_N, peer_force_n) X(reference_position_m, reference_position_m)                     \
+      X(command_N, command_n) X(sliding_variable, sliding_variable) X(peer_valid, peer_valid)     \
+          X(peer_seq, peer_seq) X(peer_age_ns, peer_age_ns) X(samples_received, samples_received) \
+              X(samples_lost, samples_lost) X(samples_rejected, samples_rejected)                 \
+                  X(overruns, overruns) X(actuator_saturations, actuator_saturations)
 
 // Status's fields but role and mode.
 #define TELEOP_STATUS_FIELDS(X)       \
