@@ -9,53 +9,68 @@
 namespace teleop::dds {
 namespace {
 
-// X(ours, theirs) for every field that is copied as it is.
-#define TELEOP_MASTER_STATE_FIELDS(X)           \
-  X(seq, seq)                                   \
-  X(stamp_ns, stamp_ns)                         \
-  X(session, session)                           \
-  X(axes, axes)                                 \
-  X(position_hat_m, position_hat_m)             \
+// X(ours, theirs) for every field that is copied as it is, one per line (clang-format would
+// reflow them differently on each run).
+// clang-format off
+#define TELEOP_MASTER_STATE_FIELDS(X) \
+  X(seq, seq) \
+  X(stamp_ns, stamp_ns) \
+  X(session, session) \
+  X(axes, axes) \
+  X(position_hat_m, position_hat_m) \
   X(velocity_hat_m_per_s, velocity_hat_m_per_s) \
-  X(human_force_hat_N, human_force_hat_n)       \
-  X(injection_m_per_s2, injection_m_per_s2)     \
-  X(env_force_hat_echo_N, env_force_hat_echo_n) X(echo_seq, echo_seq) X(echo_valid, echo_valid)
+  X(human_force_hat_N, human_force_hat_n) \
+  X(injection_m_per_s2, injection_m_per_s2) \
+  X(env_force_hat_echo_N, env_force_hat_echo_n) \
+  X(echo_seq, echo_seq) \
+  X(echo_valid, echo_valid)
 
-#define TELEOP_SLAVE_STATE_FIELDS(X)  \
-  X(seq, seq)                         \
-  X(stamp_ns, stamp_ns)               \
-  X(session, session)                 \
-  X(axes, axes)                       \
+#define TELEOP_SLAVE_STATE_FIELDS(X) \
+  X(seq, seq) \
+  X(stamp_ns, stamp_ns) \
+  X(session, session) \
+  X(axes, axes) \
   X(env_force_hat_N, env_force_hat_n) \
-  X(position_hat_m, position_hat_m) X(velocity_hat_m_per_s, velocity_hat_m_per_s)
+  X(position_hat_m, position_hat_m) \
+  X(velocity_hat_m_per_s, velocity_hat_m_per_s)
 
 // Telemetry's fields but role and mode.
-#define TELEOP_TELEMETRY_FIELDS(X)                                                                \
-  X(seq, seq)                                                                                     \
-  X(stamp_ns, stamp_ns)                                                                           \
-  X(session, session)                                                                             \
-  X(axes, axes)                                                                                   \
-  X(truth_known, truth_known)                                                                     \
-  X(measured_position_m, measured_position_m)                                                     \
-  X(true_position_m, true_position_m)                                                             \
-  X(true_velocity_m_per_s, true_velocity_m_per_s)                                                 \
-  X(true_force_N, true_force_n)                                                                   \
-  X(position_hat_m, position_hat_m)                                                               \
-  X(velocity_hat_m_per_s, velocity_hat_m_per_s)                                                   \
-  X(force_hat_N, force_hat_n)                                                                     \
-  X(peer_force_N, peer_force_n) X(reference_position_m, reference_position_m)                     \
-      X(command_N, command_n) X(sliding_variable, sliding_variable) X(peer_valid, peer_valid)     \
-          X(peer_seq, peer_seq) X(peer_age_ns, peer_age_ns) X(samples_received, samples_received) \
-              X(samples_lost, samples_lost) X(samples_rejected, samples_rejected)                 \
-                  X(overruns, overruns) X(actuator_saturations, actuator_saturations)
+#define TELEOP_TELEMETRY_FIELDS(X) \
+  X(seq, seq) \
+  X(stamp_ns, stamp_ns) \
+  X(session, session) \
+  X(axes, axes) \
+  X(truth_known, truth_known) \
+  X(measured_position_m, measured_position_m) \
+  X(true_position_m, true_position_m) \
+  X(true_velocity_m_per_s, true_velocity_m_per_s) \
+  X(true_force_N, true_force_n) \
+  X(position_hat_m, position_hat_m) \
+  X(velocity_hat_m_per_s, velocity_hat_m_per_s) \
+  X(force_hat_N, force_hat_n) \
+  X(peer_force_N, peer_force_n) \
+  X(reference_position_m, reference_position_m) \
+  X(command_N, command_n) \
+  X(sliding_variable, sliding_variable) \
+  X(peer_valid, peer_valid) \
+  X(peer_seq, peer_seq) \
+  X(peer_age_ns, peer_age_ns) \
+  X(samples_received, samples_received) \
+  X(samples_lost, samples_lost) \
+  X(samples_rejected, samples_rejected) \
+  X(overruns, overruns) \
+  X(actuator_saturations, actuator_saturations)
 
 // Status's fields but role and mode.
-#define TELEOP_STATUS_FIELDS(X)       \
-  X(session, session)                 \
-  X(tick, tick)                       \
-  X(start_in_ns, start_in_ns)         \
+#define TELEOP_STATUS_FIELDS(X) \
+  X(session, session) \
+  X(tick, tick) \
+  X(start_in_ns, start_in_ns) \
   X(state_published, state_published) \
-  X(telemetry_published, telemetry_published) X(finished, finished)
+  X(telemetry_published, telemetry_published) \
+  X(finished, finished)
+
+// clang-format on
 
 #define TELEOP_TO_ROS2(ours, theirs) out.theirs##_() = in.ours();
 #define TELEOP_FROM_ROS2(ours, theirs) out.ours() = in.theirs##_();
