@@ -26,17 +26,30 @@ if(TARGET teleop::mujoco)
   target_link_libraries(test_dynamics PRIVATE teleop::mujoco)
   target_compile_definitions(test_dynamics PRIVATE TELEOP_HAVE_MUJOCO=1)
 endif()
+# The rigid_body path's observer and controllers: reductions to the linear equations, the
+# reaching law per joint, and (with MuJoCo) the arm and the per-period evaluation's cost.
+teleop_add_gtest(test_joint_space SOURCES unit/test_joint_space.cpp LIBS teleop::core)
+if(TARGET teleop::mujoco)
+  target_link_libraries(test_joint_space PRIVATE teleop::mujoco)
+  target_compile_definitions(test_joint_space PRIVATE TELEOP_HAVE_MUJOCO=1)
+endif()
 teleop_add_gtest(test_property SOURCES unit/test_property.cpp LIBS teleop::control TIMEOUT 120)
 teleop_add_gtest(test_scenario SOURCES scenario/test_scenario.cpp
   LIBS teleop::control teleop::config TIMEOUT 300)
 teleop_add_gtest(test_reference_trace SOURCES scenario/test_reference_trace.cpp
   LIBS teleop::control teleop::config TIMEOUT 120)
+if(TARGET teleop::mujoco)
+  # The rigid_body path closed-loop on MuJoCo's model of the paper's plant.
+  teleop_add_gtest(test_rigid_body SOURCES scenario/test_rigid_body.cpp
+    LIBS teleop::control teleop::config TIMEOUT 300)
+endif()
 teleop_add_gtest(test_mass_mismatch SOURCES scenario/test_mass_mismatch.cpp
   LIBS teleop::control teleop::config TIMEOUT 120)
 teleop_add_gtest(test_config SOURCES unit/test_config.cpp LIBS teleop::config teleop::control)
 # Bounds on every config time, tick count, size and count (a FIFO or /dev/zero loaded in a
 # forked child under a 1 GiB address-space limit).
 teleop_add_gtest(test_config_bounds SOURCES unit/test_config_bounds.cpp LIBS teleop::config)
+teleop_add_gtest(test_discovery_address SOURCES unit/test_discovery_address.cpp LIBS teleop::config)
 teleop_add_gtest(test_mcap SOURCES unit/test_mcap.cpp LIBS teleop::mcap)
 # Hostile files (a 4 GB claim in 97 bytes, zstd bombs, huge records, a FIFO) read in forked
 # children under a 1 GiB address-space limit; peak RSS asserted.
@@ -165,6 +178,15 @@ if(TELEOP_BUILD_DDS)
     COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_two_hosts.py
             --bin-dir ${PROJECT_BINARY_DIR})
   set_tests_properties(integration.two_hosts PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
+    RUN_SERIAL TRUE)
+  # A site through a Fast DDS Discovery Server (docs/discovery.md), in network namespaces (one
+  # for the server, one per process): no discovery without the server; two pairs and a recorder
+  # through it; the server SIGKILLed and restarted under a running real-time pair, which sees
+  # no fault. Skipped (77) without root, iproute2 or fastdds-tools.
+  add_test(NAME integration.discovery_server
+    COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_discovery_server.py
+            --bin-dir ${PROJECT_BINARY_DIR})
+  set_tests_properties(integration.discovery_server PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77
     RUN_SERIAL TRUE)
   # teleop_record against real nodes: a lock-step recording exported equal to teleop_sim, 60 s
   # at 1 kHz without loss, a SIGKILLed recording recovered, bad input (validate.mjs where node is).

@@ -413,9 +413,10 @@ int runRecorder(const RecordOptions& o) {
                                 : o.dds_profile.empty()        ? kRecorderParticipant
                                                                : profiles::kParticipant;
     // No pair of its own: each PairRecording makes its pair's subscriber and publisher.
+    dds::DiscoveryClient client{o.discovery_servers, o.pair.empty()};
     participant = std::make_unique<dds::Participant>(o.domain, profile, "teleop_record",
                                                      dds::PairScope{o.naming, std::string()},
-                                                     discovery.get());
+                                                     discovery.get(), client);
     recorder = std::make_unique<Recorder>(o, *participant, writer, discovery.get());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "teleop_record: %s\n", e.what());

@@ -88,7 +88,8 @@ class Node {
     const config::DdsNaming naming =
         opt_.dds_naming.empty() ? cfg_.dds_naming : *config::parseDdsNaming(opt_.dds_naming);
     dds::Participant participant(opt_.domain, opt_.participant_profile,
-                                 std::string("teleop_") + W::kName, dds::PairScope{naming, pair});
+                                 std::string("teleop_") + W::kName, dds::PairScope{naming, pair},
+                                 nullptr, dds::DiscoveryClient{opt_.discovery_servers, false});
     StateWriter state_writer(participant, W::kOut.state, W::kOut.state_batch, lockstep_,
                              dds::profiles::kStateWriter, dds::profiles::kStateBatchWriter,
                              channel_.stuck);
