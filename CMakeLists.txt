@@ -105,8 +105,20 @@ file(GLOB _teleop_dds_profiles CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/con
 teleop_data(DESTINATION config FILES ${_teleop_configs})
 teleop_data(DESTINATION config/fastdds FILES ${_teleop_dds_profiles})
 # The MJCF models the configs name (device.model: mujoco/..., relative to the YAML).
-file(GLOB _teleop_mujoco_models CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/mujoco/*.xml)
-teleop_data(DESTINATION config/mujoco FILES ${_teleop_mujoco_models})
+teleop_data(DESTINATION config/mujoco FILES
+  config/mujoco/arm2.xml
+  config/mujoco/arm2_table.xml
+  config/mujoco/arm3.xml
+  config/mujoco/arm3_table.xml
+  config/mujoco/chain3.xml
+  config/mujoco/chain6.xml
+  config/mujoco/slide1.xml
+  config/mujoco/slide1_wall.xml)
+# The ROS 2 interface package (docs/interop.md, "ROS 2"), for users of an installed teleop-dds
+# to build in their ROS 2 workspace, and the DDS IDL rosidl's rules make of it.
+install(DIRECTORY ros2/teleop_msgs DESTINATION ${CMAKE_INSTALL_DATADIR}/teleop/ros2)
+install(FILES ros2/teleop_msgs_dds.idl ros2/msg_to_dds_idl.py
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/teleop/ros2)
 
 # Install/export: others link the core library as teleop::core after find_package(teleop).
 include(CMakePackageConfigHelpers)

@@ -129,6 +129,8 @@ if(TELEOP_BUILD_DDS)
     target_compile_definitions(test_no_alloc PRIVATE TELEOP_HAVE_MUJOCO=1)
   endif()
   teleop_add_gtest(test_convert SOURCES unit/test_convert.cpp LIBS teleop::dds)
+  # --dds-naming ros2: names, the pair as a namespace, the ROS 2 layouts byte by byte.
+  teleop_add_gtest(test_ros2_naming SOURCES unit/test_ros2_naming.cpp LIBS teleop::dds)
   target_include_directories(test_delay_injector PRIVATE ${PROJECT_SOURCE_DIR}/common/dds/include)
   # LinkHealth against forged samples (far-future stamps, seq 2^64-1): header only, DDS-free.
   teleop_add_gtest(test_link_health SOURCES unit/test_link_health.cpp)
@@ -299,13 +301,33 @@ if(TELEOP_BUILD_DDS)
   # and play the master, handshake included, to a real slave_node. Cyclone on loopback only
   # (interop/cyclone/loopback.xml). Skipped (77) only where Cyclone DDS is not built.
   set(_teleop_cyclone_args)
+  set(_teleop_ros2_args)
   if(TELEOP_BUILD_CYCLONE_INTEROP)
     add_subdirectory(interop/cyclone)
     set(_teleop_cyclone_args --cyclone-reader $<TARGET_FILE:cyclone_reader>
-                             --cyclone-master $<TARGET_FILE:cyclone_master>)
+                             --cyclone-master $<TARGET_FILE:cyclone_master>
+                             --cyclone-slave $<TARGET_FILE:cyclone_slave>)
+    set(_teleop_ros2_args --cyclone-ros2-reader $<TARGET_FILE:cyclone_ros2_reader>
+                          --cyclone-ros2-master $<TARGET_FILE:cyclone_ros2_master>
+                          --cyclone-ros2-slave $<TARGET_FILE:cyclone_ros2_slave>)
   endif()
   add_test(NAME interop.cyclone
     COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/interop/test_cyclone.py
             --bin-dir ${PROJECT_BINARY_DIR} ${_teleop_cyclone_args})
   set_tests_properties(interop.cyclone PROPERTIES TIMEOUT 90 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+  # --dds-naming ros2 (docs/interop.md, "ROS 2"): the same checks with Cyclone programs built
+  # from the IDL rosidl's rules make of ros2/teleop_msgs/msg/*.msg, the recorder in ROS 2
+  # naming, a naming mismatch as a missing peer, and the bad-input cases.
+  add_test(NAME interop.ros2
+    COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/interop/test_ros2.py
+            --bin-dir ${PROJECT_BINARY_DIR} ${_teleop_ros2_args})
+  set_tests_properties(interop.ros2 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 endif()
+
+# ros2/teleop_msgs_dds.idl is what rosidl's rules make of ros2/teleop_msgs/msg/*.msg: an edited
+# .msg without a regenerated IDL (or a hand-edited IDL) fails here.
+add_test(NAME ros2.idl_matches_msg
+  COMMAND ${TELEOP_PYTHON} ${PROJECT_SOURCE_DIR}/ros2/msg_to_dds_idl.py
+          ${PROJECT_SOURCE_DIR}/ros2/teleop_msgs/msg teleop_msgs
+          --check ${PROJECT_SOURCE_DIR}/ros2/teleop_msgs_dds.idl)
+set_tests_properties(ros2.idl_matches_msg PROPERTIES TIMEOUT 30)

@@ -71,11 +71,13 @@ class StartHandshake {
       // Fast DDS makes a default-discovery participant a client of ROS_DISCOVERY_SERVER's.
       const char* env = std::getenv("ROS_DISCOVERY_SERVER");
       const char* hint = !opt_.discovery_servers.empty()
-                             ? "--domain and --discovery-server, and check that the server runs"
+                             ? "--domain, --pair, --dds-naming and --discovery-server, and check "
+                               "that the server runs"
                          : env != nullptr && *env != '\0'
-                             ? "--domain and --dds-profile; ROS_DISCOVERY_SERVER is set: with a "
-                               "default-discovery profile Fast DDS discovers through that server"
-                             : "--domain and --dds-profile";
+                             ? "--domain, --pair, --dds-naming and --dds-profile; "
+                               "ROS_DISCOVERY_SERVER is set: with a default-discovery profile "
+                               "Fast DDS discovers through that server"
+                             : "--domain, --pair, --dds-naming and --dds-profile";
       std::fprintf(stderr,
                    "%s: no %s found on DDS domain %u within %g s (start it with the same %s)\n",
                    W::kProcess, W::kPeer, opt_.domain, opt_.peer_timeout_s, hint);

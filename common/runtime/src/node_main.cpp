@@ -38,6 +38,13 @@ int runNode(const NodeOptions& options) {
                    "time only; the lock-step run uses the exact delays\n",
                    cfg.source.c_str());
     }
+    const std::string naming_text =
+        options.dds_naming.empty() ? config::ddsNamingName(cfg.dds_naming) : options.dds_naming;
+    if (naming_text == "ros2") {  // the pair must then be a namespace: say so before any set-up
+      const std::string problem =
+          config::ros2PairProblem(options.pair.empty() ? cfg.pair : options.pair);
+      if (!problem.empty()) throw std::runtime_error(problem);
+    }
     dds::configureMiddlewareLog();
     dds::loadProfiles(options.dds_qos.empty() ? defaultDdsQos() : options.dds_qos);
     dds::loadProfiles(options.dds_profile.empty() ? defaultDdsProfile() : options.dds_profile);
