@@ -251,7 +251,7 @@ static void expectRefused(const std::string& variant, const std::string& needle,
 // only that field and refuses by version, never the rest as a descriptor.
 TEST(PluginLoader, AVersionOneDriverIsRefusedByItsVersion) {
   expectRefused("teleop_test_plugin_v1_entry",
-                "was built for driver ABI version 1, this build needs version 2");
+                "was built for driver ABI version 1, this build needs version 3");
 }
 
 // Drivers that really were built with another layout of the types that cross the boundary:

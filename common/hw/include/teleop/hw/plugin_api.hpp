@@ -15,7 +15,8 @@
 /// Bumped whenever Device, DeviceParams, DevicePlugin or the descriptor change incompatibly. The
 /// loader refuses a driver built for another version (with a message naming both).
 /// 2: the entry point returns a DevicePluginDescriptor (the layout handshake), not DevicePlugin.
-#define TELEOP_DEVICE_ABI_VERSION 2
+/// 3: hw::Reading carries the optional Cartesian truth (end-effector position, contact force).
+#define TELEOP_DEVICE_ABI_VERSION 3
 
 namespace teleop::hw {
 
