@@ -1047,9 +1047,41 @@ TEST(ConfigMujoco, TheShippedConfigsLoadWithTheirDevices) {
   EXPECT_EQ(c.environment[0].kind, teleop::core::Environment::Kind::kFreeSpace);  // the model's
   const SystemConfig a = loadConfig(TELEOP_SOURCE_DIR "/config/arm2.yaml");
   EXPECT_EQ(a.master_device.op, D::Operator::kHand);
-  EXPECT_EQ(a.master_device.hand_offset_m[2], -0.1);
-  EXPECT_TRUE(a.slave_device.compensate_bias);
+  EXPECT_EQ(a.master_device.hand_offset_m[2], -0.04);
+  EXPECT_FALSE(a.slave_device.compensate_bias);  // the rigid_body controllers cancel gravity
   EXPECT_EQ(a.slave_device.end_effector, "tip");
+  EXPECT_TRUE(static_cast<bool>(a.master.make_dynamics));  // dynamics: rigid_body, both sides
+  EXPECT_TRUE(static_cast<bool>(a.slave.make_dynamics));
+  EXPECT_FALSE(
+      static_cast<bool>(loadConfig(TELEOP_SOURCE_DIR "/config/paper.yaml").master.make_dynamics));
+}
+
+TEST(ConfigMujoco, DynamicsKeysAreCheckedAtLoad) {
+  // dynamics: rigid_body loads its MJCF once at start: a missing file, a model with another
+  // joint count, a linear model with rigid_body keys and bad friction are one-line errors
+  // naming the key.
+  auto expect = [&](const Overrides& o, const std::string& key, const std::string& problem) {
+    SCOPED_TRACE("--set " + o.back());
+    expectKeyError(setError(o), kPaper, key, problem);
+  };
+  expect({"master.dynamics={model: rigid_body}"}, "master.dynamics.mjcf", "missing required key");
+  expect({"master.dynamics={model: rigid_body, mjcf: mujoco/nope.xml}"}, "master.dynamics.mjcf",
+         "cannot load");
+  expect({"slave.dynamics={model: rigid_body, mjcf: mujoco/arm2.xml}"}, "slave.dynamics.mjcf",
+         "the model has 2 joints, axes is 1");
+  expect({"master.dynamics={model: linear, mjcf: mujoco/slide1.xml}"}, "master.dynamics.mjcf",
+         "applies to model: rigid_body only");
+  expect({"master.dynamics={model: rigid_body, mjcf: mujoco/slide1.xml, friction: {coulomb: -1}}"},
+         "master.dynamics.friction.coulomb", ">= 0");
+  expect({"master.dynamics={model: quantum}"}, "master.dynamics.model", "expected one of");
+  const SystemConfig ok = loadConfig(
+      kPaper, {"master.dynamics={model: rigid_body, mjcf: mujoco/slide1.xml, evaluation: "
+               "per_substep, friction: {viscous: 0.5, coulomb: 0.2}}"});
+  ASSERT_TRUE(static_cast<bool>(ok.master.make_dynamics));
+  EXPECT_EQ(ok.master.make_dynamics()->dof(), 1);
+  EXPECT_EQ(ok.master.model_evaluation, teleop::core::ModelEvaluation::kPerSubstep);
+  EXPECT_EQ(ok.master.model_friction.coulomb(0), 0.2);
+  EXPECT_FALSE(static_cast<bool>(ok.slave.make_dynamics));
 }
 
 TEST(ConfigMujoco, BadKeysAreOneLineErrorsNamingTheKey) {

@@ -13,7 +13,11 @@ mjModel* load(const std::string& path) {
   char error[1000] = "";
   mjModel* m = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
   if (m == nullptr) {
-    throw std::runtime_error("MujocoDynamics: cannot load '" + path + "': " + error);
+    std::string why(error);
+    for (char& c : why) {
+      if (c == '\n' || c == '\r') c = ' ';  // MuJoCo's parser reports on several lines
+    }
+    throw std::runtime_error("MujocoDynamics: cannot load '" + path + "': " + why);
   }
   std::string why;
   if (m->nq != m->nv) {
