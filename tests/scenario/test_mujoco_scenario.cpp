@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "paper_metrics.hpp"
 #include "teleop/config/config.hpp"
 #include "teleop/control/simulation.hpp"
 
@@ -55,41 +56,15 @@ const Trace& mujoco() {
   return t;
 }
 
-/// When the 50 ms moving RMS of (est - truth) falls below `threshold_N` for good: the end of the
-/// last window above it (the README's convergence measure).
 double convergenceTime(const Trace& r, const std::vector<double>& est,
                        const std::vector<double>& truth, double threshold_N) {
-  const std::size_t w = 50;
-  double t = 0.0;
-  for (std::size_t i = 0; i + w <= est.size(); ++i) {
-    double s = 0.0;
-    for (std::size_t j = i; j < i + w; ++j) s += (est[j] - truth[j]) * (est[j] - truth[j]);
-    if (std::sqrt(s / static_cast<double>(w)) > threshold_N) {
-      t = static_cast<double>(i + w) * r.dt;
-    }
-  }
-  return t;
+  return teleop::test::convergenceTime(r.dt, est, truth, threshold_N);
 }
 
-double maxPenetration(const Trace& r) { return *std::max_element(r.xs.begin(), r.xs.end()) - 0.1; }
+double maxPenetration(const Trace& r) { return teleop::test::maxPenetration(r.xs); }
 
-/// x_s(t) - x_m(t - T) over the rows after 1 s with no contact now nor in the last 0.1 s.
 double freeMotionTrackingRms(const Trace& r) {
-  double sum = 0.0;
-  std::size_t n = 0;
-  std::size_t last_contact = 0;
-  bool any = false;
-  for (std::size_t i = 0; i < r.xs.size(); ++i) {
-    if (r.fe[i] > 0.0) {
-      last_contact = i;
-      any = true;
-    }
-    if (static_cast<double>(i) * r.dt < 1.0 || (any && i - last_contact <= 100)) continue;
-    const double e = r.xs[i] - r.xm[i - r.delay_ticks];
-    sum += e * e;
-    ++n;
-  }
-  return n > 10000 ? std::sqrt(sum / static_cast<double>(n)) : 1e9;
+  return teleop::test::freeMotionTrackingRms(r.dt, r.delay_ticks, r.xs, r.xm, r.fe);
 }
 
 }  // namespace

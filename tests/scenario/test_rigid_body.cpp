@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "paper_metrics.hpp"
 #include "teleop/config/config.hpp"
 #include "teleop/control/simulation.hpp"
 
@@ -20,6 +21,7 @@ namespace {
 struct Trace {
   std::vector<double> t, xm, xs, fh, fh_hat, fe, fe_hat;
   std::size_t delay_ticks = 0;
+  double dt = 1e-3;
 };
 
 Trace simulate(std::vector<std::string> overrides) {
@@ -28,6 +30,7 @@ Trace simulate(std::vector<std::string> overrides) {
   teleop::control::Simulation sim(cfg.simulation());
   Trace r;
   r.delay_ticks = cfg.delayMasterToSlaveTicks();
+  r.dt = cfg.control_period_s;
   while (!sim.done()) {
     const teleop::telemetry::TelemetryRow& row = sim.step();
     r.t.push_back(row.t_s);
@@ -50,41 +53,15 @@ std::vector<std::string> rigidBody(const std::string& mode, const std::string& m
   return o;
 }
 
-double maxPenetration(const Trace& r) {
-  double m = 0.0;
-  for (double x : r.xs) m = std::max(m, x - 0.1);  // the wall at 0.1 m
-  return m;
-}
+double maxPenetration(const Trace& r) { return teleop::test::maxPenetration(r.xs); }
 
-/// The time from which the 50 ms moving RMS of (estimate - truth) stays below `level_N`.
 double convergenceTime(const Trace& r, const std::vector<double>& est,
                        const std::vector<double>& truth, double level_N) {
-  const std::size_t w = 50;
-  double last_above = 0.0;
-  for (std::size_t i = 0; i + w <= est.size(); ++i) {
-    double s = 0.0;
-    for (std::size_t j = i; j < i + w; ++j) s += (est[j] - truth[j]) * (est[j] - truth[j]);
-    if (std::sqrt(s / static_cast<double>(w)) > level_N) last_above = r.t[i + w - 1];
-  }
-  return last_above;
+  return teleop::test::convergenceTime(r.dt, est, truth, level_N);
 }
 
-/// RMS of x_s(t) - x_m(t - T) where the slave is clear of the wall (and was for 0.1 s), t >= 1 s.
 double freeTrackingRms(const Trace& r) {
-  double sum = 0.0;
-  std::size_t n = 0, last_contact = 0;
-  bool any = false;
-  for (std::size_t i = 0; i < r.t.size(); ++i) {
-    if (r.fe[i] > 0.0) {
-      last_contact = i;
-      any = true;
-    }
-    if (r.t[i] < 1.0 || i < r.delay_ticks || (any && i - last_contact <= 100)) continue;
-    const double e = r.xs[i] - r.xm[i - r.delay_ticks];
-    sum += e * e;
-    ++n;
-  }
-  return std::sqrt(sum / static_cast<double>(n));
+  return teleop::test::freeMotionTrackingRms(r.dt, r.delay_ticks, r.xs, r.xm, r.fe);
 }
 
 class RigidBodyPaper : public ::testing::TestWithParam<std::string> {};
