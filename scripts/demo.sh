@@ -114,18 +114,32 @@ fi
 # The same configuration in one process: the reference to compare the distributed run with.
 "$build/tools/teleop_sim/teleop_sim" --config "$config" --duration "$duration" \
   --csv "$out/teleop_sim.csv" --quiet "${sets[@]}"
-"$py" "$root/scripts/plot.py" "$out/run.csv" --out-dir "$out/figures" \
+# The figures' delay and wall are the config's (a --set of them included): the delayed master
+# of Fig. 1 is shifted by the master-to-slave delay; the wall line is drawn where the config has
+# a spring wall (wall_position_m: its first one), none otherwise (a MuJoCo world's contact).
+setting() {  # setting KEY NAME: the last --set of KEY, else the config's first NAME: value
+  local v="" i
+  for (( i = 1; i < ${#sets[@]}; i += 2 )); do
+    [[ ${sets[i]} == "$1="* ]] && v=${sets[i]#*=}
+  done
+  [[ -n $v ]] || v=$(grep -o "$2: *[-0-9.eE+]*" "$config" | head -n 1 | sed 's/.*: *//')
+  echo "$v"
+}
+delay=$(setting link.delay_master_to_slave_s delay_master_to_slave_s)
+wall=$(setting slave.environment.wall_position_m wall_position_m)
+figure_args=(--delay "${delay:-0.25}" --wall "${wall:-none}")
+"$py" "$root/scripts/plot.py" "$out/run.csv" --out-dir "$out/figures" "${figure_args[@]}" \
   --title "master_node + slave_node over DDS ($clock)" >/dev/null
 "$py" "$root/scripts/plot.py" "$out/teleop_sim.csv" --out-dir "$out/figures/teleop_sim" \
-  --title "teleop_sim (in-process reference)" >/dev/null
+  "${figure_args[@]}" --title "teleop_sim (in-process reference)" >/dev/null
 # A manipulator run (MuJoCo devices with an end effector): joint, path and contact-force figures
-# in joint and Cartesian space, from teleop_sim's CSV (the recording has no Cartesian columns).
-if head -n 1 "$out/teleop_sim.csv" | grep -q xs_ee_x; then
+# in joint and Cartesian space, from the recording's export (telemetry carries the end effector).
+if head -n 1 "$out/run.csv" | grep -q xs_ee_x; then
   slave_model=$(awk '/^slave:/ {s = 1} s && /^    model: / {print $2; exit}' "$config")
   [[ $slave_model == /* ]] || slave_model=$(dirname "$config")/$slave_model
-  delay=$(awk '/delay_master_to_slave_s:/ {print $2; exit}' "$config")
-  "$py" "$root/scripts/plot_arm.py" "$out/teleop_sim.csv" --model "$slave_model" \
-    --delay "${delay:-0.05}" --out-dir "$out/figures/arm" --title "teleop_sim" >/dev/null ||
+  "$py" "$root/scripts/plot_arm.py" "$out/run.csv" --model "$slave_model" \
+    --delay "${delay:-0.05}" --out-dir "$out/figures/arm" \
+    --title "master_node + slave_node over DDS ($clock)" >/dev/null ||
     echo "demo: no arm figures for this model (plot_arm.py draws planar hinge chains)" >&2
 fi
 "$py" "$root/scripts/metrics.py" "$out/run.csv" > "$out/metrics.json"

@@ -3,7 +3,7 @@
 
 Usage::
 
-    plot.py CSV --out-dir DIR [--delay 0.25] [--wall 0.1] [--title TEXT]
+    plot.py CSV --out-dir DIR [--delay 0.25] [--wall 0.1 | --wall none] [--title TEXT]
 
 Per axis of the run it writes three PNG files (8 x 4.5 in, 120 dpi) into DIR
 (created if missing) and prints each path written on its own line:
@@ -12,8 +12,10 @@ fig1_positions.png
     Fig. 1 of the paper: master position xm(t), the master position delayed
     by --delay, xm(t - delay) (what the slave is commanded to follow; shifted
     by round(delay / sample period) rows, so it starts at t0 + delay), slave
-    position xs(t) and a horizontal line at the wall.  In free motion xs
-    should lie on the delayed master; in contact it stays near the wall.
+    position xs(t) and a horizontal line at the wall (none with --wall none:
+    a run whose environment is no wall on the axis, e.g. a MuJoCo arm's
+    table).  In free motion xs should lie on the delayed master; in contact
+    it stays near the wall.
 fig2_environment_force.png
     Fig. 2: actual environment force Fe on the slave and its observer
     estimate Fe_hat (the force reflected to the operator).
@@ -69,8 +71,9 @@ def make_figures(data, k, delay=0.25, wall=0.1, title=None):
         ax.plot(t[n:], a["xm"][:data.n - n], color="tab:green", lw=1.2,
                 ls="--", label="delayed master $x_m(t-%g\\,$s$)$" % delay)
     ax.plot(t, a["xs"], color="tab:red", lw=1.2, label="slave $x_s(t)$")
-    ax.axhline(wall, color="0.3", lw=1.0, ls=":",
-               label="wall $x = %g\\,$m" % wall)
+    if wall is not None:
+        ax.axhline(wall, color="0.3", lw=1.0, ls=":",
+                   label="wall $x = %g\\,$m" % wall)
     ax.set_ylabel("position [m]")
     ax.legend(loc="best", framealpha=0.85, fontsize=9)
     out.append((FIG_NAMES[0], fig))
@@ -102,6 +105,10 @@ def _finite_float(s):
     return v
 
 
+def _wall(s):
+    return None if s == "none" else _finite_float(s)
+
+
 def build_parser():
     p = argparse.ArgumentParser(
         prog=PROG, description=__doc__,
@@ -113,8 +120,8 @@ def build_parser():
     p.add_argument("--delay", type=_finite_float, default=0.25, metavar="S",
                    help="one-way delay in s for the delayed-master curve "
                    "(default 0.25)")
-    p.add_argument("--wall", type=_finite_float, default=0.1, metavar="M",
-                   help="wall position in m (default 0.1)")
+    p.add_argument("--wall", type=_wall, default=0.1, metavar="M",
+                   help="wall position in m (default 0.1), or none")
     p.add_argument("--title", metavar="TEXT", default=None,
                    help="extra title line on every figure")
     return p

@@ -56,8 +56,8 @@ class Proc:
         self.err.close()
 
 
-def node_args(domain, clock, duration, csv_path=None, extra=(), peer_timeout=20):
-    args = ["--config", PAPER, "--clock", clock, "--duration", str(duration), "--domain",
+def node_args(domain, clock, duration, csv_path=None, extra=(), peer_timeout=20, config=PAPER):
+    args = ["--config", config, "--clock", clock, "--duration", str(duration), "--domain",
             str(domain), "--quiet", "--peer-timeout", str(peer_timeout)]
     if csv_path:
         args += ["--csv", csv_path]

@@ -71,16 +71,16 @@ def start_recorder(w, domain, out, extra=()):
 
 
 def start_recorded_pair(w, rec, domain, clock, duration, extra=(), peer_timeout=20,
-                        csv=(None, None)):
+                        csv=(None, None), config=PAPER):
     """Slave, then master, each matched with the recorder before the pair can find each other.
     `csv`: the nodes' own --csv files (master, slave), if wanted."""
     slave = w.start("slave_node", node_args(domain, clock, duration, csv[1], extra=extra,
-                                            peer_timeout=peer_timeout))
+                                            peer_timeout=peer_timeout, config=config))
     wait_for_line(rec, r"slave_node seen", 30, watch=[slave])
     slave.signal(signal.SIGSTOP)
     try:
         master = w.start("master_node", node_args(domain, clock, duration, csv[0], extra=extra,
-                                                  peer_timeout=peer_timeout))
+                                                  peer_timeout=peer_timeout, config=config))
         wait_for_line(rec, r"master_node seen", 30, watch=[master])
     finally:
         slave.signal(signal.SIGCONT)
@@ -202,6 +202,18 @@ class RecorderTest(unittest.TestCase):
         self.assertIn("loss check passed", rec.stderr())
         return recorded
 
+    def assert_export_equals_sim(self, exported, sim):
+        """The exported CSV is teleop_sim's, header and every cell; returns its (header, rows)."""
+        sh, srows = read_csv(sim)
+        eh, erows = read_csv(exported)
+        self.assertEqual(eh, sh)
+        self.assertEqual(len(erows), len(srows))
+        for k, (a, b) in enumerate(zip(erows, srows)):
+            if a != b:
+                diff = [f"{h}: {x} != {y}" for h, x, y in zip(sh, a, b) if x != y]
+                self.fail(f"export differs from teleop_sim at row {k}: {diff[:4]}")
+        return eh, erows
+
     # -- 1: lock-step, exported CSV equals teleop_sim exactly ---------------------------------
 
     def test_lockstep_recording_exports_teleop_sims_csv(self):
@@ -234,14 +246,7 @@ class RecorderTest(unittest.TestCase):
         r = run_tool(["export", out, "--csv", csv_out])
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertIn("from lock-step stamps", r.stderr)
-        sh, srows = read_csv(sim)
-        eh, erows = read_csv(csv_out)
-        self.assertEqual(eh, sh)
-        self.assertEqual(len(erows), len(srows))
-        for k, (a, b) in enumerate(zip(erows, srows)):
-            if a != b:
-                diff = [f"{h}: {x} != {y}" for h, x, y in zip(sh, a, b) if x != y]
-                self.fail(f"export differs from teleop_sim at row {k}: {diff[:4]}")
+        self.assert_export_equals_sim(csv_out, sim)
 
         # The schema is the IDL text, the channels carry cdr and the reader QoS, a payload
         # starts with the CDR encapsulation header (little-endian CDR: 00 01 00 00).
@@ -275,6 +280,37 @@ class RecorderTest(unittest.TestCase):
         if result is not None:
             self.assertEqual(result["mode"], "indexed")
             self.assertEqual(result["topics"], {t: n for t, n in recorded.items() if n > 0})
+
+    def test_lockstep_arm_recording_exports_the_cartesian_columns(self):
+        # config/arm2.yaml (MuJoCo arms, the slave on a table): telemetry carries each device's
+        # end effector, so the export is teleop_sim's CSV with its Cartesian columns, and the
+        # slave's tool really touches the table (Fe_ee_z) in it.
+        dur = 2
+        arm2 = os.path.join(nodes.ROOT, "config", "arm2.yaml")
+        sim = self.w.file("arm_sim.csv")
+        r = subprocess.run([nodes.BIN["teleop_sim"], "--config", arm2, "--duration", str(dur),
+                            "--csv", sim, "--quiet"], capture_output=True, text=True, timeout=120)
+        if "needs a build with MuJoCo" in r.stderr:
+            self.skipTest("built without MuJoCo")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        domain = free_domain()
+        out = self.w.file("arm.mcap")
+        rec = start_recorder(self.w, domain, out)
+        master, slave = start_recorded_pair(self.w, rec, domain, "lockstep", dur, peer_timeout=5,
+                                            config=arm2)
+        for p in (master, slave):
+            self.assertEqual(p.wait(120), 0, p.stderr())
+        self.assertEqual(rec.wait(60), 0, rec.stderr())
+        self.assert_no_loss(rec, master, slave)
+        csv_out = self.w.file("arm_export.csv")
+        r = run_tool(["export", out, "--csv", csv_out])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        eh, erows = self.assert_export_equals_sim(csv_out, sim)
+        for c in ("xm_ee_x", "Fh_ee_x", "xs_ee_z", "Fe_ee_z"):
+            self.assertIn(c, eh)
+        fz = [float(row[eh.index("Fe_ee_z")]) for row in erows]
+        self.assertGreater(max(abs(f) for f in fz), 1.0,
+                           "the slave's tool never touched the table")
 
     # -- 1b: --wait-for-recorder: the nodes hold tick 0 until a recorder reads them ------------
 

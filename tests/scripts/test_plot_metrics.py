@@ -410,6 +410,10 @@ class TestPlot(Base):
             np.testing.assert_array_equal(ys[1][1].get_ydata(), a[fhat])
             self.assertTrue(ys[0][0].startswith("actual"))
             self.assertTrue(ys[1][0].startswith("estimated"))
+        # no wall (a MuJoCo arm's table is not a wall on the axis): no wall line
+        ax = dict(plot.make_figures(data, 0, wall=None))["fig1_positions"].axes[0]
+        self.assertFalse([ln for ln in ax.get_lines() if ln.get_label().startswith("wall")])
+        self.assertEqual(len(ax.get_legend().get_texts()), 3)
         # zero delay: the delayed master is the master itself
         ax = dict(plot.make_figures(data, 0, delay=0.0))["fig1_positions"] \
             .axes[0]

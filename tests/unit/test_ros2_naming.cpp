@@ -98,6 +98,9 @@ msg::Telemetry telemetry() {
   t.peer_valid(true);
   t.peer_seq(77);
   t.actuator_saturations(9);
+  t.cartesian_known(true);
+  t.ee_position_m()[2] = 0.125;
+  t.ee_force_N()[0] = -7.5;
   return t;
 }
 
@@ -108,9 +111,10 @@ TEST(Ros2Types, TelemetryIsLaidOutAsTheMsgSays) {
   const msg::Telemetry t = telemetry();
   // XCDR1 after the 4-byte header: seq 0, stamp 8, session 16, role 20, mode 21, axes 22,
   // truth_known 23, 11 arrays of 6 doubles from 24, peer_valid 552, peer_seq 560 ... the last
-  // uint64 ends at 616. In ours, role and mode are 4 bytes each.
-  ASSERT_EQ(serialize(type, t, payload), 4U + 616U);
-  EXPECT_EQ(type.getSerializedSizeProvider(nullptr)(), 4U + 616U);
+  // uint64 ends at 616, cartesian_known 616, ee_position_m 624, ee_force_n 648 .. 672. In ours,
+  // role and mode are 4 bytes each.
+  ASSERT_EQ(serialize(type, t, payload), 4U + 672U);
+  EXPECT_EQ(type.getSerializedSizeProvider(nullptr)(), 4U + 672U);
   const std::uint8_t* b = payload.data;
   EXPECT_EQ(b[1], 0x01);    // CDR_LE
   EXPECT_EQ(b[4 + 20], 1);  // ROLE_SLAVE
@@ -125,6 +129,11 @@ TEST(Ros2Types, TelemetryIsLaidOutAsTheMsgSays) {
   EXPECT_EQ(u, 77U);
   std::memcpy(&u, b + 4 + 608, 8);
   EXPECT_EQ(u, 9U);
+  EXPECT_EQ(b[4 + 616], 1);
+  std::memcpy(&d, b + 4 + 624 + 16, 8);
+  EXPECT_EQ(d, 0.125);
+  std::memcpy(&d, b + 4 + 648, 8);
+  EXPECT_EQ(d, -7.5);
 
   msg::Telemetry back;
   ASSERT_TRUE(type.deserialize(&payload, &back));
@@ -227,7 +236,7 @@ TEST(Ros2Types, BatchesConvertEveryTick) {
   static msg::TelemetryBatch back;
   ASSERT_TRUE(type.deserialize(&payload, &back));
   EXPECT_EQ(back, batch);
-  payload.data[4 + 8 + 616 + 21] = 9;  // tick 1's mode (tick 0 starts at 8: count, padding)
+  payload.data[4 + 8 + 672 + 21] = 9;  // tick 1's mode (tick 0 starts at 8: count, padding)
   EXPECT_FALSE(type.deserialize(&payload, &back));
 }
 

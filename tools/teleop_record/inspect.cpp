@@ -157,6 +157,10 @@ struct Stream {
 struct Half {
   std::uint64_t seq = 0;
   std::array<std::array<double, msg::MAX_AXES>, 8> v{};
+  /// The device's end effector (cartesian_known): position and force, world frame.
+  bool cartesian = false;
+  std::array<double, 3> ee_position_m{};
+  std::array<double, 3> ee_force_N{};
 };
 
 Half halfOf(const msg::Telemetry& t, bool master) {
@@ -170,6 +174,9 @@ Half halfOf(const msg::Telemetry& t, bool master) {
   h.v[5] = t.force_hat_N();
   h.v[6] = t.command_N();
   h.v[7] = master ? std::array<double, msg::MAX_AXES>{} : t.sliding_variable();
+  h.cartesian = t.cartesian_known();
+  h.ee_position_m = t.ee_position_m();
+  h.ee_force_N = t.ee_force_N();
   return h;
 }
 
@@ -193,6 +200,17 @@ void fillRow(const Half& m, const Half& s, int axes, double period_s,
     row.fe_hat[i] = s.v[5][u];
     row.us[i] = s.v[6][u];
     row.s_hat[i] = s.v[7][u];
+  }
+  // The Cartesian columns: a side's, when its device reported them (the CSV writer decides
+  // from the first row, as for teleop_sim's).
+  row.master_cartesian = m.cartesian;
+  row.slave_cartesian = s.cartesian;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const auto e = static_cast<Eigen::Index>(k);
+    row.xm_ee[e] = m.ee_position_m[k];
+    row.fh_ee[e] = m.ee_force_N[k];
+    row.xs_ee[e] = s.ee_position_m[k];
+    row.fe_ee[e] = s.ee_force_N[k];
   }
 }
 

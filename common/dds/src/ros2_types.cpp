@@ -59,7 +59,10 @@ namespace {
   X(samples_lost, samples_lost) \
   X(samples_rejected, samples_rejected) \
   X(overruns, overruns) \
-  X(actuator_saturations, actuator_saturations)
+  X(actuator_saturations, actuator_saturations) \
+  X(cartesian_known, cartesian_known) \
+  X(ee_position_m, ee_position_m) \
+  X(ee_force_N, ee_force_n)
 
 // Status's fields but role and mode.
 #define TELEOP_STATUS_FIELDS(X) \

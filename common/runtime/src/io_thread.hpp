@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <cinttypes>
+#include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -294,6 +295,12 @@ class IoThread {
     m.samples_rejected(rec.rejected);
     m.overruns(rec.overruns);
     m.actuator_saturations(t.saturations);
+    m.cartesian_known(t.reading.cartesian_known);
+    for (std::size_t i = 0; i < 3; ++i) {
+      const auto k = static_cast<Eigen::Index>(i);
+      m.ee_position_m()[i] = t.reading.end_effector_m[k];
+      m.ee_force_N()[i] = t.reading.cartesian_force_N[k];
+    }
   }
 
   static constexpr std::int64_t kStatusPeriodNs = 100000000;  // 10 Hz status while running

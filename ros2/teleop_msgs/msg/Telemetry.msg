@@ -35,3 +35,6 @@ uint64 samples_lost               # sequence gaps plus injected loss
 uint64 samples_rejected           # malformed or non-finite
 uint64 overruns                   # real-time deadline misses so far
 uint64 actuator_saturations       # commands clipped at the device's force limit so far
+bool cartesian_known              # the device reports its end effector (zeros otherwise)
+float64[3] ee_position_m          # world frame
+float64[3] ee_force_n             # master: the operator's force; slave: the force on the environment
