@@ -22,7 +22,7 @@
         <transport_id>teleop_udp_lan</transport_id>
         <type>UDPv4</type>
         <!-- initial peers without a port probe participant indices 0..N-1 on each address -->
-        <maxInitialPeersRange>16</maxInitialPeersRange>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
         <interfaceWhiteList>
           <address>192.0.2.10</address>
         </interfaceWhiteList>

@@ -12,8 +12,14 @@
       <transport_descriptor>
         <transport_id>teleop_udp_loopback</transport_id>
         <type>UDPv4</type>
-        <!-- initial peers without a port probe participant indices 0..N-1 on each address -->
-        <maxInitialPeersRange>16</maxInitialPeersRange>
+        <!-- initial peers without a port probe participant indices 0..N-1 on each address. A
+             participant takes the first free index of its domain on the host, so N bounds the
+             participants of one domain on one host that can meet: 32 is ten recorded pairs
+             (three participants each), and costs 32 small datagrams per announcement. With
+             16, a pair whose two nodes came after the 16th participant never met (8 recorded
+             pairs on one host). More: raise it, or use the discovery server
+             (docs/discovery.md). -->
+        <maxInitialPeersRange>32</maxInitialPeersRange>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>

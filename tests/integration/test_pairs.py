@@ -11,7 +11,8 @@ in the DDS partition teleop.pair.<NAME> (--pair NAME, or the config key `pair`).
   an unrelated pair B starts and ends on the same domain.
 * Many: four lock-step pairs at once on one domain, each recorded by its own teleop_record
   (--pair, --wait-for-recorder): every node's CSV equals teleop_sim's and every recorder's loss
-  check passes with each per-tick topic complete (BENCHMARKS.md section 8 measures 1-8 pairs).
+  check passes with each per-tick topic complete (BENCHMARKS.md section 8 measures 1-8 pairs);
+  and a pair started after 16 other participants of its domain (16 recorders) still meets.
 * BadInput: a bad pair name (command line or config) is one line and exit 2.
 
 Usage: test_pairs.py --bin-dir BUILD_DIR [unittest args]
@@ -149,6 +150,26 @@ class Many(unittest.TestCase):
             for topic, (expected, got, verdict) in checks[pair].items():
                 self.assertEqual((expected, got, verdict), (dur * 1000, dur * 1000, "ok"),
                                  f"{pair} {topic}")
+
+
+    def test_a_pair_meets_with_sixteen_participants_before_it(self):
+        # A participant's unicast discovery port is the first free one of its domain on the host
+        # (participant index 0, 1, ...), and the initial peers 127.0.0.1 cover the indices
+        # maxInitialPeersRange reaches. With 16 participants already there (16 recorders of other
+        # pairs: 8 recorded pairs hold 24), a new pair's nodes take indices 16 and 17: a range of
+        # 16 reaches neither, and they never met (BENCHMARKS.md section 8, 8 pairs).
+        domain = free_domain()
+        for k in range(16):
+            rec = self.w.start("teleop_record", ["--out", self.w.file(f"idle{k}.mcap"),
+                                                 "--domain", str(domain), "--quiet",
+                                                 "--pair", f"idle{k}"])
+            wait_for_line(rec, r"^teleop_record: ready:", 30)
+        procs = [self.w.start(node, node_args(domain, "lockstep", 1, extra=["--pair", "late"],
+                                              peer_timeout=15))
+                 for node in ("slave_node", "master_node")]
+        for p in procs:
+            self.assertEqual(p.wait(60), 0, p.stderr())
+            self.assertIn("finished after 1000 ticks", p.stderr())
 
 
 class LockStep(unittest.TestCase):

@@ -28,7 +28,7 @@
         <type>UDPv4</type>
         <sendBufferSize>4194304</sendBufferSize>
         <receiveBufferSize>4194304</receiveBufferSize>
-        <maxInitialPeersRange>16</maxInitialPeersRange>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>

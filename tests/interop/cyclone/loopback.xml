@@ -5,7 +5,7 @@
   by unicast to 127.0.0.1. Given to the interoperability programs as CYCLONEDDS_URI.
   Cyclone and Fast DDS compute the same RTPS ports (7400 + 250 domain + 10 + 2 index for
   discovery), so probing participant indices 0..MaxAutoParticipantIndex on 127.0.0.1 finds the
-  nodes, and the nodes' initial peers (indices 0..15) find Cyclone.
+  nodes, and the nodes' initial peers (indices 0..31) find Cyclone.
   Cyclone 0.10 binds its unicast receive sockets to any address (it has no option to bind them
   to the interface), but it sends only from and to 127.0.0.1 and joins no multicast group.
 -->
