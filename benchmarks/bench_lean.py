@@ -8,6 +8,8 @@ Scenarios (each on its own DDS domain, the loopback profile, config/paper.yaml, 
   udp        two bench_udp_pair processes (--shape bare): the per-tick state exchange over raw
              UDP sockets on the same 1 kHz absolute-deadline loop: the floor on this kernel
   udp-node   the same with the node's three threads (receiver, loop, I/O woken per tick)
+  udp-two    (only when named in --only) the receiver thread and the loop, which sends itself:
+             what the node's exchange would cost without its I/O thread
   realtime   master_node + slave_node, --clock realtime, --duration SECONDS
   recorded   the same pair recorded by one teleop_record (--wait-for-recorder)
   lockstep   the 20 s paper run, --clock lockstep (whole processes, start to both exited)
@@ -320,7 +322,7 @@ def main():
         return 0
     print(f"== bench_lean: {a.runs} runs, {a.seconds:g} s real-time runs, load "
           f"{open('/proc/loadavg').read().split()[:3]}")
-    results = {k: [] for k in ("udp", "udp-node", "realtime", "recorded", "lockstep",
+    results = {k: [] for k in ("udp", "udp-node", "udp-two", "realtime", "recorded", "lockstep",
                                "realtime-qos", "recorded-qos", "realtime-before",
                                "recorded-before", "lockstep-before")}
     qos = ["--dds-qos", os.path.abspath(a.qos)] if a.qos else []
@@ -333,6 +335,8 @@ def main():
                 results["udp"].append(b.udp("bare"))
             if "udp-node" in only:
                 results["udp-node"].append(b.udp("node"))
+            if "udp-two" in only:
+                results["udp-two"].append(b.udp("two"))
             if "realtime" in only:
                 results["realtime"].append(b.pairs("realtime", 1))
             if "recorded" in only:
@@ -387,6 +391,9 @@ def main():
         print("-- raw-UDP baseline pair (bench_udp_pair --shape bare), per process")
         line("CPU", results["udp"], "cpu_pct", lambda n: True, "% of a core")
         line("peak RSS", results["udp"], "rss_mib", lambda n: True, "MiB")
+    if results["udp-two"]:
+        print("-- the node's layout without its I/O thread (--shape two: receiver + loop)")
+        line("CPU", results["udp-two"], "cpu_pct", lambda n: True, "% of a core", base_cpu)
     if results["udp-node"]:
         print("-- the same with the node's threads (--shape node), per process")
         line("CPU", results["udp-node"], "cpu_pct", lambda n: True, "% of a core", base_cpu)

@@ -8,13 +8,15 @@
 // in the same run (BENCHMARKS.md section 7).
 //
 //   bench_udp_pair --side master|slave --port-base P [--seconds 10] [--rate 1000]
-//                  [--shape bare|node]
+//                  [--shape bare|node|two]
 //     --port-base   the master binds 127.0.0.1:P, the slave P + 1; each sends to the other
 //     --shape bare  (default) one thread: drain the socket without blocking, send
 //     --shape node  the node's thread layout without DDS: a receiver thread blocked in recv()
 //                   (as Fast DDS's receive thread) and an I/O thread the loop wakes every tick
 //                   with sem_post to do the send (as runtime::IoThread); the loop only hands
 //                   over. The difference to bare is what the thread hand-offs cost.
+//     --shape two   the receiver thread of `node`, but the loop sends itself: the node's layout
+//                   without its I/O thread (two wake-ups per tick instead of three).
 // Prints one line: ticks, sent, received, overruns. Exit 0; 1 on a socket error; 2 on a bad
 // command line. Loopback only.
 
@@ -90,8 +92,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 3600.0));
   app.add_option("--rate", rate_hz, "loop rate in Hz (default 1000)")
       ->check(CLI::Range(1.0, 20000.0));
-  app.add_option("--shape", shape, "bare (one thread) or node (the node's three threads)")
-      ->check(CLI::IsMember({"bare", "node"}));
+  app.add_option("--shape", shape,
+                 "bare (one thread), node (the node's three threads) or two (receiver + loop)")
+      ->check(CLI::IsMember({"bare", "node", "two"}));
   if (const auto rc = teleop::app::parse(app, argc, argv, "bench_udp_pair")) return *rc;
 
   const bool master = side == "master";
@@ -126,13 +129,14 @@ int main(int argc, char** argv) {
   };
 
   const bool node_shape = shape == "node";
+  const bool receiver_thread = node_shape || shape == "two";
   std::atomic<bool> stop{false};
   std::atomic<std::uint64_t> to_send{0};
   sem_t wake;
   sem_init(&wake, 0, 0);
   std::thread receiver;
   std::thread io;
-  if (node_shape) {
+  if (receiver_thread) {
     timeval tv{0, 100000};  // the receiver looks at `stop` every 100 ms
     setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
     receiver = std::thread([&] {
@@ -140,6 +144,8 @@ int main(int argc, char** argv) {
         if (recv(fd, in.data(), in.size(), 0) > 0) received.fetch_add(1);
       }
     });
+  }
+  if (node_shape) {
     io = std::thread([&] {
       std::uint64_t done = 0;
       while (true) {
@@ -163,18 +169,20 @@ int main(int argc, char** argv) {
     if (node_shape) {
       to_send.store(k + 1);
       sem_post(&wake);
+    } else if (receiver_thread) {
+      send(k);
     } else {
       while (recv(fd, in.data(), in.size(), MSG_DONTWAIT) > 0) received.fetch_add(1);
       send(k);
     }
     if (monotonicNs() > deadline + period_ns) ++overruns;
   }
+  stop.store(true);
   if (node_shape) {
-    stop.store(true);
     sem_post(&wake);
     io.join();
-    receiver.join();
   }
+  if (receiver_thread) receiver.join();
   sem_destroy(&wake);
   close(fd);
   std::printf(

@@ -5,7 +5,8 @@
 #                                    runs three times per scheduler)
 #   scripts/bench.sh lean [--quick] only section 8: what a node pair costs its host (CPU, RSS,
 #                                    start-up and exit) beside the raw-UDP baseline pair, 1/2/4/8
-#                                    pairs at once and axes 1..6 (benchmarks/bench_lean.py)
+#                                    pairs at once and axes 1..6 (benchmarks/bench_lean.py), and
+#                                    start-up over many starts (benchmarks/bench_startup.py)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${BUILD_DIR:-$root/build}
@@ -21,6 +22,8 @@ lean() {
   python3 "$root/benchmarks/bench_lean.py" --bin-dir "$build" --runs "$lean_runs" --seconds 10
   echo "== 8. a real-time master's threads: CPU and wake-ups per thread"
   python3 "$root/benchmarks/bench_lean.py" --bin-dir "$build" --only threads
+  echo "== 8. start-up over many starts: phases, a late peer, 100 ms announcements"
+  python3 "$root/benchmarks/bench_startup.py" --bin-dir "$build" --starts "$(( lean_runs * 8 ))"
   echo "== 8. several pairs at once (each recorded) and axes 1..6"
   python3 "$root/benchmarks/bench_lean.py" --bin-dir "$build" --runs "$(( lean_runs > 3 ? 3 : 1 ))" \
     --seconds 10 --only udp --pairs 1,2,4,8 --axes 1,3,6
