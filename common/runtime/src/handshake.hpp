@@ -136,7 +136,12 @@ class StartHandshake {
           })) {
         return g_stop.load() ? kExitOk : timedOut();
       }
-      if (lockstep) return kExitOk;  // the data itself paces lock-step
+      if (lockstep) {
+        // The data itself paces lock-step; RUNNING only tells the slave that this side is past
+        // its handshake (see the slave's wait below).
+        status.publish(msg::Mode::RUNNING, false, 0);
+        return kExitOk;
+      }
       if (peer_in_loop_.load()) {
         joined_late_ = true;  // the slave runs on; tick 0 is now
         return kExitOk;
@@ -150,7 +155,16 @@ class StartHandshake {
       return kExitOk;
     }
     status.publish(msg::Mode::READY, false, 0);
-    if (lockstep) return kExitOk;  // paced by the master's tick 0
+    if (lockstep) {
+      // Paced by the master's samples, but started only once the master is past its handshake
+      // (RUNNING, or already further): a run shorter than the delay needs nothing from the
+      // master, and the slave could otherwise finish and leave before the master had matched
+      // it, which the master then reported as no slave found.
+      if (!waitUntil([&] { return peer_mode_.load() >= running || peer_in_loop_.load(); })) {
+        return g_stop.load() ? kExitOk : timedOut();
+      }
+      return kExitOk;
+    }
     if (!waitUntil([&] { return peer_mode_.load() == running || peer_in_loop_.load(); })) {
       return g_stop.load() ? kExitOk : timedOut();
     }
