@@ -1,10 +1,8 @@
 #!/usr/bin/python3
 """bench_startup: where a node's start-up goes, over many starts (BENCHMARKS.md section 8,
 issue 15). A lock-step pair (config/paper.yaml, --duration 0.5, loopback) is started --starts
-times per variant. 0.5 s is longer than the paper's 0.25 s delay, so each node needs the
-other's samples: a shorter lock-step run lets the slave finish on its initial hold alone,
-possibly before the master has matched it, which the master then reports as no slave. Each
-node reports its phases (run report: to main, config and device, DDS entities, discovery and
+times per variant (0.5 s: longer than the paper's 0.25 s delay, so each node needs the
+other's samples, as in a real run). Each node reports its phases (run report: to main, config and device, DDS entities, discovery and
 handshake) and wait4 gives its CPU time. Baselines in the same run:
 `/bin/true` and `master_node --help` (the process start and the libraries' loading, no DDS).
 
