@@ -387,6 +387,45 @@ class RecorderTest(unittest.TestCase):
         for topic in PER_TICK:
             self.assertEqual(recorded[topic], dur * 1000, topic)
 
+    def test_a_recorder_behind_at_the_end_still_gets_everything(self):
+        # The nodes' last act is to wait for their readers' acknowledgements. A recorder more
+        # than 2 s behind when the pair ends (8 recorded pairs on 2 vCPUs were) lost the rest
+        # with the writers (2 s per writer, 4.5 s in all); told to wait for a recorder, a node
+        # waits up to 8 s. A 2 s real-time pair, the recorder stopped 1.5 s in (the pair is
+        # running: it waited for the recorder) until 5 s after the pair's end. Its lease is made
+        # 30 s, so that the nodes do not drop it meanwhile (with its own 5 s they would, and
+        # the wait ends); the writers' histories hold the whole run.
+        with open(os.path.join(nodes.ROOT, "tools", "teleop_record", "recorder_loopback.xml")) as f:
+            xml = f.read()
+        long_lease = xml.replace("<leaseDuration><sec>5</sec>", "<leaseDuration><sec>30</sec>")
+        self.assertNotEqual(long_lease, xml)
+        profile = self.w.file("recorder_long_lease.xml")
+        with open(profile, "w") as f:
+            f.write(long_lease)
+        domain = free_domain()
+        out = self.w.file("late_acks.mcap")
+        rec = start_recorder(self.w, domain, out, extra=[
+            "--dds-profile", profile, "--participant-profile", "teleop_record_participant",
+            "--dds-qos", os.path.join(nodes.ROOT, "config", "fastdds", "qos.xml")])
+        master, slave = start_recorded_pair(self.w, rec, domain, "realtime", 2, peer_timeout=10,
+                                            extra=["--wait-for-recorder"])
+        time.sleep(1.5)
+        rec.signal(signal.SIGSTOP)
+        try:
+            for p in (master, slave):
+                wait_for_line(p, r"finished after 2000 ticks", 20)
+            time.sleep(5.0)
+        finally:
+            rec.signal(signal.SIGCONT)
+        for p in (master, slave):
+            self.assertEqual(p.wait(30), 0, p.stderr())
+            acks = float(re.search(r"acknowledgements ([0-9.]+)", p.stderr()).group(1))
+            self.assertGreater(acks, 4.6, p.stderr())  # it waited for the stopped recorder
+        self.assertEqual(rec.wait(60), 0, rec.stderr())
+        recorded = self.assert_no_loss(rec, master, slave)
+        for topic in PER_TICK:
+            self.assertEqual(recorded[topic], 2000, topic)
+
     def test_killed_recorder_holds_lockstep_back_for_its_lease_only(self):
         # The KEEP_ALL batch writers wait for the killed recorder's reader until its participant
         # is declared gone: recorder_loopback.xml's 5 s lease (Fast DDS's default, 20 s, held

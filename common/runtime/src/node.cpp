@@ -4,7 +4,9 @@
 // docs/architecture.md says which thread owns what.
 #include "node.hpp"
 
+#include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cinttypes>
 #include <cstdio>
 #include <cstring>
@@ -190,12 +192,21 @@ class Node {
     printStartup(W::kProcess, ph);
     if (!error.empty()) std::fprintf(stderr, "%s: %s\n", W::kProcess, error.c_str());
     const int code = error.empty() && csv_ok ? kExitOk : kExitRuntimeError;
-    // The acknowledgement waits below take at most 4.5 s.
-    dds::armShutdownWatchdog(W::kProcess, code);
+    // Let the peer (and a recorder) acknowledge everything before the writers go away: the
+    // state and telemetry writers share one budget. A recorder we were told to wait for gets
+    // 8 s: on an overloaded host (8 recorded pairs on 2 vCPUs) a live recorder was more than
+    // the former 2 s per writer behind, and what it had not acknowledged was lost with the
+    // writer. A recorder that died is unmatched after its lease (5 s) and ends the wait sooner.
+    const auto budget = std::chrono::milliseconds(opt_.wait_for_recorder ? 8000 : 4000);
+    dds::armShutdownWatchdog(
+        W::kProcess, code,
+        std::chrono::duration_cast<std::chrono::seconds>(budget) + std::chrono::seconds(6));
     status.publish(msg::Mode::STOPPED, true, tick_.ticksDone());
-    // Let the peer (and a recorder) acknowledge everything before the writers go away.
-    state_writer.waitForAcks(std::chrono::milliseconds(2000));
-    telemetry_writer.waitForAcks(std::chrono::milliseconds(2000));
+    const auto acks_until = std::chrono::steady_clock::now() + budget;
+    state_writer.waitForAcks(budget);
+    telemetry_writer.waitForAcks(std::chrono::duration_cast<std::chrono::milliseconds>(
+        std::max(acks_until - std::chrono::steady_clock::now(),
+                 std::chrono::steady_clock::duration(std::chrono::milliseconds(1)))));
     status.waitForAcks(std::chrono::milliseconds(500));
     ph.acked_ns = monotonicNs();
     return code;  // the DDS entities are deleted on the way out
