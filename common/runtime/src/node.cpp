@@ -197,17 +197,22 @@ class Node {
     // 8 s: on an overloaded host (8 recorded pairs on 2 vCPUs) a live recorder was more than
     // the former 2 s per writer behind, and what it had not acknowledged was lost with the
     // writer. A recorder that died is unmatched after its lease (5 s) and ends the wait sooner.
+    // The waits take at most budget + 0.5 s; the watchdog ends a teardown that hangs.
     const auto budget = std::chrono::milliseconds(opt_.wait_for_recorder ? 8000 : 4000);
     dds::armShutdownWatchdog(
         W::kProcess, code,
         std::chrono::duration_cast<std::chrono::seconds>(budget) + std::chrono::seconds(6));
     status.publish(msg::Mode::STOPPED, true, tick_.ticksDone());
     const auto acks_until = std::chrono::steady_clock::now() + budget;
+    // What is left of the budget, at least `floor`.
+    auto rest = [&](std::chrono::milliseconds floor) {
+      return std::max(floor, std::chrono::duration_cast<std::chrono::milliseconds>(
+                                 acks_until - std::chrono::steady_clock::now()));
+    };
     state_writer.waitForAcks(budget);
-    telemetry_writer.waitForAcks(std::chrono::duration_cast<std::chrono::milliseconds>(
-        std::max(acks_until - std::chrono::steady_clock::now(),
-                 std::chrono::steady_clock::duration(std::chrono::milliseconds(1)))));
-    status.waitForAcks(std::chrono::milliseconds(500));
+    telemetry_writer.waitForAcks(rest(std::chrono::milliseconds(1)));
+    // The final status carries the counts a recorder's loss check compares against.
+    status.waitForAcks(rest(std::chrono::milliseconds(500)));
     ph.acked_ns = monotonicNs();
     return code;  // the DDS entities are deleted on the way out
   }
