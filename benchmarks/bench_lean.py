@@ -8,8 +8,8 @@ Scenarios (each on its own DDS domain, the loopback profile, config/paper.yaml, 
   udp        two bench_udp_pair processes (--shape bare): the per-tick state exchange over raw
              UDP sockets on the same 1 kHz absolute-deadline loop: the floor on this kernel
   udp-node   the same with the node's three threads (receiver, loop, I/O woken per tick)
-  udp-two    (only when named in --only) the receiver thread and the loop, which sends itself:
-             what the node's exchange would cost without its I/O thread
+  udp-two    the receiver thread and the loop, which sends itself: what the node's exchange
+             would cost without its I/O thread
   realtime   master_node + slave_node, --clock realtime, --duration SECONDS
   recorded   the same pair recorded by one teleop_record (--wait-for-recorder)
   lockstep   the 20 s paper run, --clock lockstep (whole processes, start to both exited)
@@ -298,7 +298,7 @@ def main():
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--pairs", default="")
     ap.add_argument("--axes", default="")
-    ap.add_argument("--only", default="udp,udp-node,realtime,recorded,lockstep")
+    ap.add_argument("--only", default="udp,udp-node,udp-two,realtime,recorded,lockstep")
     ap.add_argument("--qos", default="")
     ap.add_argument("--before", default="")
     a = ap.parse_args()

@@ -2,9 +2,10 @@
 """bench_startup: where a node's start-up goes, over many starts (BENCHMARKS.md section 8,
 issue 15). A lock-step pair (config/paper.yaml, --duration 0.5, loopback) is started --starts
 times per variant (0.5 s: longer than the paper's 0.25 s delay, so each node needs the
-other's samples, as in a real run). Each node reports its phases (run report: to main, config and device, DDS entities, discovery and
-handshake) and wait4 gives its CPU time. Baselines in the same run:
-`/bin/true` and `master_node --help` (the process start and the libraries' loading, no DDS).
+other's samples, as in a real run). Each node reports its phases (run report: to main, config
+and device, DDS entities, discovery and handshake) and wait4 gives its CPU time. Baselines in
+the same run: `/bin/true` and `master_node --help` (the process start and the libraries'
+loading, no DDS).
 
 Variants:
   together   slave and master started at once
@@ -16,9 +17,11 @@ Variants:
              loopback.xml with leaseAnnouncement 100 ms, written to a temporary directory)
 
 Prints per variant and node the median, p90 and max of each phase, how many discovery phases
-took over 1 s, and the median CPU time of a node's whole run.
+took over 1 s, and the median CPU time of a node's whole run. Then what the 100 ms
+announcements cost: a 10 s real-time pair with the default profile and with the 100 ms one,
+alternately, --cpu-runs times each: CPU % of a core per node (median of both nodes and runs).
 
-Usage: bench_startup.py --bin-dir BUILD [--starts 20] [--gap 1.0]
+Usage: bench_startup.py --bin-dir BUILD [--starts 20] [--gap 1.0] [--cpu-runs 3]
 """
 import argparse
 import os
@@ -56,7 +59,7 @@ def fast_announcements(tmp):
 
 
 def run_process(argv, err_path):
-    """(wall s, CPU s, stderr) of one process, waited for by its PID."""
+    """(wall s, CPU s, exit code, stderr) of one process, waited for by its PID."""
     with open(err_path, "w") as err:
         t0 = time.monotonic()
         p = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=err)
@@ -67,10 +70,33 @@ def run_process(argv, err_path):
         return wall, ru.ru_utime + ru.ru_stime, p.returncode, f.read()
 
 
+def profile_args(profile):
+    """The nodes' options for another participant profile (None: their default)."""
+    qos = os.path.join(ROOT, "config", "fastdds", "qos.xml")
+    return ["--dds-profile", profile, "--dds-qos", qos] if profile else []
+
+
+def realtime_cpu(bin_dir, domain, profile):
+    """CPU % of a core of each node of one 10 s real-time pair."""
+    procs = [subprocess.Popen([os.path.join(bin_dir, f"{n}/{n}"), "--config", PAPER,
+                               "--duration", "10", "--domain", str(domain), "--quiet",
+                               *profile_args(profile)],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+             for n in ("slave_node", "master_node")]
+    t0 = time.monotonic()
+    out = []
+    for p in procs:
+        _, status, ru = os.wait4(p.pid, 0)
+        p.returncode = os.waitstatus_to_exitcode(status)
+        if p.returncode != 0:
+            sys.exit(f"bench_startup: a real-time node exited {p.returncode}")
+        out.append(100 * (ru.ru_utime + ru.ru_stime) / (time.monotonic() - t0))
+    return out
+
+
 def start_pair(bin_dir, tmp, domain, gap_s, profile):
     """One lock-step pair; {node: (phases tuple, CPU s)}."""
-    qos = os.path.join(ROOT, "config", "fastdds", "qos.xml")
-    extra = ["--dds-profile", profile, "--dds-qos", qos] if profile else []
+    extra = profile_args(profile)
     argv = {n: [os.path.join(bin_dir, f"{n}/{n}"), "--config", PAPER, "--clock", "lockstep",
                 "--duration", "0.5", "--domain", str(domain), "--quiet", "--peer-timeout", "10",
                 *extra] for n in ("slave_node", "master_node")}
@@ -113,9 +139,10 @@ def main():
     ap.add_argument("--bin-dir", required=True)
     ap.add_argument("--starts", type=int, default=20)
     ap.add_argument("--gap", type=float, default=1.0)
+    ap.add_argument("--cpu-runs", type=int, default=3)
     a = ap.parse_args()
-    if not 1 <= a.starts <= 500 or not 0.5 <= a.gap <= 10:
-        sys.exit("bench_startup: --starts must be 1..500 and --gap 0.5..10 s")
+    if not 1 <= a.starts <= 500 or not 0.5 <= a.gap <= 10 or not 0 <= a.cpu_runs <= 20:
+        sys.exit("bench_startup: --starts must be 1..500, --gap 0.5..10 s, --cpu-runs 0..20")
     tmp = tempfile.mkdtemp(prefix="teleop-startup.")
     try:
         rng = random.Random(os.getpid() * 7919 + time.time_ns())
@@ -156,6 +183,16 @@ def main():
                 cpu = statistics.median(g[1] for g in got)
                 print(f"  discovery over 1 s: {slow} of {len(got)}; CPU per run median "
                       f"{cpu * 1e3:.0f} ms")
+        if a.cpu_runs:
+            cpu = {"default (3 s)": [], "100 ms": []}
+            for _ in range(a.cpu_runs):  # alternately, so both see the same load
+                for label, profile in (("default (3 s)", None), ("100 ms", fast)):
+                    cpu[label] += realtime_cpu(a.bin_dir, rng.randrange(20, 232), profile)
+            print(f"-- announcements' cost: a 10 s real-time pair, {a.cpu_runs} runs each, CPU "
+                  "per node (median)")
+            for label, v in cpu.items():
+                print(f"  {label:14s} {statistics.median(v):.2f} % of a core "
+                      f"(nodes: {', '.join(f'{x:.2f}' for x in v)})")
     finally:
         shutil.rmtree(tmp, True)
     return 0

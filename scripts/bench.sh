@@ -23,7 +23,8 @@ lean() {
   echo "== 8. a real-time master's threads: CPU and wake-ups per thread"
   python3 "$root/benchmarks/bench_lean.py" --bin-dir "$build" --only threads
   echo "== 8. start-up over many starts: phases, a late peer, 100 ms announcements"
-  python3 "$root/benchmarks/bench_startup.py" --bin-dir "$build" --starts "$(( lean_runs * 8 ))"
+  python3 "$root/benchmarks/bench_startup.py" --bin-dir "$build" --starts "$(( lean_runs * 8 ))" \
+    --cpu-runs "$lean_runs"
   echo "== 8. several pairs at once (each recorded) and axes 1..6"
   python3 "$root/benchmarks/bench_lean.py" --bin-dir "$build" --runs "$(( lean_runs > 3 ? 3 : 1 ))" \
     --seconds 10 --only udp --pairs 1,2,4,8 --axes 1,3,6

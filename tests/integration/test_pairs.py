@@ -151,7 +151,6 @@ class Many(unittest.TestCase):
                 self.assertEqual((expected, got, verdict), (dur * 1000, dur * 1000, "ok"),
                                  f"{pair} {topic}")
 
-
     def test_a_pair_meets_with_sixteen_participants_before_it(self):
         # A participant's unicast discovery port is the first free one of its domain on the host
         # (participant index 0, 1, ...), and the initial peers 127.0.0.1 cover the indices
