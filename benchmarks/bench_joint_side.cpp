@@ -81,7 +81,7 @@ Side makeSide(int dof, Path path) {
   typename Side::Config c{
       dof, 1e-3, std::vector<typename Side::AxisConfig>(static_cast<std::size_t>(dof), a),
       {},  {},   {},
-      {},  {}};
+      {},  {},   {}};
   if (path != Path::kLinear) {
     const std::string file = modelFile(dof);
     c.make_dynamics = [file] {

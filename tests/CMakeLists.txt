@@ -27,6 +27,7 @@ teleop_add_gtest(test_wave SOURCES unit/test_wave.cpp LIBS teleop::core)
 teleop_add_gtest(test_task_mapping SOURCES unit/test_task_mapping.cpp LIBS teleop::core)
 teleop_add_gtest(test_kinematics SOURCES unit/test_kinematics.cpp LIBS teleop::core)
 teleop_add_gtest(test_task_controllers SOURCES unit/test_task_controllers.cpp LIBS teleop::core)
+teleop_add_gtest(test_task_sides SOURCES unit/test_task_sides.cpp LIBS teleop::core)
 # The in-process run's networks: delay trace, jitter, reordering, Gilbert-Elliott loss.
 teleop_add_gtest(test_link_model SOURCES unit/test_link_model.cpp LIBS teleop::core)
 teleop_add_gtest(test_observer_substep SOURCES unit/test_observer_substep.cpp LIBS teleop::core)
@@ -68,6 +69,10 @@ if(TARGET teleop_mujoco_device)
   # The task-space pair in one process: desk3 -> mapping -> arm6 over 10 ms each way.
   teleop_add_gtest(test_task_space_pair SOURCES scenario/test_task_space_pair.cpp
     LIBS teleop::mujoco teleop::mujoco_device TIMEOUT 120)
+  # config/desk_to_arm6.yaml through the config loader and control::Simulation (teleop_sim's
+  # path): the operator's script against issue 21's bounds.
+  teleop_add_gtest(test_desk_to_arm6 SOURCES scenario/test_desk_to_arm6.cpp
+    LIBS teleop::control teleop::config TIMEOUT 120)
   # config/mujoco_paper.yaml (MuJoCo devices) against config/paper.yaml.
   teleop_add_gtest(test_mujoco_scenario SOURCES scenario/test_mujoco_scenario.cpp
     LIBS teleop::control teleop::config TIMEOUT 120)

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
 # teleop::config: YAML -> validated typed configs for the core (and later the nodes).
 add_library(teleop_config src/config.cpp src/devices.cpp src/key_table.cpp src/schemes.cpp
-  src/yaml_reader.cpp)
+  src/task_space.cpp src/yaml_reader.cpp)
 add_library(teleop::config ALIAS teleop_config)
 set_target_properties(teleop_config PROPERTIES EXPORT_NAME config)
 target_include_directories(teleop_config PUBLIC

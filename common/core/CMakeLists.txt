@@ -14,6 +14,7 @@ add_library(teleop_core
   src/wave.cpp
   src/task_mapping.cpp
   src/task_controllers.cpp
+  src/task_sides.cpp
   src/plant.cpp
   src/sides.cpp
   src/sensor.cpp

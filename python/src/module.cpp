@@ -135,22 +135,21 @@ py::dict simulate(const Config& config, const std::optional<double>& duration_s)
         std::copy_n(block.data() + c * kBlockRows, n, values.data() + c * rows + first);
       }
     };
-    bool master_cartesian = false, slave_cartesian = false;
+    teleop::telemetry::RowLayout layout;
     while (!sim.done()) {
       const teleop::telemetry::TelemetryRow& row = sim.step();
       if (names.empty()) {
-        // The first row decides the Cartesian columns, as for teleop_sim's CsvWriter.
-        master_cartesian = row.master_cartesian;
-        slave_cartesian = row.slave_cartesian;
-        names = teleop::telemetry::analysisColumns(axes, master_cartesian, slave_cartesian);
+        // The first row decides the optional columns, as for teleop_sim's CsvWriter.
+        layout = teleop::telemetry::RowLayout::of(row);
+        names = teleop::telemetry::analysisColumns(axes, layout);
         values.assign(rows * names.size(), 0.0);  // column-major: rows per column
         block.assign(kBlockRows * names.size(), 0.0);
       }
       // Rows go into a small column-major block first, then a block's columns into the table
       // as contiguous runs (rows strided across 3 MB would miss the cache on every value).
       const std::size_t in_block = row_index % kBlockRows;
-      teleop::telemetry::storeAnalysisValues(row, axes, master_cartesian, slave_cartesian,
-                                             block.data() + in_block, kBlockRows);
+      teleop::telemetry::storeAnalysisValues(row, axes, layout, block.data() + in_block,
+                                             kBlockRows);
       ++row_index;
       if (in_block + 1 == kBlockRows || row_index == rows) flush(in_block + 1);
     }
@@ -237,19 +236,17 @@ py::dict readMcap(const std::string& path, const std::optional<std::string>& pai
   teleop::record::ExportSummary summary;
   try {
     py::gil_scoped_release release;
-    bool master_cartesian = false, slave_cartesian = false;
+    teleop::telemetry::RowLayout layout;
     int axes = 0;
     summary = teleop::record::readOnePass(
         path, period_s, pair,
         [&](const teleop::telemetry::TelemetryRow& row) {
           if (names.empty()) {
             axes = static_cast<int>(row.xm.size());
-            master_cartesian = row.master_cartesian;
-            slave_cartesian = row.slave_cartesian;
-            names = teleop::telemetry::analysisColumns(axes, master_cartesian, slave_cartesian);
+            layout = teleop::telemetry::RowLayout::of(row);
+            names = teleop::telemetry::analysisColumns(axes, layout);
           }
-          teleop::telemetry::appendAnalysisValues(row, axes, master_cartesian, slave_cartesian,
-                                                  values);
+          teleop::telemetry::appendAnalysisValues(row, axes, layout, values);
         },
         [&](bool master, const teleop::msg::Telemetry& t) { topic[master ? 0 : 1].add(t); });
   } catch (const std::bad_alloc&) {

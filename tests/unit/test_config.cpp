@@ -1088,6 +1088,74 @@ TEST(ConfigMujoco, TheContactLawIsRefusedOnTheRigidBodyPath) {
   EXPECT_TRUE(loadConfig(arm2, {"scheme=passivity"}).slave.passivity.controller);
 }
 
+TEST(ConfigMujoco, TheTaskSpaceSectionLoadsIntoBothSides) {
+  const std::string file = TELEOP_SOURCE_DIR "/config/desk_to_arm6.yaml";
+  const SystemConfig c = loadConfig(file);
+  ASSERT_TRUE(static_cast<bool>(c.master.task_space.make_kinematics));
+  ASSERT_TRUE(static_cast<bool>(c.slave.task_space.make_kinematics));
+  EXPECT_EQ(c.master.task_space.make_kinematics()->dof(), 6);
+  EXPECT_EQ(c.master.task_space.renderer.actuated, 0b000111u);
+  EXPECT_EQ(c.slave.task_space.mapping.position_scale, 2.0);
+  EXPECT_EQ(c.master.task_space.position_scale, 2.0);  // the master sends the scale
+  EXPECT_EQ(c.slave.task_space.mapping.force_scale, 0.1);
+  EXPECT_EQ(c.slave.task_space.mapping.orientation,
+            teleop::core::TaskSpaceMapping::OrientationMode::kRelative);
+  EXPECT_EQ(c.slave.task_space.mapping.workspace_max_m.y(), 0.03);
+  EXPECT_TRUE(c.slave.task_space.law.contact.enabled);  // scheme: contact
+  EXPECT_EQ(c.slave.task_space.law.contact.damping_Ns_per_m, 600.0);
+  EXPECT_FALSE(loadConfig(file, {"scheme=paper"}).slave.task_space.law.contact.enabled);
+  EXPECT_EQ(c.slave.task_space.law.mass(3), 0.02);
+  EXPECT_EQ(c.slave.task_space.law.task_rows, teleop::core::DampedLeastSquares::kFull);
+  EXPECT_EQ(loadConfig(file, {"task_space.slave.rows=[x, z]"}).slave.task_space.law.task_rows,
+            teleop::core::DampedLeastSquares::kX | teleop::core::DampedLeastSquares::kZ);
+  EXPECT_EQ(c.master_device.hand_clutch_s.size(), 1u);
+  EXPECT_EQ(c.master_device.hand_path.size(), 13u);
+  // A 90 degree registration about z, given as (w, x, y, z).
+  const SystemConfig r = loadConfig(
+      file, {"task_space.mapping.registration={rotation_wxyz: [1, 0, 0, 1], offset_m: [0, 0, 1]}"});
+  EXPECT_NEAR(r.slave.task_space.mapping.registration_rotation.w(), std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(r.slave.task_space.mapping.registration_rotation.z(), std::sqrt(0.5), 1e-12);
+  EXPECT_EQ(r.slave.task_space.mapping.registration_offset_m.z(), 1.0);
+}
+
+TEST(ConfigMujoco, BadTaskSpaceKeysAreOneLineErrorsNamingTheKey) {
+  const std::string file = TELEOP_SOURCE_DIR "/config/desk_to_arm6.yaml";
+  auto expect = [&](const Overrides& o, const std::string& key, const std::string& problem) {
+    SCOPED_TRACE("--set " + o.back());
+    expectKeyError(errorOf([&] { (void)loadConfig(file, o); }), file, key, problem);
+  };
+  expect({"task_space.slave.site=nope"}, "task_space.slave.site", "nope");
+  expect({"task_space.master.actuated_joints=[0, 6]"}, "task_space.master.actuated_joints",
+         "distinct joint indices in [0, 5]");
+  expect({"task_space.master.actuated_joints=[1, 1]"}, "task_space.master.actuated_joints",
+         "distinct joint indices");
+  expect({"task_space.slave.rows=[x, w]"}, "task_space.slave.rows", "got 'w'");
+  expect({"task_space.slave.rows=[]"}, "task_space.slave.rows", "one to six");
+  expect({"task_space.slave.mass=[1, 1, 1]"}, "task_space.slave.mass", "a list of 6 numbers");
+  expect({"task_space.slave.mass=[1, 1, 1, 1, 1, 0]"}, "task_space.slave.mass", "> 0");
+  expect({"task_space.master.damping_Ns_per_m=[1, .nan, 1]"}, "task_space.master.damping_Ns_per_m",
+         "finite");
+  expect({"task_space.mapping.workspace.max_m=[0.7, -0.05, 0.1]"},
+         "task_space.mapping.workspace.max_m", "must exceed min_m");
+  expect({"task_space.mapping.registration.rotation_wxyz=[0, 0, 0, 0]"},
+         "task_space.mapping.registration.rotation_wxyz", "non-zero quaternion");
+  expect({"task_space.mapping.position_scale=0"}, "task_space.mapping.position_scale", "> 0");
+  expect({"task_space.mapping.orientation=sideways"}, "task_space.mapping.orientation",
+         "expected one of");
+  expect({"task_space.slave.contact.force_on_N=0.1"}, "task_space.slave.contact.force_on_N",
+         "must be > force_off_N");
+  expect({"task_space.mapping.spin=1"}, "task_space.mapping.spin", "unknown key");
+  expect({"scheme=wave"}, "scheme", "scheme paper or contact");
+  expect({"slave.dynamics={model: linear}"}, "task_space.master",
+         "needs dynamics: {model: rigid_body} on both sides");
+  expect({"master.device.operator.clutch_s=[[2, 1]]"}, "master.device.operator.clutch_s",
+         "from_s < to_s");
+  expect({"master.device.operator.path=[[1, 0, 0, 0], [1, 0, 0, 0.1]]"},
+         "master.device.operator.path", "strictly increasing");
+  expect({"master.device.operator.path=[[1, 0, 0]]"}, "master.device.operator.path",
+         "[t_s, x_m, y_m, z_m]");
+}
+
 TEST(ConfigMujoco, DynamicsKeysAreCheckedAtLoad) {
   // dynamics: rigid_body loads its MJCF once at start: a missing file, a model with another
   // joint count, a linear model with rigid_body keys and bad friction are one-line errors

@@ -22,7 +22,8 @@ KeyLog corpus() {
   for (const char* f :
        {"/config/paper.yaml", "/config/arm2.yaml", "/config/stiff_wall_wan.yaml",
         "/tests/data/config_reference/options.yaml", "/tests/data/config_reference/rigid_body.yaml",
-        "/tests/data/config_reference/master_plugin.yaml"}) {
+        "/tests/data/config_reference/master_plugin.yaml",
+        "/tests/data/config_reference/task_space.yaml"}) {
     recordKeys(kSrc + f, log);
   }
   return log;

@@ -299,7 +299,7 @@ TEST(MasterSide, RejectsABadMeasurementWithoutThrowing) {
   a.observer = {5.0,   1.5,  1.0, 10.0, 20.0, 628.0, 30.0, 1e-5, 100, tc::ObserverMode::kPaper,
                 false, 5e-4, 0.1, 0.0};
   a.controller = {kPaperPlant, kPaperTarget};
-  tc::MasterSide side({1, 1e-3, {a}, {}, {}, {}, {}, {}});
+  tc::MasterSide side({1, 1e-3, {a}, {}, {}, {}, {}, {}, {}});
   tc::MasterSide::Result out;
   tc::AxisVector y = tc::zeroAxes(1);
   EXPECT_EQ(side.step(0, y, tc::SlaveToMaster{}, out), tc::StepStatus::kOk);
@@ -327,7 +327,7 @@ tc::MasterSide::Config masterConfig(std::vector<double> limit_N) {
   tc::MasterSide::AxisConfig a;
   a.observer = paperObserver();
   a.controller = {kPaperPlant, kPaperTarget};
-  return {1, 1e-3, {a}, std::move(limit_N), {}, {}, {}, {}};
+  return {1, 1e-3, {a}, std::move(limit_N), {}, {}, {}, {}, {}};
 }
 
 tc::SlaveSide::Config slaveConfig(std::vector<double> limit_N) {
@@ -341,7 +341,7 @@ tc::SlaveSide::Config slaveConfig(std::vector<double> limit_N) {
   a.controller.boundary_layer_eps = 0.05;
   a.controller.sigma = 1.0;
   a.controller.dt_s = 1e-3;
-  return {1, 1e-3, {a}, std::move(limit_N), {}, {}, {}, {}};
+  return {1, 1e-3, {a}, std::move(limit_N), {}, {}, {}, {}, {}};
 }
 
 /// A measured position that moves (so the commands are large at first, then small).

@@ -29,6 +29,7 @@
 #include <filesystem>
 
 #include "teleop/mujoco/mujoco_dynamics.hpp"
+#include "teleop/mujoco/mujoco_kinematics.hpp"
 #endif
 
 #include "count_allocations.hpp"
@@ -363,7 +364,7 @@ TEST(NoAllocation, MujocoDynamics) {
 
 /// A side on the rigid_body path, one axis block per joint of `file`.
 template <class Side>
-Side rigidSide(const std::string& file, int dof, tc::ObserverMode mode) {
+typename Side::Config rigidConfig(const std::string& file, int dof, tc::ObserverMode mode) {
   typename Side::AxisConfig a;
   a.observer.mass_kg = 1.0;
   a.observer.lambda1_m_per_s = 10.0;
@@ -387,12 +388,17 @@ Side rigidSide(const std::string& file, int dof, tc::ObserverMode mode) {
   typename Side::Config c{
       dof, 1e-3, std::vector<typename Side::AxisConfig>(static_cast<std::size_t>(dof), a),
       {},  {},   {},
-      {},  {}};
+      {},  {},   {}};
   c.make_dynamics = [file] {
     return std::make_unique<tm::MujocoDynamics>(tm::MujocoDynamics::Config{model(file.c_str())});
   };
   c.model_friction.coulomb = tc::JointVector::Constant(dof, 0.1);
-  return Side(c);
+  return c;
+}
+
+template <class Side>
+Side rigidSide(const std::string& file, int dof, tc::ObserverMode mode) {
+  return Side(rigidConfig<Side>(file, dof, mode));
 }
 
 TEST(NoAllocation, RigidBodySides) {
@@ -417,6 +423,47 @@ TEST(NoAllocation, RigidBodySides) {
     EXPECT_EQ(counting.count(), 0);
     EXPECT_TRUE(mr.command_N.allFinite() && sr.command_N.allFinite());
   }
+}
+
+TEST(NoAllocation, TaskSpaceSides) {
+  // The task-space path (docs/task_space.md): desk3 -> arm6, the kinematics from MuJoCo, the
+  // mapping following, clutching and re-anchoring, the law with its contact law: nothing
+  // allocates.
+  TELEOP_SKIP_UNDER_ASAN();
+  auto config = [](auto c, const char* file, const char* site) {
+    const std::string path = model(file);
+    c.task_space.make_kinematics = [path, site] {
+      return std::make_unique<tm::MujocoKinematics>(tm::MujocoKinematics::Config{path, site});
+    };
+    c.task_space.renderer.actuated = 0b000111;
+    c.task_space.law.contact.enabled = true;
+    c.task_space.law.contact.damping_Ns_per_m = 600.0;
+    c.task_space.mapping.orientation = tc::TaskSpaceMapping::OrientationMode::kRelative;
+    return c;
+  };
+  const auto improved = tc::ObserverMode::kImproved;
+  tc::MasterSide master(
+      config(rigidConfig<tc::MasterSide>("desk3.xml", 6, improved), "desk3.xml", "stylus"));
+  tc::SlaveSide slave(
+      config(rigidConfig<tc::SlaveSide>("arm6.xml", 6, improved), "arm6.xml", "tool"));
+  ASSERT_TRUE(master.taskSpace() && slave.taskSpace());
+  tc::MasterSide::Result mr = tc::MasterSide::Result::zeros(6);
+  tc::SlaveSide::Result sr = tc::SlaveSide::Result::zeros(6);
+  tc::JointVector qm = (tc::JointVector(6) << 0.0, -0.3, 1.3, 0.0, 0.0, 0.0).finished();
+  tc::JointVector qs = (tc::JointVector(6) << 0.0, -0.3, 1.5, 0.0, 0.3708, 0.0).finished();
+  ASSERT_EQ(master.step(0, qm, sr.to_master, mr), tc::StepStatus::kOk);
+  ASSERT_EQ(slave.step(0, qs, mr.to_slave, sr), tc::StepStatus::kOk);
+  Counting counting;
+  for (std::uint64_t k = 1; k < 60; ++k) {
+    qm(0) += 1e-4;
+    master.setControls({true, k >= 20 && k < 40, k < 50 ? 1.0 : 2.0});
+    if (master.step(k, qm, sr.to_master, mr) != tc::StepStatus::kOk) break;
+    if (slave.step(k, qs, mr.to_slave, sr) != tc::StepStatus::kOk) break;
+  }
+  EXPECT_EQ(counting.count(), 0);
+  EXPECT_TRUE(mr.command_N.allFinite() && sr.command_N.allFinite());
+  EXPECT_EQ(sr.telemetry.follow_state,
+            static_cast<std::uint8_t>(tc::TaskSpaceMapping::State::kFollowing));
 }
 #endif
 

@@ -284,7 +284,7 @@ TEST(JointSide, RigidBodyPathOnLinearDynamicsTracksTheScalarSide) {
   tc::MasterSide::AxisConfig a;
   a.observer = paperObserver(tc::ObserverMode::kImproved);
   a.controller = {kPlant, kTarget};
-  tc::MasterSide::Config scalar_cfg{1, 1e-3, {a}, {}, {}, {}, {}, {}};
+  tc::MasterSide::Config scalar_cfg{1, 1e-3, {a}, {}, {}, {}, {}, {}, {}};
   tc::MasterSide::Config joint_cfg = scalar_cfg;
   joint_cfg.make_dynamics = [] {
     return std::make_unique<tc::LinearDynamics>(linearModel({kPlant}));

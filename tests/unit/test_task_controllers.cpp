@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "count_allocations.hpp"
+#include "slides.hpp"
 #include "teleop/core/task_controllers.hpp"
 
 namespace tc = teleop::core;
@@ -18,16 +19,7 @@ using Law = tc::TaskSlidingModeController;
 
 namespace {
 
-/// Three slides along x, y, z: the tool is q, its Jacobian [I; 0].
-class Slides final : public tc::KinematicsModel {
- public:
-  Slides() : KinematicsModel(3) {}
-  void update(const tc::JointVector& q) override {
-    position_m_ = q.head<3>();
-    jacobian_.setZero(6, 3);
-    jacobian_.topRows<3>().setIdentity();
-  }
-};
+using teleop::test::Slides;
 
 tc::LinearDynamics::Config slides() {
   tc::LinearDynamics::Config c;

@@ -11,6 +11,7 @@
 
 #include "devices.hpp"
 #include "schemes.hpp"
+#include "task_space.hpp"
 #include "teleop/config/pair_name.hpp"
 #include "yaml_reader.hpp"
 #if TELEOP_HAVE_MUJOCO
@@ -154,11 +155,12 @@ std::vector<double> commandLimit(MapReader& side) {
 /// Key `dynamics` of a side: which model its observer and controller use
 /// (docs/manipulators.md). `linear` (default) is the per-axis plant of eqs. (8)-(11); `rigid_body`
 /// is an MJCF model computed by MuJoCo, loaded here once to check it (file, joints, axis count).
+/// Returns the MJCF's path (empty for `linear`).
 template <class SideConfig>
-void readDynamics(MapReader& side, const Context& ctx, SideConfig& out) {
+std::string readDynamics(MapReader& side, const Context& ctx, SideConfig& out) {
   if (!side.has("dynamics")) {
     side.allow("dynamics");
-    return;
+    return {};
   }
   MapReader r = side.child("dynamics");
   const std::string model = r.choice("model", {"linear", "rigid_body"}, "linear");
@@ -168,7 +170,7 @@ void readDynamics(MapReader& side, const Context& ctx, SideConfig& out) {
       r.allow(key);
     }
     r.finish();
-    return;
+    return {};
   }
   const YAML::Node file = r.get("mjcf", "file name (MJCF)");
   if (!file.IsScalar() || file.Scalar().empty()) r.fail("mjcf", "expected an MJCF file name");
@@ -209,6 +211,7 @@ void readDynamics(MapReader& side, const Context& ctx, SideConfig& out) {
   r.fail("model", "rigid_body needs MuJoCo, and this build has none (libmujoco-dev)");
 #endif
   r.finish();
+  return path;
 }
 
 core::PlantSimulator::Config plantSim(const core::Impedance& plant, const Timing& t, double x0,
@@ -405,9 +408,13 @@ SystemConfig build(YAML::Node root, Context& ctx) {
   cfg.slave_device = readDevice(slave, ctx, false);
   const bool mujoco_master = cfg.master_device.driver == DeviceConfig::Driver::kMujoco;
   const bool mujoco_slave = cfg.slave_device.driver == DeviceConfig::Driver::kMujoco;
-  readDynamics(master, ctx, cfg.master);
-  readDynamics(slave, ctx, cfg.slave);
-  if ((usesContactLaw(cfg.scheme) || usesWaves(cfg.scheme)) && cfg.slave.make_dynamics) {
+  detail::TaskSpaceModels models;
+  models.master_mjcf = readDynamics(master, ctx, cfg.master);
+  models.slave_mjcf = readDynamics(slave, ctx, cfg.slave);
+  detail::readTaskSpace(top, models, cfg);
+  const bool task_space = static_cast<bool>(cfg.slave.task_space.make_kinematics);
+  if ((usesContactLaw(cfg.scheme) || usesWaves(cfg.scheme)) && cfg.slave.make_dynamics &&
+      !(task_space && cfg.scheme == Scheme::kContact)) {
     top.fail("scheme", scheme + " is not yet available with slave.dynamics (the rigid_body path)");
   }
   // Side-level command limits (docs/safety.md): |u| <= limit per axis, always finite.

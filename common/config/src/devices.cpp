@@ -2,6 +2,7 @@
 // The `device` section of a side: simulated, plugin or MuJoCo, with the realism keys.
 #include "devices.hpp"
 
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -18,6 +19,28 @@ std::array<double, 3> readVector3(MapReader& r, const std::string& key) {
     }
   }
   return v;
+}
+
+/// Rows of `width` finite numbers (a list of lists), at most kMaxRows of them.
+template <std::size_t width>
+std::vector<std::array<double, width>> readRows(MapReader& r, const std::string& key,
+                                                const char* what) {
+  constexpr std::size_t kMaxRows = 10000;
+  const YAML::Node n = r.get(key, what);
+  const std::string expected = std::string("expected ") + what;
+  if (!n.IsSequence() || n.size() == 0) r.fail(key, expected);
+  if (n.size() > kMaxRows) r.fail(key, "at most " + std::to_string(kMaxRows) + " rows");
+  std::vector<std::array<double, width>> rows(n.size());
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    if (!n[i].IsSequence() || n[i].size() != width) r.fail(key, expected);
+    for (std::size_t j = 0; j < width; ++j) {
+      double& v = rows[i][j];
+      if (!n[i][j].IsScalar() || !YAML::convert<double>::decode(n[i][j], v) || !std::isfinite(v)) {
+        r.fail(key, expected + " (row " + std::to_string(i) + " is not finite numbers)");
+      }
+    }
+  }
+  return rows;
 }
 
 void readMujocoDevice(MapReader& r, const Context& ctx, bool master, DeviceConfig& d) {
@@ -69,6 +92,24 @@ void readMujocoDevice(MapReader& r, const Context& ctx, bool master, DeviceConfi
         t.finish();
       } else {
         o.allow("turn");
+      }
+      o.allow("path");
+      if (o.has("path")) {
+        d.hand_path = readRows<4>(o, "path", "a list of [t_s, x_m, y_m, z_m] rows");
+        for (std::size_t i = 1; i < d.hand_path.size(); ++i) {
+          if (!(d.hand_path[i][0] > d.hand_path[i - 1][0])) {
+            o.fail("path", "the times must be strictly increasing (row " + std::to_string(i) + ")");
+          }
+        }
+      }
+    }
+    o.allow("clutch_s");
+    if (o.has("clutch_s")) {
+      d.hand_clutch_s = readRows<2>(o, "clutch_s", "a list of [from_s, to_s] intervals");
+      for (std::size_t i = 0; i < d.hand_clutch_s.size(); ++i) {
+        if (!(d.hand_clutch_s[i][1] > d.hand_clutch_s[i][0])) {
+          o.fail("clutch_s", "interval " + std::to_string(i) + " needs from_s < to_s");
+        }
       }
     }
     o.finish();

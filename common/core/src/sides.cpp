@@ -163,6 +163,7 @@ MasterSide::MasterSide(const Config& config) : SideBase(config, "MasterSide") {
   if (model_) {
     joint_controller_ = std::make_unique<JointImpedanceController>(controllerConfigs(config.axis));
   }
+  initTask();
 }
 
 SlaveSide::SlaveSide(const Config& config) : SideBase(config, "SlaveSide") {
@@ -170,6 +171,7 @@ SlaveSide::SlaveSide(const Config& config) : SideBase(config, "SlaveSide") {
     joint_controller_ =
         std::make_unique<JointSlidingModeController>(controllerConfigs(config.axis));
   }
+  initTask();
 }
 
 // Both paths end in the same per-axis bookkeeping: the limited command (which the observer
@@ -205,7 +207,9 @@ StepStatus MasterSide::step(std::uint64_t tick, const AxisVector& measured_posit
   if (!measured) return StepStatus::kRejectedMeasurement;
   const bool peer = from_slave.valid && from_slave.env_force_hat_N.size() == n;
   if (peer) receivePeerEnergies(from_slave.energy_in_J);
-  if (joint_controller_) {
+  if (kinematics_) {
+    stepTask(measured_position_m, from_slave, peer, out);
+  } else if (joint_controller_) {
     stepJoint(measured_position_m, from_slave, peer, out);
   } else {
     for (int i = 0; i < n; ++i) {
@@ -312,7 +316,9 @@ StepStatus SlaveSide::step(std::uint64_t tick, const AxisVector& measured_positi
   if (!measured) return StepStatus::kRejectedMeasurement;
   const bool peer = from_master.valid && from_master.position_hat_m.size() == n;
   if (peer) receivePeerEnergies(from_master.energy_in_J);
-  if (joint_controller_) {
+  if (kinematics_) {
+    stepTask(measured_position_m, from_master, peer, out);
+  } else if (joint_controller_) {
     stepJoint(measured_position_m, from_master, peer, out);
   } else {
     for (int i = 0; i < n; ++i) {

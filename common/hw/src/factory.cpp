@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "teleop/hw/factory.hpp"
 
+#include <array>
 #include <stdexcept>
 
 #include "teleop/hw/plugin_loader.hpp"
@@ -47,6 +48,11 @@ std::unique_ptr<Device> makeMujoco(const config::SystemConfig& system, Side side
   c.op.turn_axis = Eigen::Vector3d(d.hand_turn_axis[0], d.hand_turn_axis[1], d.hand_turn_axis[2]);
   c.op.turn_amplitude_rad = d.hand_turn_amplitude_rad;
   c.op.turn_frequency_rad_per_s = d.hand_turn_frequency_rad_per_s;
+  for (const std::array<double, 4>& row : d.hand_path) {
+    c.op.path_time_s.push_back(row[0]);
+    c.op.path_offset_m.emplace_back(row[1], row[2], row[3]);
+  }
+  c.op.clutch_s = d.hand_clutch_s;
   for (const config::DeviceConfig::Compliant& k : d.compliant) {
     c.compliant.push_back({k.geom, k.stiffness_N_per_m, k.damping_Ns_per_m});
   }

@@ -4,6 +4,8 @@
 #include <mujoco/mujoco.h>
 #include <sys/stat.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -155,6 +157,20 @@ MujocoDevice::MujocoDevice(Config config) : config_(std::move(config)) {
                "gains >= 0");
         }
         config_.op.turn_axis /= axis;
+        if (op.path_time_s.size() != op.path_offset_m.size()) {
+          fail(path, "the hand's path needs one time per offset");
+        }
+        for (std::size_t i = 0; i < op.path_time_s.size(); ++i) {
+          if (!std::isfinite(op.path_time_s[i]) || !op.path_offset_m[i].allFinite() ||
+              (i > 0 && !(op.path_time_s[i] > op.path_time_s[i - 1]))) {
+            fail(path, "the hand's path needs finite offsets at finite, strictly increasing times");
+          }
+        }
+      }
+      for (const std::array<double, 2>& c : op.clutch_s) {
+        if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !(c[1] > c[0])) {
+          fail(path, "each clutch interval needs finite times, from < to");
+        }
       }
       for (const core::HumanForce::Config& hc : op.human) human_.emplace_back(hc);
     }
@@ -271,7 +287,8 @@ void MujocoDevice::operatorForce(double t_s, Eigen::Vector3d& force_N,
   } else {
     // The hand: a spring-damper from a target moving along the direction to the handle.
     const double s_m = op.amplitude_m * std::sin(op.frequency_rad_per_s * t_s + op.phase_rad);
-    const Eigen::Vector3d target = hand_origin_m_ + op.offset_m + s_m * op.direction;
+    const Eigen::Vector3d target =
+        hand_origin_m_ + op.offset_m + s_m * op.direction + pathOffset(t_s);
     Eigen::Vector3d v;
     pointVelocity(model_->site_bodyid[site_], p, v);
     force_N = op.stiffness_N_per_m * (target - Eigen::Map<const Eigen::Vector3d>(p)) -
@@ -293,6 +310,17 @@ void MujocoDevice::operatorForce(double t_s, Eigen::Vector3d& force_N,
         op.turn_damping_Nms_per_rad * w;
     joint += jr.transpose() * tau;
   }
+}
+
+Eigen::Vector3d MujocoDevice::pathOffset(double t_s) const {
+  const std::vector<double>& t = config_.op.path_time_s;
+  const std::vector<Eigen::Vector3d>& p = config_.op.path_offset_m;
+  if (t.empty()) return Eigen::Vector3d::Zero();
+  if (t_s <= t.front()) return p.front();
+  if (t_s >= t.back()) return p.back();
+  const auto i = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), t_s) - t.begin());
+  const double a = (t_s - t[i - 1]) / (t[i] - t[i - 1]);
+  return (1.0 - a) * p[i - 1] + a * p[i];
 }
 
 void MujocoDevice::compliantForce(core::AxisVector& joint, Eigen::Vector3d& on_env_N) const {
@@ -382,6 +410,11 @@ hw::Result MujocoDevice::read(double t_s, double /*dt_s*/, Reading& out) {
     compliantForce(scratch_, out.cartesian_force_N);
     out.true_force_N = -(scratch_ + solver_joint_);
     out.cartesian_force_N += solver_cartesian_N_;
+  }
+  out.buttons = 0;
+  for (const std::array<double, 2>& c : config_.op.clutch_s) {
+    if (config_.side == hw::Side::kMaster && t_s >= c[0] && t_s < c[1])
+      out.buttons = hw::kButtonClutch;
   }
   out.cartesian_known = site_ >= 0;
   if (site_ >= 0) {

@@ -24,7 +24,54 @@ const std::vector<std::string>& cartesianColumns(bool master) {
   return master ? m : s;
 }
 
+const std::vector<std::string>& taskColumns(bool master) {
+  static const std::vector<std::string> m = {"clutch", "Fm_render_x", "Fm_render_y", "Fm_render_z"};
+  static const std::vector<std::string> s = {"xs_ee_ref_x",    "xs_ee_ref_y", "xs_ee_ref_z",
+                                             "ee_rot_err_rad", "Fe_ee_hat_x", "Fe_ee_hat_y",
+                                             "Fe_ee_hat_z",    "follow_state"};
+  return master ? m : s;
+}
+
 namespace {
+
+/// The optional groups' names, in column order.
+std::vector<std::string> optionalColumns(const RowLayout& l) {
+  std::vector<std::string> h;
+  auto add = [&h](const std::vector<std::string>& names) {
+    h.insert(h.end(), names.begin(), names.end());
+  };
+  if (l.master_cartesian) add(cartesianColumns(true));
+  if (l.slave_cartesian) add(cartesianColumns(false));
+  if (l.master_task) add(taskColumns(true));
+  if (l.slave_task) add(taskColumns(false));
+  return h;
+}
+
+/// The optional groups' values of `r`, in column order, to `put`.
+template <typename Put>
+void eachOptionalValue(const TelemetryRow& r, const RowLayout& l, Put&& put) {
+  auto vector3 = [&put](const Eigen::Vector3d& e) {
+    for (int k = 0; k < 3; ++k) put(e[k]);
+  };
+  if (l.master_cartesian) {
+    vector3(r.xm_ee);
+    vector3(r.fh_ee);
+  }
+  if (l.slave_cartesian) {
+    vector3(r.xs_ee);
+    vector3(r.fe_ee);
+  }
+  if (l.master_task) {
+    put(r.clutch);
+    vector3(r.fm_render);
+  }
+  if (l.slave_task) {
+    vector3(r.xs_ee_ref);
+    put(r.ee_rot_err_rad);
+    vector3(r.fe_ee_hat);
+    put(r.follow_state);
+  }
+}
 
 std::vector<std::size_t> selection(CsvColumns columns) {
   static const std::vector<std::string> master = {"xm",     "xm_hat", "vm",          "vm_hat", "Fh",
@@ -55,14 +102,10 @@ void quantities(const TelemetryRow& r, int i, double (&v)[kQuantityCount]) {
 
 }  // namespace
 
-std::vector<std::string> analysisColumns(int axes, bool master_cartesian, bool slave_cartesian) {
+std::vector<std::string> analysisColumns(int axes, const RowLayout& layout) {
   std::vector<std::string> h = csvHeader(axes, CsvColumns::kAll);
-  for (const bool master : {true, false}) {
-    if (master ? master_cartesian : slave_cartesian) {
-      const std::vector<std::string>& names = cartesianColumns(master);
-      h.insert(h.end(), names.begin(), names.end());
-    }
-  }
+  const std::vector<std::string> more = optionalColumns(layout);
+  h.insert(h.end(), more.begin(), more.end());
   return h;
 }
 
@@ -70,38 +113,26 @@ namespace {
 
 /// Hands every analysis value of `r`, in column order, to `put`.
 template <typename Put>
-void eachAnalysisValue(const TelemetryRow& r, int axes, bool master_cartesian, bool slave_cartesian,
-                       Put&& put) {
+void eachAnalysisValue(const TelemetryRow& r, int axes, const RowLayout& layout, Put&& put) {
   put(r.t_s);
   double v[kQuantityCount];
   for (int i = 0; i < axes; ++i) {
     quantities(r, i, v);
     for (const double x : v) put(x);
   }
-  auto vector3 = [&put](const Eigen::Vector3d& e) {
-    for (int k = 0; k < 3; ++k) put(e[k]);
-  };
-  if (master_cartesian) {
-    vector3(r.xm_ee);
-    vector3(r.fh_ee);
-  }
-  if (slave_cartesian) {
-    vector3(r.xs_ee);
-    vector3(r.fe_ee);
-  }
+  eachOptionalValue(r, layout, put);
 }
 
 }  // namespace
 
-void appendAnalysisValues(const TelemetryRow& r, int axes, bool master_cartesian,
-                          bool slave_cartesian, std::vector<double>& out) {
-  eachAnalysisValue(r, axes, master_cartesian, slave_cartesian,
-                    [&out](double x) { out.push_back(x); });
+void appendAnalysisValues(const TelemetryRow& r, int axes, const RowLayout& layout,
+                          std::vector<double>& out) {
+  eachAnalysisValue(r, axes, layout, [&out](double x) { out.push_back(x); });
 }
 
-void storeAnalysisValues(const TelemetryRow& r, int axes, bool master_cartesian,
-                         bool slave_cartesian, double* first, std::size_t stride) {
-  eachAnalysisValue(r, axes, master_cartesian, slave_cartesian, [&first, stride](double x) {
+void storeAnalysisValues(const TelemetryRow& r, int axes, const RowLayout& layout, double* first,
+                         std::size_t stride) {
+  eachAnalysisValue(r, axes, layout, [&first, stride](double x) {
     *first = x;
     first += stride;
   });
@@ -140,17 +171,17 @@ void CsvWriter::linkColumns() {
 
 void CsvWriter::finishHeader(const TelemetryRow* first) {
   if (first != nullptr) {
-    master_cartesian_ = first->master_cartesian && columns_ != CsvColumns::kSlave;
-    slave_cartesian_ = first->slave_cartesian && columns_ != CsvColumns::kMaster;
+    const bool master = columns_ != CsvColumns::kSlave;
+    const bool slave = columns_ != CsvColumns::kMaster;
+    layout_.master_cartesian = first->master_cartesian && master;
+    layout_.slave_cartesian = first->slave_cartesian && slave;
+    layout_.master_task = first->master_task && master;
+    layout_.slave_task = first->slave_task && slave;
     // After the contract columns, before the link columns.
-    auto at = header_.begin() + static_cast<std::ptrdiff_t>(csvHeader(axes_, columns_).size());
-    for (const bool master : {true, false}) {
-      if (master ? master_cartesian_ : slave_cartesian_) {
-        const std::vector<std::string>& names = cartesianColumns(master);
-        at = header_.insert(at, names.begin(), names.end()) +
-             static_cast<std::ptrdiff_t>(names.size());
-      }
-    }
+    const auto at =
+        header_.begin() + static_cast<std::ptrdiff_t>(csvHeader(axes_, columns_).size());
+    const std::vector<std::string> names = optionalColumns(layout_);
+    header_.insert(at, names.begin(), names.end());
   }
   for (std::size_t i = 0; i < header_.size(); ++i) {
     std::fprintf(file_, i == 0 ? "%s" : ",%s", header_[i].c_str());
@@ -168,7 +199,7 @@ void CsvWriter::writeWithLink(const TelemetryRow& row, std::uint64_t tick, std::
                               std::uint64_t peer_seq, std::int64_t peer_stamp_ns, int mode,
                               double engagement) {
   writeFields(row);
-  writeCartesian(row);
+  writeOptional(row);
   std::fprintf(file_, ",%llu,%lld,%llu,%lld,%d,%.6g\n", static_cast<unsigned long long>(tick),
                static_cast<long long>(stamp_ns), static_cast<unsigned long long>(peer_seq),
                static_cast<long long>(peer_stamp_ns), mode, engagement);
@@ -176,21 +207,12 @@ void CsvWriter::writeWithLink(const TelemetryRow& row, std::uint64_t tick, std::
 
 void CsvWriter::write(const TelemetryRow& row) {
   writeFields(row);
-  writeCartesian(row);
+  writeOptional(row);
   std::fputc('\n', file_);
 }
 
-void CsvWriter::writeCartesian(const TelemetryRow& r) {
-  if (master_cartesian_) {
-    for (const Eigen::Vector3d* v : {&r.xm_ee, &r.fh_ee}) {
-      for (int k = 0; k < 3; ++k) std::fprintf(file_, ",%.17g", (*v)[k]);
-    }
-  }
-  if (slave_cartesian_) {
-    for (const Eigen::Vector3d* v : {&r.xs_ee, &r.fe_ee}) {
-      for (int k = 0; k < 3; ++k) std::fprintf(file_, ",%.17g", (*v)[k]);
-    }
-  }
+void CsvWriter::writeOptional(const TelemetryRow& r) {
+  eachOptionalValue(r, layout_, [this](double x) { std::fprintf(file_, ",%.17g", x); });
 }
 
 void CsvWriter::writeFields(const TelemetryRow& r) {

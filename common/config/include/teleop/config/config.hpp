@@ -70,6 +70,11 @@ struct DeviceConfig {
   std::array<double, 3> hand_turn_axis{0.0, 0.0, 1.0};
   double hand_turn_amplitude_rad = 0.0;
   double hand_turn_frequency_rad_per_s = 0.0;
+  /// The hand's scripted path (`path`): rows (t_s, x, y, z), an offset of the hand's target at
+  /// each time, linear between (docs/task_space.md).
+  std::vector<std::array<double, 4>> hand_path;
+  /// `clutch_s`: intervals [from, to) in which the hand holds the device's clutch button.
+  std::vector<std::array<double, 2>> hand_clutch_s;
   /// Geoms whose contacts follow an explicit spring-damper law (MuJoCo detects, we apply).
   struct Compliant {
     std::string geom;

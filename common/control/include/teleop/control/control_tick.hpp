@@ -95,7 +95,11 @@ class ControlTick {
 
   /// Throws std::invalid_argument for a bad side config or a device with another axis count.
   ControlTick(const Config& config, const typename Side::Config& side, hw::Device& device)
-      : config_(config), side_(side), device_(device), supervisor_(config.supervisor) {
+      : config_(config),
+        side_(side),
+        device_(device),
+        supervisor_(config.supervisor),
+        commands_(Policy::initCommands(side)) {
     if (device.axes() != config.axes || side.axes != config.axes) {
       throw std::invalid_argument(
           "ControlTick: the device, the side and the config disagree on "
@@ -186,6 +190,7 @@ class ControlTick {
     }
     bool stepped = false;
     if (read_ok) {
+      Policy::applyCommands(rec.reading, commands_, side_);
       stepped = side_.step(k, rec.reading.position_m, supervised ? used_ : peer.latest, result_) ==
                 core::StepStatus::kOk;
     }
@@ -237,6 +242,11 @@ class ControlTick {
     return outcome;
   }
 
+  /// The operator's commands from now on (the master's task-space controls: enable, clutch,
+  /// scale; the command topic's). Does not allocate.
+  void setCommands(const typename Policy::Commands& commands) { commands_ = commands; }
+  [[nodiscard]] const typename Policy::Commands& commands() const { return commands_; }
+
   /// Why the run stopped on the device's account (nullptr: it did not).
   [[nodiscard]] const char* deviceError() const { return device_error_; }
   /// The device asked to be deactivated (or its driver threw).
@@ -272,6 +282,7 @@ class ControlTick {
   hw::Device& device_;
   Supervisor supervisor_;
   Supervisor::Output safety_;
+  typename Policy::Commands commands_;
   typename Policy::Hold hold_;
   InCore used_;
   typename Side::Result result_;

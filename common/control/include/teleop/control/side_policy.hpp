@@ -41,7 +41,23 @@ struct MasterPolicy {
   static void applySafety(const Supervisor::Output& o, const InCore& live, double /*period_s*/,
                           double /*fade_s*/, Hold& /*hold*/, InCore& used) {
     used = live;
-    if (o.engagement < 1.0) used.env_force_hat_N *= o.engagement;
+    if (o.engagement < 1.0) {
+      used.env_force_hat_N *= o.engagement;
+      used.tool.render_force_N *= o.engagement;
+    }
+  }
+
+  /// The operator's controls on the task-space path: what the command topic set (or the
+  /// config's start), with the device's clutch button held as a clutch too.
+  using Commands = core::MasterSide::Controls;
+  static Commands initCommands(const Side::Config& c) {
+    return {c.task_space.start_enabled, false, c.task_space.position_scale};
+  }
+  static void applyCommands(const hw::Reading& rd, const Commands& commanded, Side& side) {
+    if (!side.taskSpace()) return;
+    Commands c = commanded;
+    c.clutch = c.clutch || (rd.buttons & hw::kButtonClutch) != 0;
+    side.setControls(c);
   }
   /// Joining a running slave: the master has no reference to hold (the force ramps in).
   static void holdAt(const core::AxisVector& /*position_m*/, Hold& /*hold*/) {}
@@ -63,6 +79,9 @@ struct MasterPolicy {
     row.master_cartesian = rd.cartesian_known;
     row.xm_ee = rd.end_effector_m;
     row.fh_ee = rd.cartesian_force_N;
+    row.master_task = t.task_space;
+    row.clutch = t.clutch ? 1.0 : 0.0;
+    row.fm_render = t.render_force_N;
   }
 
   /// Live status: the operator force estimate, the reflected force, the command.
@@ -81,6 +100,11 @@ struct SlavePolicy {
   static const Side::Config& sideConfig(const config::SystemConfig& c) { return c.slave; }
   static const Side::Config& sideConfig(const core::SimulationConfig& c) { return c.slave; }
   static const OutCore& outgoing(const Side::Result& r) { return r.to_master; }
+
+  /// The slave takes no operator commands (they reach it in the master's samples).
+  struct Commands {};
+  static Commands initCommands(const Side::Config& /*c*/) { return {}; }
+  static void applyCommands(const hw::Reading& /*rd*/, const Commands& /*c*/, Side& /*side*/) {}
 
   /// What the slave holds when it is not following the master: the reference it was using at
   /// the fault, coming to rest, then at rest.
@@ -118,6 +142,9 @@ struct SlavePolicy {
     }
     if (o.mode != Supervisor::Mode::kRunning) {
       used = hold.ref;
+      // Task space: the mapping is not enabled, so it holds the tool's measured pose and
+      // re-anchors on it when following resumes (nothing jumps).
+      used.tool.enabled = false;
       return;
     }
     used = live;
@@ -178,6 +205,11 @@ struct SlavePolicy {
     row.slave_cartesian = rd.cartesian_known;
     row.xs_ee = rd.end_effector_m;
     row.fe_ee = rd.cartesian_force_N;
+    row.slave_task = t.task_space;
+    row.xs_ee_ref = t.tool_target_m;
+    row.ee_rot_err_rad = t.tool_rotation_error_rad;
+    row.fe_ee_hat = t.wrench_hat.head<3>();
+    row.follow_state = t.follow_state;
   }
 
   /// Live status: tracking error against the delayed master, the environment force estimate.

@@ -2,11 +2,41 @@
 // What crosses the link each control period (ARCHITECTURE.md "What crosses the link").
 #pragma once
 
+#include <Eigen/Geometry>
 #include <cstdint>
 
 #include "teleop/core/axes.hpp"
 
 namespace teleop::core {
+
+/// The task-space path's part of a master sample (docs/task_space.md): the master's tool in its
+/// own base frame, from its model at the observer's q^, and the operator's controls. `valid` is
+/// false on the joint-space path (and then nothing here is read).
+struct MasterTool {
+  bool valid = false;
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d velocity_m_per_s = Eigen::Vector3d::Zero();
+  /// The operator wants the slave to follow (false: hold; the slave holds its pose).
+  bool enabled = false;
+  bool clutch = false;          ///< the clutch is held: the slave holds, the master is free
+  double position_scale = 1.0;  ///< slave motion per master motion (a change re-anchors)
+};
+
+/// The task-space path's part of a slave sample: what the slave's mapping decided (its follow
+/// state and why) and the force the master is to render, already in the master's frame and
+/// scaled (core::TaskSpaceMapping::Output::master_force_N); the slave's tool and its wrench
+/// estimate, its base frame, for display and the recording.
+struct SlaveTool {
+  bool valid = false;
+  Eigen::Vector3d render_force_N = Eigen::Vector3d::Zero();
+  std::uint8_t follow_state = 0;  ///< TaskSpaceMapping::State
+  std::uint8_t reason = 0;        ///< TaskSpaceMapping::Reason
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d target_m = Eigen::Vector3d::Zero();  ///< the mapped target
+  Eigen::Matrix<double, 6, 1> wrench_hat = Eigen::Matrix<double, 6, 1>::Zero();  ///< N, N m
+};
 
 /// Master -> slave. `valid` is false until a sample has been received; the receiver then uses
 /// zeros for every field (documented behaviour before the first sample).
@@ -32,6 +62,7 @@ struct MasterToSlave {
   std::int64_t echo_arrival_ns = 0;  ///< sent: when that sample arrived here
   /// The wave u_m the master sends under `scheme: wave` (WavePort; 0 otherwise), sqrt(W).
   AxisVector wave;
+  MasterTool tool;
 
   static MasterToSlave zeros(int axes);
 };
@@ -54,6 +85,7 @@ struct SlaveToMaster {
   std::int64_t echo_arrival_ns = 0;
   /// The wave v_s the slave sends under `scheme: wave` (0 otherwise), sqrt(W).
   AxisVector wave;
+  SlaveTool tool;
 
   static SlaveToMaster zeros(int axes);
 };

@@ -17,6 +17,8 @@
 #include "teleop/core/sensor.hpp"
 #include "teleop/core/sliding_mode_controller.hpp"
 #include "teleop/core/sliding_mode_observer.hpp"
+#include "teleop/core/task_controllers.hpp"
+#include "teleop/core/task_mapping.hpp"
 #include "teleop/core/wave.hpp"
 
 namespace teleop::core {
@@ -63,6 +65,24 @@ class SideBase {
     /// The passivity layer at this side's port of the channel, per axis (PassivityPort): the
     /// observer always runs; its controller acts only when `passivity.controller`.
     PassivityPort::Config passivity;
+    /// The task-space path (docs/task_space.md): with `make_kinematics` (which needs
+    /// make_dynamics), the channel carries the tool, not the joints. The observers stay the
+    /// joint-space ones; the master renders through TaskImpedanceRenderer, the slave maps the
+    /// master's tool (TaskSpaceMapping: it has its own measured pose without delay, so an
+    /// anchor never jumps) and runs TaskSlidingModeController. Per-axis passivity ports and
+    /// waves are not used on this path.
+    struct TaskSpace {
+      /// The tool of this side's model (called at construction; the slave calls it twice: one
+      /// at q^ for the law, one at the measured q for the mapping).
+      std::function<std::unique_ptr<KinematicsModel>()> make_kinematics;
+      TaskImpedanceRenderer::Config renderer;  ///< the master's
+      TaskSlidingModeController::Config law;   ///< the slave's (dt_s: the control period)
+      TaskSpaceMapping::Config mapping;        ///< the slave's (dt_s: the control period)
+      /// The master's controls before any operator command: following enabled, the scale.
+      bool start_enabled = true;
+      double position_scale = 1.0;
+    };
+    TaskSpace task_space;
   };
 
   /// A node joining a peer that is already running starts its observers on its first
@@ -140,6 +160,19 @@ class MasterSide : public SideBase<ImpedanceController> {
     /// The master port's passivity observer (PassivityPort::Energies), J.
     AxisVector energy_in_J, energy_out_J, energy_margin_J;
     bool peer_valid = false;
+    /// Task space: the tool (base frame, at q^), the controls sent and the force rendered.
+    bool task_space = false;
+    Eigen::Vector3d tool_position_m = Eigen::Vector3d::Zero();
+    Eigen::Vector3d render_force_N = Eigen::Vector3d::Zero();
+    bool clutch = false;
+    std::uint8_t follow_state = 0;  ///< the slave's, as last received
+  };
+
+  /// The operator's controls on the task-space path (a device button, the command topic).
+  struct Controls {
+    bool enabled = true;
+    bool clutch = false;
+    double position_scale = 1.0;
   };
 
   struct Result {
@@ -161,9 +194,18 @@ class MasterSide : public SideBase<ImpedanceController> {
   [[nodiscard]] StepStatus step(std::uint64_t tick, const AxisVector& measured_position_m,
                                 const SlaveToMaster& from_slave, Result& out);
 
+  /// Task space: the controls the next steps send (non-finite or non-positive scales are
+  /// ignored). Does not allocate.
+  void setControls(const Controls& controls);
+  [[nodiscard]] const Controls& controls() const { return controls_; }
+  [[nodiscard]] bool taskSpace() const { return kinematics_ != nullptr; }
+
  private:
   void stepJoint(const AxisVector& measured_position_m, const SlaveToMaster& from_slave, bool peer,
                  Result& out);
+  void initTask();
+  void stepTask(const AxisVector& measured_position_m, const SlaveToMaster& from_slave, bool peer,
+                Result& out);
   void emitAxis(int i, double u, double position_m, double velocity_m_per_s, double human_force_N,
                 double injection_m_per_s2, double fe_d_N, Result& out);
   /// The force to render for axis i from the slave's (PassivityPort::masterStep).
@@ -174,6 +216,10 @@ class MasterSide : public SideBase<ImpedanceController> {
                       Result& out);
 
   std::unique_ptr<JointImpedanceController> joint_controller_;
+  // task space
+  std::unique_ptr<KinematicsModel> kinematics_;
+  std::unique_ptr<TaskImpedanceRenderer> renderer_;
+  Controls controls_;
 };
 
 /// The slave (robot) side: observer -> sliding-mode controller (eqs. 20-21), per axis.
@@ -192,6 +238,17 @@ class SlaveSide : public SideBase<SlidingModeController> {
     /// The slave port's passivity observer, J.
     AxisVector energy_in_J, energy_out_J, energy_margin_J;
     bool peer_valid = false;
+    /// Task space (docs/task_space.md): the mapped target and the measured tool (base frame),
+    /// the angle between their orientations, the wrench estimate F^_e (N, N m), the follow
+    /// state and why, and whether the master's clutch is held.
+    bool task_space = false;
+    Eigen::Vector3d tool_target_m = Eigen::Vector3d::Zero();
+    Eigen::Vector3d tool_position_m = Eigen::Vector3d::Zero();
+    double tool_rotation_error_rad = 0.0;
+    Eigen::Matrix<double, 6, 1> wrench_hat = Eigen::Matrix<double, 6, 1>::Zero();
+    std::uint8_t follow_state = 0;  ///< TaskSpaceMapping::State
+    std::uint8_t reason = 0;        ///< TaskSpaceMapping::Reason
+    bool clutch = false;
   };
 
   struct Result {
@@ -207,9 +264,16 @@ class SlaveSide : public SideBase<SlidingModeController> {
   [[nodiscard]] StepStatus step(std::uint64_t tick, const AxisVector& measured_position_m,
                                 const MasterToSlave& from_master, Result& out);
 
+  [[nodiscard]] bool taskSpace() const { return kinematics_ != nullptr; }
+  /// The task-space mapping (null on the joint-space path).
+  [[nodiscard]] const TaskSpaceMapping* mapping() const { return mapping_.get(); }
+
  private:
   void stepJoint(const AxisVector& measured_position_m, const MasterToSlave& from_master, bool peer,
                  Result& out);
+  void initTask();
+  void stepTask(const AxisVector& measured_position_m, const MasterToSlave& from_master, bool peer,
+                Result& out);
   void emitAxis(int i, double u, double position_m, double velocity_m_per_s, double fe_N,
                 double sliding_variable, double position_error_m, double master_position_d_m,
                 Result& out);
@@ -221,6 +285,12 @@ class SlaveSide : public SideBase<SlidingModeController> {
                                      const MasterToSlave& from_master, bool peer, Result& out);
 
   std::unique_ptr<JointSlidingModeController> joint_controller_;
+  // task space: the tool at q^ (the law's) and at the measured q (the mapping's)
+  std::unique_ptr<KinematicsModel> kinematics_;
+  std::unique_ptr<KinematicsModel> measured_kinematics_;
+  std::unique_ptr<TaskSlidingModeController> law_;
+  std::unique_ptr<TaskSpaceMapping> mapping_;
+  TaskSlidingModeController::Output law_out_;
 };
 
 extern template class SideBase<ImpedanceController>;

@@ -28,6 +28,9 @@ struct Result {
 };
 
 /// One tick's measurement. Vectors are sized to axes() by the device.
+/// Reading::buttons: the bit a held clutch sets.
+inline constexpr std::uint32_t kButtonClutch = 1u << 0;
+
 struct Reading {
   core::AxisVector position_m;
   /// Ground truth when the device knows it (a simulation); false for real hardware, in which
@@ -45,6 +48,9 @@ struct Reading {
   /// Slave: the contact force the robot exerts on its environment (sum over its contacts), so
   /// that pressing into a wall along +x gives a positive x, as F_e does.
   Eigen::Vector3d cartesian_force_N = Eigen::Vector3d::Zero();
+  /// The device's buttons, one bit each (a haptic device's stylus buttons; 0 for a device with
+  /// none). kButtonClutch held: the task-space path's clutch (docs/task_space.md).
+  std::uint32_t buttons = 0;
 
   /// Sizes (and zeroes) the per-axis vectors unless they already have `axes` entries: a device
   /// calls it first in read(), so that only the first read of a fresh Reading sizes anything.

@@ -58,6 +58,13 @@ class MujocoDevice final : public hw::Device {
     Eigen::Vector3d turn_axis = Eigen::Vector3d::UnitZ();  ///< normalised at construction
     double turn_amplitude_rad = 0.0;
     double turn_frequency_rad_per_s = 0.0;
+    // kHand, a scripted path: path_offset_m[i] at path_time_s[i] (strictly increasing), linear
+    // between, held before the first and after the last, added to the target above.
+    std::vector<double> path_time_s;
+    std::vector<Eigen::Vector3d> path_offset_m;
+    /// Intervals [from, to) of the run in which the operator holds the device's clutch button
+    /// (Reading::buttons, hw::kButtonClutch).
+    std::vector<std::array<double, 2>> clutch_s;
   };
 
   /// A geom whose contacts follow an explicit compliant law instead of MuJoCo's constraint
@@ -127,6 +134,8 @@ class MujocoDevice final : public hw::Device {
   void positionStage();  ///< mj_step1 at the current state, unless already done
   /// The operator's Cartesian force at time t (zero for kJoint) and its generalised force.
   void operatorForce(double t_s, Eigen::Vector3d& force_N, core::AxisVector& joint) const;
+  /// The hand's scripted path offset at time t (zero without one).
+  [[nodiscard]] Eigen::Vector3d pathOffset(double t_s) const;
   /// Explicit-law contacts at the current state: generalised force on the robot, and the
   /// Cartesian force the robot exerts on its environment.
   void compliantForce(core::AxisVector& joint, Eigen::Vector3d& on_environment_N) const;

@@ -23,17 +23,31 @@ std::vector<std::string> csvHeader(int axes, CsvColumns columns = CsvColumns::kA
 
 /// The Cartesian columns a side adds when its device reports them (TelemetryRow), in order.
 const std::vector<std::string>& cartesianColumns(bool master);
+/// The task-space columns a side adds when it runs the task-space path, in order.
+const std::vector<std::string>& taskColumns(bool master);
+
+/// Which optional column groups a table has, after the per-axis ones: each side's Cartesian
+/// truth, then each side's task-space columns. The first row decides.
+struct RowLayout {
+  bool master_cartesian = false;
+  bool slave_cartesian = false;
+  bool master_task = false;
+  bool slave_task = false;
+  static RowLayout of(const TelemetryRow& r) {
+    return {r.master_cartesian, r.slave_cartesian, r.master_task, r.slave_task};
+  }
+};
 
 /// The whole analysis table in memory (the Python module's simulate and read_mcap): the columns
-/// a CsvWriter of every quantity writes for `axes` and the first row's Cartesian flags, and each
-/// row's values in that order, bit for bit what the CSV holds.
-std::vector<std::string> analysisColumns(int axes, bool master_cartesian, bool slave_cartesian);
-/// Appends `row`'s values (analysisColumns(axes, ...).size() of them) to `out`.
-void appendAnalysisValues(const TelemetryRow& row, int axes, bool master_cartesian,
-                          bool slave_cartesian, std::vector<double>& out);
+/// a CsvWriter of every quantity writes for `axes` and the first row's layout, and each row's
+/// values in that order, bit for bit what the CSV holds.
+std::vector<std::string> analysisColumns(int axes, const RowLayout& layout);
+/// Appends `row`'s values (analysisColumns(axes, layout).size() of them) to `out`.
+void appendAnalysisValues(const TelemetryRow& row, int axes, const RowLayout& layout,
+                          std::vector<double>& out);
 /// The same values, value k at `first[k * stride]` (a column-major table of `stride` rows).
-void storeAnalysisValues(const TelemetryRow& row, int axes, bool master_cartesian,
-                         bool slave_cartesian, double* first, std::size_t stride);
+void storeAnalysisValues(const TelemetryRow& row, int axes, const RowLayout& layout, double* first,
+                         std::size_t stride);
 
 /// Writes rows with full double precision (%.17g) so that two runs can be compared exactly.
 /// Buffered stdio; one fprintf per value and no allocation per row. The first row decides
@@ -70,14 +84,13 @@ class CsvWriter {
   std::FILE* file_;
   bool header_done_ = false;
   bool link_columns_ = false;
-  bool master_cartesian_ = false;  ///< decided by the first row
-  bool slave_cartesian_ = false;
+  RowLayout layout_;  ///< decided by the first row (only this file's sides' groups)
   CsvColumns columns_;
   std::vector<std::string> header_;
 
   void finishHeader(const TelemetryRow* first);
   void writeFields(const TelemetryRow& row);
-  void writeCartesian(const TelemetryRow& row);
+  void writeOptional(const TelemetryRow& row);
 };
 
 }  // namespace teleop::telemetry

@@ -29,6 +29,19 @@ struct TelemetryRow {
   Eigen::Vector3d fh_ee = Eigen::Vector3d::Zero();
   Eigen::Vector3d xs_ee = Eigen::Vector3d::Zero();
   Eigen::Vector3d fe_ee = Eigen::Vector3d::Zero();
+  /// The task-space path (docs/task_space.md), when a side runs it: the CSV then has, after the
+  /// Cartesian columns, the master's clutch, Fm_render_{x,y,z} (the force it rendered, its
+  /// frame) and the slave's xs_ee_ref_{x,y,z} (the mapped target, its base frame),
+  /// ee_rot_err_rad, Fe_ee_hat_{x,y,z} (the tool-force estimate) and follow_state (0 disabled,
+  /// 1 aligning, 2 following, 3 clutched, 4 cannot follow).
+  bool master_task = false;
+  bool slave_task = false;
+  double clutch = 0.0;  ///< 1 while the master's clutch is held
+  Eigen::Vector3d fm_render = Eigen::Vector3d::Zero();
+  Eigen::Vector3d xs_ee_ref = Eigen::Vector3d::Zero();
+  double ee_rot_err_rad = 0.0;
+  Eigen::Vector3d fe_ee_hat = Eigen::Vector3d::Zero();
+  double follow_state = 0.0;
 
   /// Every vector sized to `axes` and zeroed.
   static TelemetryRow zeros(int axes) {
