@@ -17,8 +17,12 @@ QUANTITIES = ["xm", "xm_hat", "vm", "vm_hat", "xs", "xs_hat", "vs", "vs_hat", "F
               "W_s"]
 # Written after the contract columns by a node whose device knows its end effector (the MuJoCo
 # device), and kept after them, in this order, as teleop_sim writes them.
+# Then the task-space path's (docs/task_space.md): the master's, then the slave's.
 CARTESIAN = ["xm_ee_x", "xm_ee_y", "xm_ee_z", "Fh_ee_x", "Fh_ee_y", "Fh_ee_z",
-             "xs_ee_x", "xs_ee_y", "xs_ee_z", "Fe_ee_x", "Fe_ee_y", "Fe_ee_z"]
+             "xs_ee_x", "xs_ee_y", "xs_ee_z", "Fe_ee_x", "Fe_ee_y", "Fe_ee_z",
+             "clutch", "Fm_render_x", "Fm_render_y", "Fm_render_z",
+             "xs_ee_ref_x", "xs_ee_ref_y", "xs_ee_ref_z", "ee_rot_err_rad",
+             "Fe_ee_hat_x", "Fe_ee_hat_y", "Fe_ee_hat_z", "follow_state"]
 
 
 def fail(msg):

@@ -337,6 +337,11 @@ if(TELEOP_BUILD_DDS)
     COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_stiff_contact_rt.py
             --bin-dir ${PROJECT_BINARY_DIR})
   set_tests_properties(integration.stiff_contact PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+  # config/desk_to_arm6.yaml over DDS: lock-step equal to teleop_sim, and real time within
+  # issue 21's bounds (docs/task_space.md).
+  if(TARGET teleop::mujoco)
+    teleop_integration_test(integration.task_space test_task_space_rt.py 180)
+  endif()
 endif()
 
 # Fuzzing (tests/fuzz, scripts/fuzz.sh): every libFuzzer target for 10 s, two at a time, after

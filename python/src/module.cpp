@@ -184,6 +184,14 @@ class TopicColumns {
     array("energy_in_J", t.energy_in_J(), axes_);
     array("energy_out_J", t.energy_out_J(), axes_);
     array("energy_margin_J", t.energy_margin_J(), axes_);
+    // The task-space path's (docs/task_space.md); zeros on the joint-space path.
+    array("tool_position_m", t.tool_position_m(), 3);
+    array("tool_target_m", t.tool_target_m(), 3);
+    scalar("tool_rotation_error_rad", t.tool_rotation_error_rad());
+    array("tool_force_N", t.tool_force_N(), 3);
+    array("tool_torque_Nm", t.tool_torque_Nm(), 3);
+    scalar("clutch", t.clutch() ? 1.0 : 0.0);
+    scalar("follow_state", static_cast<double>(t.follow_state()));
     ++n_;
   }
 

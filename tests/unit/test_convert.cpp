@@ -128,3 +128,124 @@ TEST(BatchCount, OnlyOneToMaxBatchTicksIsValid) {
 }
 
 }  // namespace
+
+namespace {
+
+teleop::msg::MasterState masterWithTool() {
+  teleop::msg::MasterState s = master(6);
+  s.tool_valid(true);
+  s.tool_position_m() = {0.2, 0.0, -0.01};
+  s.tool_orientation_wxyz() = {1.0, 0.0, 0.0, 0.0};
+  s.tool_velocity_m_per_s() = {0.01, 0.0, 0.0};
+  s.follow_enabled(true);
+  s.position_scale(2.0);
+  return s;
+}
+
+teleop::msg::SlaveState slaveWithTool() {
+  teleop::msg::SlaveState s = slave(6);
+  s.tool_valid(true);
+  s.render_force_N() = {0.0, 0.0, 0.5};
+  s.follow_state(2);
+  s.follow_reason(3);
+  s.tool_position_m() = {0.45, 0.0, -0.12};
+  s.tool_orientation_wxyz() = {0.0, 0.0, 1.0, 0.0};
+  s.wrench_hat() = {0.0, 0.0, -5.0, 0.0, 0.0, 0.0};
+  return s;
+}
+
+}  // namespace
+
+TEST(SampleCheck, TheTaskSpaceFieldsAreChecked) {
+  EXPECT_EQ(check(masterWithTool(), 6), SampleCheck::kOk);
+  EXPECT_EQ(check(slaveWithTool(), 6), SampleCheck::kOk);
+  auto expect = [](auto s, SampleCheck want, const char* what) {
+    EXPECT_EQ(check(s, 6), want) << what;
+  };
+  auto m = masterWithTool();
+  m.tool_position_m()[1] = kNaN;
+  expect(m, SampleCheck::kNonFinite, "master tool position NaN");
+  m = masterWithTool();
+  m.tool_velocity_m_per_s()[2] = 1e300;
+  expect(m, SampleCheck::kOutOfRange, "master tool velocity huge");
+  m = masterWithTool();
+  m.tool_orientation_wxyz() = {0.0, 0.0, 0.0, 0.0};
+  expect(m, SampleCheck::kOutOfRange, "a zero quaternion");
+  m.tool_orientation_wxyz() = {3.0, 0.0, 0.0, 0.0};
+  expect(m, SampleCheck::kOutOfRange, "a quaternion of norm 3");
+  m = masterWithTool();
+  for (const double scale : {0.0, 1e-4, 1e4, -2.0}) {
+    m.position_scale(scale);
+    expect(m, SampleCheck::kOutOfRange, "a position scale outside [1e-3, 1e3]");
+  }
+  m.position_scale(kInf);
+  expect(m, SampleCheck::kNonFinite, "an infinite scale");
+  // Not valid: its fields are not used, but garbage in them is still refused, never copied.
+  m = masterWithTool();
+  m.tool_valid(false);
+  m.tool_orientation_wxyz() = {0.0, 0.0, 0.0, 0.0};
+  m.position_scale(0.0);
+  expect(m, SampleCheck::kOk, "an unused tool of zeros");
+  m.tool_position_m()[0] = kNaN;
+  expect(m, SampleCheck::kNonFinite, "an unused tool with a NaN");
+
+  auto s = slaveWithTool();
+  s.render_force_N()[0] = kNaN;
+  expect(s, SampleCheck::kNonFinite, "render force NaN");
+  s = slaveWithTool();
+  s.wrench_hat()[5] = -1e300;
+  expect(s, SampleCheck::kOutOfRange, "wrench huge");
+  s = slaveWithTool();
+  s.tool_target_m()[1] = kInf;
+  expect(s, SampleCheck::kNonFinite, "target infinite");
+  s = slaveWithTool();
+  s.follow_state(5);
+  expect(s, SampleCheck::kOutOfRange, "follow state 5");
+  s = slaveWithTool();
+  s.follow_reason(6);
+  expect(s, SampleCheck::kOutOfRange, "follow reason 6");
+}
+
+TEST(Convert, TheToolCrossesTheWireUnchanged) {
+  teleop::core::MasterToSlave m = teleop::core::MasterToSlave::zeros(6);
+  m.tool.valid = true;
+  m.tool.position_m = {0.1, -0.2, 0.3};
+  m.tool.orientation = Eigen::Quaterniond(0.5, 0.5, -0.5, 0.5);
+  m.tool.velocity_m_per_s = {1e-3, 2e-3, -3e-3};
+  m.tool.enabled = true;
+  m.tool.clutch = true;
+  m.tool.position_scale = 0.25;
+  teleop::msg::MasterState wire;
+  teleop::dds::toWire(m, 0, 1, wire);
+  ASSERT_EQ(check(wire, 6), SampleCheck::kOk);
+  teleop::core::MasterToSlave back = teleop::core::MasterToSlave::zeros(6);
+  teleop::dds::fromWire(wire, 6, back);
+  EXPECT_TRUE(back.tool.valid && back.tool.enabled && back.tool.clutch);
+  EXPECT_EQ(back.tool.position_m, m.tool.position_m);
+  EXPECT_EQ(back.tool.orientation.coeffs(), m.tool.orientation.coeffs());
+  EXPECT_EQ(back.tool.velocity_m_per_s, m.tool.velocity_m_per_s);
+  EXPECT_EQ(back.tool.position_scale, 0.25);
+
+  teleop::core::SlaveToMaster s = teleop::core::SlaveToMaster::zeros(6);
+  s.tool.valid = true;
+  s.tool.render_force_N = {0.1, 0.2, 0.3};
+  s.tool.follow_state = 3;
+  s.tool.reason = 4;
+  s.tool.position_m = {0.4, 0.5, 0.6};
+  s.tool.orientation = Eigen::Quaterniond(0.0, 1.0, 0.0, 0.0);
+  s.tool.target_m = {0.7, 0.8, 0.9};
+  s.tool.wrench_hat << 1, 2, 3, 4, 5, 6;
+  teleop::msg::SlaveState sw;
+  teleop::dds::toWire(s, 0, 1, sw);
+  ASSERT_EQ(check(sw, 6), SampleCheck::kOk);
+  teleop::core::SlaveToMaster sb = teleop::core::SlaveToMaster::zeros(6);
+  teleop::dds::fromWire(sw, 6, sb);
+  EXPECT_TRUE(sb.tool.valid);
+  EXPECT_EQ(sb.tool.render_force_N, s.tool.render_force_N);
+  EXPECT_EQ(sb.tool.follow_state, 3);
+  EXPECT_EQ(sb.tool.reason, 4);
+  EXPECT_EQ(sb.tool.position_m, s.tool.position_m);
+  EXPECT_EQ(sb.tool.orientation.coeffs(), s.tool.orientation.coeffs());
+  EXPECT_EQ(sb.tool.target_m, s.tool.target_m);
+  EXPECT_EQ(sb.tool.wrench_hat, s.tool.wrench_hat);
+}

@@ -116,10 +116,12 @@ TEST(Ros2Types, TelemetryIsLaidOutAsTheMsgSays) {
   // truth_known 23, 11 arrays of 6 doubles from 24, peer_valid 552, peer_seq 560 ... the last
   // uint64 ends at 616, cartesian_known 616, ee_position_m 624, ee_force_n 648 .. 672, then
   // energy_in_j 672, energy_out_j 720, energy_margin_j 768, then round_trip_ns 816,
-  // clock_offset_ns 824, delay_in_ns 832, delay_out_ns 840 .. 848. In ours, role and mode are
-  // 4 bytes each.
-  ASSERT_EQ(serialize(type, t, payload), 4U + 848U);
-  EXPECT_EQ(type.getSerializedSizeProvider(nullptr)(), 4U + 848U);
+  // clock_offset_ns 824, delay_in_ns 832, delay_out_ns 840 .. 848, task_space 848,
+  // tool_position_m 856, tool_target_m 880, tool_rotation_error_rad 904, tool_force_n 912,
+  // tool_torque_nm 936, clutch 960, follow_state 961, follow_reason 962 .. 963. In ours, role and
+  // mode are 4 bytes each.
+  ASSERT_EQ(serialize(type, t, payload), 4U + 963U);
+  EXPECT_EQ(type.getSerializedSizeProvider(nullptr)(), 4U + 963U);
   const std::uint8_t* b = payload.data;
   EXPECT_EQ(b[1], 0x01);    // CDR_LE
   EXPECT_EQ(b[4 + 20], 1);  // ROLE_SLAVE
@@ -195,8 +197,11 @@ TEST(Ros2Types, StatesHaveOurLayoutUnderTheRos2Name) {
   m.echo_arrival_ns(77);
   m.wave()[1] = -0.5;
   // echo_valid at 272, energy_in_j from 280, echo_stamp_ns 328, echo_arrival_ns 336, wave from
-  // 344 .. 392
-  ASSERT_EQ(serialize(ros2, m, a), 4U + 392U);
+  // 344 .. 392, tool_valid 392, tool_position_m 400, tool_orientation_wxyz 424,
+  // tool_velocity_m_per_s 456, follow_enabled 480, clutch 481, position_scale 488 .. 496
+  m.tool_orientation_wxyz()[0] = 1.0;
+  m.position_scale(2.0);
+  ASSERT_EQ(serialize(ros2, m, a), 4U + 496U);
   ASSERT_EQ(serialize(native, m, b), a.length);
   EXPECT_EQ(std::memcmp(a.data, b.data, a.length), 0);
 }
@@ -251,7 +256,8 @@ TEST(Ros2Types, BatchesConvertEveryTick) {
   static msg::TelemetryBatch back;
   ASSERT_TRUE(type.deserialize(&payload, &back));
   EXPECT_EQ(back, batch);
-  payload.data[4 + 8 + 848 + 21] = 9;  // tick 1's mode (tick 0 starts at 8: count, padding)
+  // tick 1's mode (tick 0 starts at 8: count, padding; it is 963 bytes, so tick 1 starts at 976)
+  payload.data[4 + 976 + 21] = 9;
   EXPECT_FALSE(type.deserialize(&payload, &back));
 }
 

@@ -128,6 +128,12 @@ struct Half {
   bool cartesian = false;
   std::array<double, 3> ee_position_m{};
   std::array<double, 3> ee_force_N{};
+  /// The task-space path's fields (docs/task_space.md).
+  bool task = false;
+  std::array<double, 3> tool_target_m{}, tool_force_N{};
+  double rotation_error_rad = 0.0;
+  bool clutch = false;
+  std::uint8_t follow_state = 0;
 };
 
 Half halfOf(const msg::Telemetry& t, bool master) {
@@ -146,6 +152,12 @@ Half halfOf(const msg::Telemetry& t, bool master) {
   h.cartesian = t.cartesian_known();
   h.ee_position_m = t.ee_position_m();
   h.ee_force_N = t.ee_force_N();
+  h.task = t.task_space();
+  h.tool_target_m = t.tool_target_m();
+  h.tool_force_N = t.tool_force_N();
+  h.rotation_error_rad = t.tool_rotation_error_rad();
+  h.clutch = t.clutch();
+  h.follow_state = t.follow_state();
   return h;
 }
 
@@ -184,7 +196,17 @@ void fillRow(const Half& m, const Half& s, int axes, double period_s,
     row.fh_ee[e] = m.ee_force_N[k];
     row.xs_ee[e] = s.ee_position_m[k];
     row.fe_ee[e] = s.ee_force_N[k];
+    row.fm_render[e] = m.tool_force_N[k];
+    row.xs_ee_ref[e] = s.tool_target_m[k];
+    row.fe_ee_hat[e] = s.tool_force_N[k];
   }
+  // The task-space columns, as teleop_sim's: the master's clutch and rendered force, the slave's
+  // target, orientation error, force estimate and follow state.
+  row.master_task = m.task;
+  row.slave_task = s.task;
+  row.clutch = m.clutch ? 1.0 : 0.0;
+  row.ee_rot_err_rad = s.rotation_error_rad;
+  row.follow_state = s.follow_state;
 }
 
 /// Whether `ch` is our `topic`: by name, or in a ROS 2-named recording (channel topics

@@ -177,6 +177,10 @@ void readSlave(MapReader& r, const std::string& mjcf, int axes, Scheme scheme,
 
 void readMapping(MapReader& r, core::TaskSpaceMapping::Config& c, bool& start_enabled) {
   c.position_scale = r.number("position_scale", c.position_scale, Constraint::kPositive);
+  if (c.position_scale < 1e-3 || c.position_scale > 1e3) {
+    r.fail("position_scale",
+           "must be in [0.001, 1000] (what the wire carries), got " + fmt(c.position_scale));
+  }
   c.force_scale = r.number("force_scale", c.force_scale, Constraint::kNonNegative);
   c.orientation = r.choice("orientation", {"absolute", "relative"}, "absolute") == "relative"
                       ? core::TaskSpaceMapping::OrientationMode::kRelative

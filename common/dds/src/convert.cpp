@@ -1,9 +1,19 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "teleop/dds/convert.hpp"
 
+#include "teleop/core/task_mapping.hpp"
+
+#include <array>
 #include <cmath>
 
 namespace teleop::dds {
+
+static_assert(kMaxFollowState ==
+                      static_cast<unsigned>(core::TaskSpaceMapping::State::kCannotFollow) &&
+                  kMaxFollowReason ==
+                      static_cast<unsigned>(core::TaskSpaceMapping::Reason::kSlaveCannotReach),
+              "the wire's follow state and reason bounds are the mapping's last enumerators");
+
 namespace {
 
 /// The worse of the two faults over the first `axes` values: non-finite, then out of range.
@@ -33,18 +43,83 @@ void get(const Array& a, int axes, core::AxisVector& v) {
   for (int i = 0; i < axes; ++i) v[i] = a[static_cast<std::size_t>(i)];
 }
 
+/// Every value of a fixed-size array (a tool's 3 or 4, not an axis vector's first `axes`).
+template <class Array>
+SampleCheck whole(const Array& a) {
+  return values(a, static_cast<int>(a.size()));
+}
+
+/// The worse of two checks.
+SampleCheck worse(SampleCheck a, SampleCheck b) {
+  if (a == SampleCheck::kNonFinite || b == SampleCheck::kNonFinite) return SampleCheck::kNonFinite;
+  if (a == SampleCheck::kOutOfRange || b == SampleCheck::kOutOfRange)
+    return SampleCheck::kOutOfRange;
+  return SampleCheck::kOk;
+}
+
+/// A tool's orientation: a unit quaternion as sent (its norm far from 1 is corruption).
+SampleCheck orientation(const std::array<double, 4>& q) {
+  const SampleCheck c = whole(q);
+  if (c != SampleCheck::kOk) return c;
+  const double n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+  return n2 > 0.25 && n2 < 4.0 ? SampleCheck::kOk : SampleCheck::kOutOfRange;
+}
+
+/// The task-space fields of a master sample (all of them, valid or not: garbage is never copied).
+SampleCheck tool(const msg::MasterState& s) {
+  SampleCheck r = worse(whole(s.tool_position_m()), whole(s.tool_velocity_m_per_s()));
+  const double scale = s.position_scale();
+  if (!std::isfinite(scale)) return SampleCheck::kNonFinite;
+  if (s.tool_valid()) {
+    r = worse(r, orientation(s.tool_orientation_wxyz()));
+    if (!(scale >= kMinPositionScale && scale <= kMaxPositionScale))
+      r = worse(r, SampleCheck::kOutOfRange);
+  } else {
+    r = worse(r, whole(s.tool_orientation_wxyz()));
+  }
+  return r;
+}
+
+SampleCheck tool(const msg::SlaveState& s) {
+  SampleCheck r = worse(worse(whole(s.render_force_N()), whole(s.tool_position_m())),
+                        worse(whole(s.tool_target_m()), whole(s.wrench_hat())));
+  if (s.tool_valid()) {
+    r = worse(r, orientation(s.tool_orientation_wxyz()));
+    if (s.follow_state() > kMaxFollowState || s.follow_reason() > kMaxFollowReason) {
+      r = worse(r, SampleCheck::kOutOfRange);
+    }
+  } else {
+    r = worse(r, whole(s.tool_orientation_wxyz()));
+  }
+  return r;
+}
+
+Eigen::Vector3d vector3(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+void put3(const Eigen::Vector3d& v, std::array<double, 3>& a) {
+  for (std::size_t i = 0; i < 3; ++i) a[i] = v[static_cast<Eigen::Index>(i)];
+}
+Eigen::Quaterniond quaternion(const std::array<double, 4>& a) {
+  return Eigen::Quaterniond(a[0], a[1], a[2], a[3]);
+}
+void putQuaternion(const Eigen::Quaterniond& q, std::array<double, 4>& a) {
+  a = {q.w(), q.x(), q.y(), q.z()};
+}
+
 }  // namespace
 
 SampleCheck check(const msg::MasterState& s, int axes) {
   if (s.axes() != axes) return SampleCheck::kWrongAxes;
-  return allValues(axes, s.position_hat_m(), s.velocity_hat_m_per_s(), s.human_force_hat_N(),
-                   s.injection_m_per_s2(), s.env_force_hat_echo_N(), s.energy_in_J(), s.wave());
+  return worse(
+      allValues(axes, s.position_hat_m(), s.velocity_hat_m_per_s(), s.human_force_hat_N(),
+                s.injection_m_per_s2(), s.env_force_hat_echo_N(), s.energy_in_J(), s.wave()),
+      tool(s));
 }
 
 SampleCheck check(const msg::SlaveState& s, int axes) {
   if (s.axes() != axes) return SampleCheck::kWrongAxes;
-  return allValues(axes, s.env_force_hat_N(), s.position_hat_m(), s.velocity_hat_m_per_s(),
-                   s.energy_in_J(), s.wave());
+  return worse(allValues(axes, s.env_force_hat_N(), s.position_hat_m(), s.velocity_hat_m_per_s(),
+                         s.energy_in_J(), s.wave()),
+               tool(s));
 }
 
 void toWire(const core::MasterToSlave& in, std::int64_t stamp_ns, std::uint32_t session,
@@ -64,6 +139,14 @@ void toWire(const core::MasterToSlave& in, std::int64_t stamp_ns, std::uint32_t 
   out.echo_stamp_ns(in.echo_stamp_ns);
   out.echo_arrival_ns(in.echo_arrival_ns);
   put(in.wave, out.wave());
+  const core::MasterTool& t = in.tool;
+  out.tool_valid(t.valid);
+  put3(t.position_m, out.tool_position_m());
+  putQuaternion(t.orientation, out.tool_orientation_wxyz());
+  put3(t.velocity_m_per_s, out.tool_velocity_m_per_s());
+  out.follow_enabled(t.enabled);
+  out.clutch(t.clutch);
+  out.position_scale(t.position_scale);
 }
 
 void toWire(const core::SlaveToMaster& in, std::int64_t stamp_ns, std::uint32_t session,
@@ -81,6 +164,16 @@ void toWire(const core::SlaveToMaster& in, std::int64_t stamp_ns, std::uint32_t 
   out.echo_stamp_ns(in.echo_stamp_ns);
   out.echo_arrival_ns(in.echo_arrival_ns);
   put(in.wave, out.wave());
+  const core::SlaveTool& t = in.tool;
+  out.tool_valid(t.valid);
+  put3(t.render_force_N, out.render_force_N());
+  out.follow_state(t.follow_state);
+  out.follow_reason(t.reason);
+  put3(t.position_m, out.tool_position_m());
+  putQuaternion(t.orientation, out.tool_orientation_wxyz());
+  put3(t.target_m, out.tool_target_m());
+  for (std::size_t i = 0; i < 6; ++i)
+    out.wrench_hat()[i] = t.wrench_hat[static_cast<Eigen::Index>(i)];
 }
 
 void fromWire(const msg::MasterState& in, int axes, core::MasterToSlave& out) {
@@ -99,6 +192,14 @@ void fromWire(const msg::MasterState& in, int axes, core::MasterToSlave& out) {
   out.echo_stamp_ns = in.echo_stamp_ns();
   out.echo_arrival_ns = in.echo_arrival_ns();
   get(in.wave(), axes, out.wave);
+  core::MasterTool& t = out.tool;
+  t.valid = in.tool_valid();
+  t.position_m = vector3(in.tool_position_m());
+  t.orientation = quaternion(in.tool_orientation_wxyz());
+  t.velocity_m_per_s = vector3(in.tool_velocity_m_per_s());
+  t.enabled = in.follow_enabled();
+  t.clutch = in.clutch();
+  t.position_scale = in.position_scale();
 }
 
 void fromWire(const msg::SlaveState& in, int axes, core::SlaveToMaster& out) {
@@ -115,6 +216,16 @@ void fromWire(const msg::SlaveState& in, int axes, core::SlaveToMaster& out) {
   out.echo_stamp_ns = in.echo_stamp_ns();
   out.echo_arrival_ns = in.echo_arrival_ns();
   get(in.wave(), axes, out.wave);
+  core::SlaveTool& t = out.tool;
+  t.valid = in.tool_valid();
+  t.render_force_N = vector3(in.render_force_N());
+  t.follow_state = in.follow_state();
+  t.reason = in.follow_reason();
+  t.position_m = vector3(in.tool_position_m());
+  t.orientation = quaternion(in.tool_orientation_wxyz());
+  t.target_m = vector3(in.tool_target_m());
+  for (std::size_t i = 0; i < 6; ++i)
+    t.wrench_hat[static_cast<Eigen::Index>(i)] = in.wrench_hat()[i];
 }
 
 }  // namespace teleop::dds

@@ -28,7 +28,14 @@ namespace {
   X(energy_in_J, energy_in_j) \
   X(echo_stamp_ns, echo_stamp_ns) \
   X(echo_arrival_ns, echo_arrival_ns) \
-  X(wave, wave)
+  X(wave, wave) \
+  X(tool_valid, tool_valid) \
+  X(tool_position_m, tool_position_m) \
+  X(tool_orientation_wxyz, tool_orientation_wxyz) \
+  X(tool_velocity_m_per_s, tool_velocity_m_per_s) \
+  X(follow_enabled, follow_enabled) \
+  X(clutch, clutch) \
+  X(position_scale, position_scale)
 
 #define TELEOP_SLAVE_STATE_FIELDS(X) \
   X(seq, seq) \
@@ -43,7 +50,15 @@ namespace {
   X(echo_valid, echo_valid) \
   X(echo_stamp_ns, echo_stamp_ns) \
   X(echo_arrival_ns, echo_arrival_ns) \
-  X(wave, wave)
+  X(wave, wave) \
+  X(tool_valid, tool_valid) \
+  X(render_force_N, render_force_n) \
+  X(follow_state, follow_state) \
+  X(follow_reason, follow_reason) \
+  X(tool_position_m, tool_position_m) \
+  X(tool_orientation_wxyz, tool_orientation_wxyz) \
+  X(tool_target_m, tool_target_m) \
+  X(wrench_hat, wrench_hat)
 
 // Telemetry's fields but role and mode.
 #define TELEOP_TELEMETRY_FIELDS(X) \
@@ -80,7 +95,16 @@ namespace {
   X(round_trip_ns, round_trip_ns) \
   X(clock_offset_ns, clock_offset_ns) \
   X(delay_in_ns, delay_in_ns) \
-  X(delay_out_ns, delay_out_ns)
+  X(delay_out_ns, delay_out_ns) \
+  X(task_space, task_space) \
+  X(tool_position_m, tool_position_m) \
+  X(tool_target_m, tool_target_m) \
+  X(tool_rotation_error_rad, tool_rotation_error_rad) \
+  X(tool_force_N, tool_force_n) \
+  X(tool_torque_Nm, tool_torque_nm) \
+  X(clutch, clutch) \
+  X(follow_state, follow_state) \
+  X(follow_reason, follow_reason)
 
 // Status's fields but role and mode.
 #define TELEOP_STATUS_FIELDS(X) \

@@ -3,6 +3,7 @@
 // The control side of the difference is control::MasterPolicy / SlavePolicy.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <type_traits>
 
@@ -16,6 +17,11 @@
 
 namespace teleop::runtime {
 
+/// A 3-vector into a wire array of 3.
+inline void put3(const Eigen::Vector3d& v, std::array<double, 3>& a) {
+  for (std::size_t i = 0; i < 3; ++i) a[i] = v[static_cast<Eigen::Index>(i)];
+}
+
 /// Each side's telemetry fields (what differs between the two telemetry samples).
 inline void fillTelemetry(const core::MasterSide::Telemetry& t, msg::Telemetry& m) {
   dds::put(t.position_hat_m, m.position_hat_m());
@@ -27,6 +33,15 @@ inline void fillTelemetry(const core::MasterSide::Telemetry& t, msg::Telemetry& 
   dds::put(t.energy_in_J, m.energy_in_J());
   dds::put(t.energy_out_J, m.energy_out_J());
   dds::put(t.energy_margin_J, m.energy_margin_J());
+  m.task_space(t.task_space);
+  put3(t.tool_position_m, m.tool_position_m());
+  m.tool_target_m().fill(0.0);
+  m.tool_rotation_error_rad(0.0);
+  put3(t.render_force_N, m.tool_force_N());
+  m.tool_torque_Nm().fill(0.0);
+  m.clutch(t.clutch);
+  m.follow_state(t.follow_state);
+  m.follow_reason(0);
 }
 inline void fillTelemetry(const core::SlaveSide::Telemetry& t, msg::Telemetry& m) {
   dds::put(t.position_hat_m, m.position_hat_m());
@@ -39,6 +54,15 @@ inline void fillTelemetry(const core::SlaveSide::Telemetry& t, msg::Telemetry& m
   dds::put(t.energy_in_J, m.energy_in_J());
   dds::put(t.energy_out_J, m.energy_out_J());
   dds::put(t.energy_margin_J, m.energy_margin_J());
+  m.task_space(t.task_space);
+  put3(t.tool_position_m, m.tool_position_m());
+  put3(t.tool_target_m, m.tool_target_m());
+  m.tool_rotation_error_rad(t.tool_rotation_error_rad);
+  put3(t.wrench_hat.head<3>(), m.tool_force_N());
+  put3(t.wrench_hat.tail<3>(), m.tool_torque_Nm());
+  m.clutch(t.clutch);
+  m.follow_state(t.follow_state);
+  m.follow_reason(t.reason);
 }
 
 /// A node's side on the wire: what it sends is its own state, what it receives its peer's.

@@ -20,3 +20,10 @@ float64[6] energy_in_j          # the master port's cumulative input energy, J (
 int64 echo_stamp_ns            # the clock exchange: the echoed slave sample's stamp
 int64 echo_arrival_ns          # and its network arrival here, this node's clock (0: lock-step)
 float64[6] wave                # scheme wave: the wave u_m, sqrt(W); 0 otherwise
+bool tool_valid                # the task-space path: the master's tool, its base frame (at q^)
+float64[3] tool_position_m
+float64[4] tool_orientation_wxyz
+float64[3] tool_velocity_m_per_s
+bool follow_enabled            # the operator wants the slave to follow (false: hold)
+bool clutch                    # held: the slave holds, the master is free
+float64 position_scale         # slave motion per master motion, in [1e-3, 1e3]

@@ -46,3 +46,12 @@ int64 round_trip_ns            # the clock exchange's estimate (real time; 0 unt
 int64 clock_offset_ns          # the peer's clock minus this node's
 int64 delay_in_ns              # one-way network delay peer -> here
 int64 delay_out_ns             # and here -> peer
+bool task_space                # the task-space path (docs/task_space.md); false and zeros otherwise
+float64[3] tool_position_m     # master: its tool (at q^); slave: its measured tool
+float64[3] tool_target_m       # slave: the mapped target
+float64 tool_rotation_error_rad
+float64[3] tool_force_n        # master: the force it rendered; slave: the tool-force estimate
+float64[3] tool_torque_nm      # slave: the tool-torque estimate
+bool clutch
+uint8 follow_state
+uint8 follow_reason

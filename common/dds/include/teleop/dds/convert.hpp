@@ -22,6 +22,13 @@ enum class SampleCheck { kOk, kWrongAxes, kNonFinite, kOutOfRange };
 /// observers and controllers as surely as a NaN.
 inline constexpr double kMaxWireMagnitude = 1e6;
 
+/// The task-space fields' bounds (core::MasterTool, core::SlaveTool): the operator's position
+/// scale, and the follow state and reason enumerations (core::TaskSpaceMapping).
+inline constexpr double kMinPositionScale = 1e-3;
+inline constexpr double kMaxPositionScale = 1e3;
+inline constexpr unsigned kMaxFollowState = 4;
+inline constexpr unsigned kMaxFollowReason = 5;
+
 SampleCheck check(const msg::MasterState& s, int axes);
 SampleCheck check(const msg::SlaveState& s, int axes);
 
