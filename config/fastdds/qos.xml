@@ -205,5 +205,28 @@
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_reader>
+
+    <!-- Operator commands (teleop_ctl -> master_node): every one delivered, in order, to the
+         master running now; none replayed to one that starts later (a command is for the
+         session it was given in). -->
+    <data_writer profile_name="command_writer">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
+    <data_reader profile_name="command_reader">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
   </profiles>
 </dds>

@@ -17,6 +17,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Telemetry.msg"
   "msg/TelemetryBatch.msg"
   "msg/Status.msg"
+  "msg/OperatorCommand.msg"
 )
 
 ament_export_dependencies(rosidl_default_runtime)

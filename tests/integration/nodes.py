@@ -147,6 +147,7 @@ BUILD_PATHS = {
     "slave_node": "slave_node/slave_node",
     "teleop_sim": "tools/teleop_sim/teleop_sim",
     "teleop_record": "tools/teleop_record/teleop_record",
+    "teleop_ctl": "tools/teleop_ctl/teleop_ctl",
     "dds_probe": "tests/dds_probe",
     "test_plugin": "tests/plugins/libteleop_test_plugin.so",
     "device_emulator": "examples/drivers/udp_device/device_emulator",

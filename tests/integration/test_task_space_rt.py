@@ -86,6 +86,66 @@ class TaskSpacePair(unittest.TestCase):
         self.assertEqual(mine, theirs, "the lock-step pair differs from teleop_sim")
         self.check_bounds(run, "lock-step task-space pair")
 
+    def ctl(self, *args, stdin=None):
+        r = subprocess.run([nodes.BIN["teleop_ctl"], *args, "--domain", str(self.domain),
+                            "--timeout", "10"], capture_output=True, text=True, timeout=30,
+                           input=stdin)
+        return r.returncode, r.stdout + r.stderr
+
+    def test_teleop_ctl_clutches_holds_and_rescales_a_running_pair(self):
+        # The operator's commands over the DDS command topic to the real-time master: each is
+        # applied (the run report counts them), the clutch and the hold are seen in the CSVs,
+        # and no transition makes the slave's target jump.
+        self.domain = free_domain()
+        m_csv, s_csv = self.w.file("m_ctl.csv"), self.w.file("s_ctl.csv")
+        slave = self.w.start("slave_node", node_args(self.domain, "realtime", 9, s_csv,
+                                                     config=CONFIG))
+        master = self.w.start("master_node", node_args(self.domain, "realtime", 9, m_csv,
+                                                       config=CONFIG))
+        # The first telemetry may come before the slave's first sample (disabled): ask again.
+        for _ in range(5):
+            rc, out = self.ctl("status")
+            self.assertEqual(rc, 0, out)
+            if "follow state: following" in out:
+                break
+        self.assertIn("follow state: following (2): following", out)
+        # One command, then a script of them over one participant (no discovery between).
+        rc, out = self.ctl("clutch")
+        self.assertEqual(rc, 0, out)
+        self.assertIn("clutch: sent", out)
+        script = "wait 0.3\nstatus\nrelease  # re-anchored\nwait 0.3\nscale 1.0\nwait 0.3\n" \
+                 "hold\nwait 0.3\nfollow\n"
+        rc, out = self.ctl("script", stdin=script)
+        self.assertEqual(rc, 0, out)
+        self.assertIn("follow state: clutched (3): clutched", out)
+        for action in ("release", "scale", "hold", "follow"):
+            self.assertIn(f"{action}: sent", out)
+        steps = 5
+        # Bad commands: one line naming the problem, exit 2, nothing sent.
+        for args, stdin, problem in ((("scale", "0"), None, "scale needs a value in [0.001, 1000]"),
+                                     (("hold", "3"), None, "hold takes no value"),
+                                     (("script",), "clutch\nscale x\n", "line 2: 'x' is not a number"),
+                                     (("script",), "wait 5000\n", "line 1: wait needs"),
+                                     (("script",), "jump\n", "line 1: unknown command 'jump'")):
+            rc, out = self.ctl(*args, stdin=stdin)
+            self.assertEqual(rc, 2, out)
+            self.assertIn(problem, out)
+            self.assertEqual(len(out.strip().splitlines()), 1, out)
+        for p in (slave, master):
+            self.assertEqual(p.wait(60), 0, p.stderr())
+        self.assertIn(f"operator: {steps} command(s) applied, 0 rejected", master.stderr())
+        mh, mrows = nodes.read_csv(m_csv)
+        sh, srows = nodes.read_csv(s_csv)
+        clutch = [float(r[mh.index("clutch")]) for r in mrows]
+        state = [int(float(r[sh.index("follow_state")])) for r in srows]
+        target = [[float(r[sh.index(f"xs_ee_ref_{a}")]) for a in "xyz"] for r in srows]
+        self.assertIn(1.0, clutch, "the commanded clutch never reached the master's controls")
+        self.assertIn(3, state, "the slave never clutched")
+        self.assertIn(0, state[100:], "the hold never disabled following")
+        jumps = [sum((a - b) ** 2 for a, b in zip(target[i], target[i - 1])) ** 0.5
+                 for i in range(1, len(target))]
+        self.assertLess(max(jumps), 5e-4, "the slave's target jumped")
+
     def test_real_time_pair_meets_the_bounds(self):
         run, master, slave = self.pair("realtime", ["--rt-priority", "20"])
         for err in (master.stderr(), slave.stderr()):

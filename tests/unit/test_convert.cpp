@@ -249,3 +249,28 @@ TEST(Convert, TheToolCrossesTheWireUnchanged) {
   EXPECT_EQ(sb.tool.target_m, s.tool.target_m);
   EXPECT_EQ(sb.tool.wrench_hat, s.tool.wrench_hat);
 }
+
+TEST(OperatorCommand, OnlyKnownFieldsAndAScaleInRangeAreValid) {
+  using teleop::dds::validCommand;
+  teleop::msg::OperatorCommand c;
+  EXPECT_FALSE(validCommand(c)) << "no field set";
+  c.fields(teleop::dds::kCommandClutch);
+  EXPECT_TRUE(validCommand(c));
+  c.fields(teleop::dds::kCommandFollow | teleop::dds::kCommandClutch);
+  EXPECT_TRUE(validCommand(c));
+  c.fields(8);
+  EXPECT_FALSE(validCommand(c)) << "an unknown bit";
+  c.fields(teleop::dds::kCommandScale);
+  for (const double bad : {0.0, -1.0, 1e-4, 1e4, kNaN, kInf}) {
+    c.position_scale(bad);
+    EXPECT_FALSE(validCommand(c)) << bad;
+  }
+  for (const double good : {1e-3, 0.5, 2.0, 1e3}) {
+    c.position_scale(good);
+    EXPECT_TRUE(validCommand(c)) << good;
+  }
+  // A scale not asked for is not read.
+  c.fields(teleop::dds::kCommandClutch);
+  c.position_scale(kNaN);
+  EXPECT_TRUE(validCommand(c));
+}

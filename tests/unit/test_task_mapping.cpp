@@ -122,6 +122,8 @@ TEST(TaskSpaceMapping, TheStateMachineWaitsSaysWhyAndReportsAnUnreachableTarget)
   in.master_velocity_m_per_s.setZero();
   EXPECT_EQ(map.step(in).state, State::kFollowing);
   EXPECT_STREQ(TaskSpaceMapping::reasonText(map.output().reason), "following");
+  EXPECT_STREQ(TaskSpaceMapping::stateText(map.output().state), "following");
+  EXPECT_STREQ(TaskSpaceMapping::stateText(State::kCannotFollow), "cannot follow");
   // The slave stays 3 cm short of its target (a wall): cannot follow after 50 ms, felt.
   in.master.position_m += V(0.0, -0.03, 0.0);  // master -y is slave +x
   const V target = map.step(in).target.position_m;

@@ -69,6 +69,22 @@ const char* TaskSpaceMapping::reasonText(Reason r) {
   return "?";
 }
 
+const char* TaskSpaceMapping::stateText(State s) {
+  switch (s) {
+    case State::kDisabled:
+      return "disabled";
+    case State::kAligning:
+      return "aligning";
+    case State::kFollowing:
+      return "following";
+    case State::kClutched:
+      return "clutched";
+    case State::kCannotFollow:
+      return "cannot follow";
+  }
+  return "?";
+}
+
 Eigen::Quaterniond TaskSpaceMapping::mappedOrientation(const Eigen::Quaterniond& master) const {
   const Eigen::Quaterniond qm = config_.registration_rotation * master;  // R q_m
   if (config_.orientation == OrientationMode::kAbsolute) {

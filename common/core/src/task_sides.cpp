@@ -87,6 +87,7 @@ void MasterSide::stepTask(const AxisVector& measured_position_m, const SlaveToMa
   out.telemetry.render_force_N = render_N;
   out.telemetry.clutch = controls_.clutch;
   out.telemetry.follow_state = tool ? s.follow_state : 0;
+  out.telemetry.follow_reason = tool ? s.reason : 0;
 }
 
 void SlaveSide::initTask() {

@@ -107,6 +107,14 @@ void putQuaternion(const Eigen::Quaterniond& q, std::array<double, 4>& a) {
 
 }  // namespace
 
+bool validCommand(const msg::OperatorCommand& c) {
+  const unsigned known = kCommandFollow | kCommandClutch | kCommandScale;
+  if (c.fields() == 0 || (c.fields() & ~known) != 0) return false;
+  if ((c.fields() & kCommandScale) == 0) return true;
+  const double s = c.position_scale();
+  return std::isfinite(s) && s >= kMinPositionScale && s <= kMaxPositionScale;
+}
+
 SampleCheck check(const msg::MasterState& s, int axes) {
   if (s.axes() != axes) return SampleCheck::kWrongAxes;
   return worse(

@@ -115,6 +115,12 @@ namespace {
   X(telemetry_published, telemetry_published) \
   X(finished, finished)
 
+#define TELEOP_OPERATOR_COMMAND_FIELDS(X) \
+  X(fields, fields) \
+  X(follow_enabled, follow_enabled) \
+  X(clutch, clutch) \
+  X(position_scale, position_scale)
+
 // clang-format on
 
 #define TELEOP_TO_ROS2(ours, theirs) out.theirs##_() = in.ours();
@@ -184,10 +190,17 @@ void toRos2(const msg::Status& in, ros2::Status_& out) {
   out.role_() = roleByte(in.role());
   out.mode_() = modeByte(in.mode());
 }
+void toRos2(const msg::OperatorCommand& in, ros2::OperatorCommand_& out) {
+  TELEOP_OPERATOR_COMMAND_FIELDS(TELEOP_TO_ROS2)
+}
 void toRos2(const msg::MasterStateBatch& in, ros2::MasterStateBatch_& out) { batchToRos2(in, out); }
 void toRos2(const msg::SlaveStateBatch& in, ros2::SlaveStateBatch_& out) { batchToRos2(in, out); }
 void toRos2(const msg::TelemetryBatch& in, ros2::TelemetryBatch_& out) { batchToRos2(in, out); }
 
+bool fromRos2(const ros2::OperatorCommand_& in, msg::OperatorCommand& out) {
+  TELEOP_OPERATOR_COMMAND_FIELDS(TELEOP_FROM_ROS2)
+  return true;
+}
 bool fromRos2(const ros2::MasterState_& in, msg::MasterState& out) {
   TELEOP_MASTER_STATE_FIELDS(TELEOP_FROM_ROS2)
   return true;

@@ -132,6 +132,25 @@ class Node {
         [this](const typename W::InWire& s, bool last) { inbox_.onSample(s, last); },
         [this] { inbox_.rejected.fetch_add(1, std::memory_order_relaxed); });
     StartHandshake<W> handshake(participant, opt_, session_);
+    // The master takes the operator's run-time commands (teleop_ctl) in real time; lock-step,
+    // which must equal teleop_sim, takes none. The listener only validates and hands over.
+    std::optional<dds::Reader<msg::OperatorCommandPubSubType>> command_reader;
+    if (W::kMaster && !lockstep_) {
+      if (participant.hasReaderProfile(dds::profiles::kCommandReader)) {
+        command_reader.emplace(participant, dds::topics::kOperatorCommand,
+                               dds::profiles::kCommandReader,
+                               [this](const msg::OperatorCommand& c, const dds::fdds::SampleInfo&) {
+                                 if (!dds::validCommand(c) || !commands_.push(c)) {
+                                   commands_rejected_.fetch_add(1, std::memory_order_relaxed);
+                                 }
+                               });
+      } else {
+        std::fprintf(stderr,
+                     "%s: warning: the QoS profiles have no data_reader 'command_reader': "
+                     "operator commands (teleop_ctl) are not taken\n",
+                     W::kProcess);
+      }
+    }
 
     ph.entities_ns = monotonicNs();
     status.publish(msg::Mode::WAITING_FOR_PEER, false, 0);
@@ -190,6 +209,12 @@ class Node {
     f.malformed = state_reader.malformed() + handshake.malformed();
     f.ignored_status = handshake.ignored();
     printRunReport(f);
+    const std::uint64_t rejected_commands =
+        commands_rejected_.load() + (command_reader ? command_reader->malformed() : 0);
+    if (commands_applied_ > 0 || rejected_commands > 0) {
+      std::fprintf(stderr, "%s: operator: %" PRIu64 " command(s) applied, %" PRIu64 " rejected\n",
+                   W::kProcess, commands_applied_, rejected_commands);
+    }
     printStartup(W::kProcess, ph);
     if (!error.empty()) std::fprintf(stderr, "%s: %s\n", W::kProcess, error.c_str());
     const int code = error.empty() && csv_ok ? kExitOk : kExitRuntimeError;
@@ -222,6 +247,7 @@ class Node {
   /// One tick, on the loop thread: the tick itself, its state handed to the I/O thread before
   /// the device write, then its record. Returns false to end the run.
   bool step(std::uint64_t k, std::int64_t stamp_ns, const typename Tick::Peer& peer) {
+    if constexpr (W::kMaster) applyCommands();
     const auto outcome =
         tick_.tick(k, stamp_ns, peer, record_.tick, [&](const typename Tick::Record& r) {
           dds::toWire(r.outgoing, stamp_ns, session_, out_wire_);
@@ -241,6 +267,20 @@ class Node {
     if (!channel_.handOver(channel_.records, record_, channel_.records_overflow, k)) return false;
     channel_.recorded();
     return outcome == Tick::Outcome::kContinue;
+  }
+
+  /// The operator's commands received since the last tick, in order, each field as its `fields`
+  /// bit says, into the master's controls for this tick on. Does not allocate or lock.
+  void applyCommands() {
+    msg::OperatorCommand c;
+    while (commands_.pop(c)) {
+      core::MasterSide::Controls controls = tick_.commands();
+      if (c.fields() & dds::kCommandFollow) controls.enabled = c.follow_enabled();
+      if (c.fields() & dds::kCommandClutch) controls.clutch = c.clutch();
+      if (c.fields() & dds::kCommandScale) controls.position_scale = c.position_scale();
+      tick_.setCommands(controls);
+      ++commands_applied_;
+    }
   }
 
   [[nodiscard]] const dds::LinkHealth& health() const {
@@ -361,6 +401,10 @@ class Node {
   Inbox<W> inbox_;
   IoChannel<W> channel_;
   PublishedCounts published_;
+  // The operator's commands (the master's command listener -> the loop), checked.
+  dds::SpscQueue<msg::OperatorCommand> commands_{63};
+  std::atomic<std::uint64_t> commands_rejected_{0};  // invalid, or the queue full
+  std::uint64_t commands_applied_ = 0;               // the loop's
 };
 
 }  // namespace

@@ -41,7 +41,7 @@ inline void fillTelemetry(const core::MasterSide::Telemetry& t, msg::Telemetry& 
   m.tool_torque_Nm().fill(0.0);
   m.clutch(t.clutch);
   m.follow_state(t.follow_state);
-  m.follow_reason(0);
+  m.follow_reason(t.follow_reason);
 }
 inline void fillTelemetry(const core::SlaveSide::Telemetry& t, msg::Telemetry& m) {
   dds::put(t.position_hat_m, m.position_hat_m());

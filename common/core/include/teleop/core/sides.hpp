@@ -165,7 +165,8 @@ class MasterSide : public SideBase<ImpedanceController> {
     Eigen::Vector3d tool_position_m = Eigen::Vector3d::Zero();
     Eigen::Vector3d render_force_N = Eigen::Vector3d::Zero();
     bool clutch = false;
-    std::uint8_t follow_state = 0;  ///< the slave's, as last received
+    std::uint8_t follow_state = 0;   ///< the slave's, as last received
+    std::uint8_t follow_reason = 0;  ///< and why
   };
 
   /// The operator's controls on the task-space path (a device button, the command topic).

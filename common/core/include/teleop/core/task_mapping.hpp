@@ -122,6 +122,7 @@ class TaskSpaceMapping {
   [[nodiscard]] const Output& output() const { return out_; }
   [[nodiscard]] const Config& config() const { return config_; }
   static const char* reasonText(Reason r);
+  static const char* stateText(State s);
 
  private:
   void anchor(const Inputs& in);

@@ -29,6 +29,14 @@ inline constexpr double kMaxPositionScale = 1e3;
 inline constexpr unsigned kMaxFollowState = 4;
 inline constexpr unsigned kMaxFollowReason = 5;
 
+/// msg::OperatorCommand's `fields` bits.
+inline constexpr std::uint8_t kCommandFollow = 1;
+inline constexpr std::uint8_t kCommandClutch = 2;
+inline constexpr std::uint8_t kCommandScale = 4;
+/// An operator command the master may apply: one or more known bits, and with kCommandScale a
+/// scale in [kMinPositionScale, kMaxPositionScale].
+[[nodiscard]] bool validCommand(const msg::OperatorCommand& c);
+
 SampleCheck check(const msg::MasterState& s, int axes);
 SampleCheck check(const msg::SlaveState& s, int axes);
 

@@ -33,6 +33,7 @@ void toRos2(const msg::MasterState& in, ros2::MasterState_& out);
 void toRos2(const msg::SlaveState& in, ros2::SlaveState_& out);
 void toRos2(const msg::Telemetry& in, ros2::Telemetry_& out);
 void toRos2(const msg::Status& in, ros2::Status_& out);
+void toRos2(const msg::OperatorCommand& in, ros2::OperatorCommand_& out);
 void toRos2(const msg::MasterStateBatch& in, ros2::MasterStateBatch_& out);
 void toRos2(const msg::SlaveStateBatch& in, ros2::SlaveStateBatch_& out);
 void toRos2(const msg::TelemetryBatch& in, ros2::TelemetryBatch_& out);
@@ -43,6 +44,7 @@ void toRos2(const msg::TelemetryBatch& in, ros2::TelemetryBatch_& out);
 [[nodiscard]] bool fromRos2(const ros2::SlaveState_& in, msg::SlaveState& out);
 [[nodiscard]] bool fromRos2(const ros2::Telemetry_& in, msg::Telemetry& out);
 [[nodiscard]] bool fromRos2(const ros2::Status_& in, msg::Status& out);
+[[nodiscard]] bool fromRos2(const ros2::OperatorCommand_& in, msg::OperatorCommand& out);
 [[nodiscard]] bool fromRos2(const ros2::MasterStateBatch_& in, msg::MasterStateBatch& out);
 [[nodiscard]] bool fromRos2(const ros2::SlaveStateBatch_& in, msg::SlaveStateBatch& out);
 [[nodiscard]] bool fromRos2(const ros2::TelemetryBatch_& in, msg::TelemetryBatch& out);
@@ -59,6 +61,7 @@ TELEOP_ROS2_OF(MasterState)
 TELEOP_ROS2_OF(SlaveState)
 TELEOP_ROS2_OF(Telemetry)
 TELEOP_ROS2_OF(Status)
+TELEOP_ROS2_OF(OperatorCommand)
 TELEOP_ROS2_OF(MasterStateBatch)
 TELEOP_ROS2_OF(SlaveStateBatch)
 TELEOP_ROS2_OF(TelemetryBatch)

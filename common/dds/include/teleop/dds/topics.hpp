@@ -22,6 +22,8 @@ inline constexpr const char* kSlaveTelemetry = "teleop/slave_telemetry";
 inline constexpr const char* kMasterStatus = "teleop/master_status";
 inline constexpr const char* kSlaveStatus = "teleop/slave_status";
 inline constexpr const char* kRecorderStatus = "teleop/recorder_status";
+// The operator's run-time controls of a task-space pair (teleop_ctl -> master_node).
+inline constexpr const char* kOperatorCommand = "teleop/operator_command";
 /// Lock-step carries up to kMaxBatchTicks ticks per sample on "<per-tick topic>_batch".
 inline constexpr const char* kBatchSuffix = "_batch";
 inline constexpr const char* kMasterStateBatch = "teleop/master_state_batch";
@@ -50,10 +52,10 @@ inline constexpr SideTopics kSlave{kSlaveState, kSlaveStateBatch, kSlaveTelemetr
                                    kSlaveTelemetryBatch, kSlaveStatus};
 
 /// Every topic above, for code that must recognise one by name.
-inline constexpr const char* kAll[] = {kMasterState,          kSlaveState,         kMasterTelemetry,
-                                       kSlaveTelemetry,       kMasterStatus,       kSlaveStatus,
-                                       kRecorderStatus,       kMasterStateBatch,   kSlaveStateBatch,
-                                       kMasterTelemetryBatch, kSlaveTelemetryBatch};
+inline constexpr const char* kAll[] = {
+    kMasterState,     kSlaveState,           kMasterTelemetry,     kSlaveTelemetry,
+    kMasterStatus,    kSlaveStatus,          kRecorderStatus,      kMasterStateBatch,
+    kSlaveStateBatch, kMasterTelemetryBatch, kSlaveTelemetryBatch, kOperatorCommand};
 
 /// ROS 2 naming (teleop/config/dds_naming.hpp). rmw_fastrtps and rmw_cyclonedds put a ROS
 /// topic "/a/b" on the DDS topic "rt/a/b" and use no partitions; the pair becomes a namespace
@@ -125,6 +127,8 @@ inline constexpr const char* kTelemetryBatchWriter = "telemetry_batch_writer";
 inline constexpr const char* kTelemetryBatchReader = "telemetry_batch_reader";
 inline constexpr const char* kStatusWriter = "status_writer";
 inline constexpr const char* kStatusReader = "status_reader";
+inline constexpr const char* kCommandWriter = "command_writer";
+inline constexpr const char* kCommandReader = "command_reader";
 /// The participant profile every transport file (loopback.xml, lan.xml, ...) defines.
 inline constexpr const char* kParticipant = "teleop_participant";
 
