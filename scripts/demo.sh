@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: Apache-2.0
 # The main job: master_node and slave_node talking over Fast DDS (loopback profile) with the
-# paper's parameters, in real time for the paper's 20 s, recorded by teleop_record (every topic
-# into run.mcap, exported to the analysis table run.csv) and plotted from the recording (the
-# paper's Figs. 1-3). Installs dependencies and builds first. Prints the output folder.
+# paper's parameters, in real time for the config's timing.duration_s (the paper's 20 s),
+# recorded by teleop_record (every topic into run.mcap, exported to the analysis table run.csv)
+# and plotted from the recording (the paper's Figs. 1-3). Installs dependencies and builds first. Prints the output folder.
 # --serve: the recorder also serves the live view (a Foxglove WebSocket server on
 # ws://127.0.0.1:PORT, default 8765): the demo says where to connect and, on a terminal, waits
 # for a viewer (or Enter) before the pair starts.
@@ -14,7 +14,7 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${BUILD_DIR:-$root/build}
 clock=realtime
-duration=20
+duration=""  # default: the config's timing.duration_s
 config=$root/config/paper.yaml
 out=""
 sets=()
@@ -83,14 +83,16 @@ if [[ -n $serve ]]; then
   fi
 fi
 
-echo "demo: slave_node and master_node, $clock clock, ${duration} s, DDS domain $domain, recorded"
-"$build/slave_node/slave_node" --config "$config" --clock "$clock" --duration "$duration" \
+dur=()
+[[ -z $duration ]] || dur=(--duration "$duration")
+echo "demo: slave_node and master_node, $clock clock, ${duration:+$duration s}${duration:-timing.duration_s of the config}, DDS domain $domain, recorded"
+"$build/slave_node/slave_node" --config "$config" --clock "$clock" "${dur[@]}" \
   --domain "$domain" --csv "$out/slave.csv" --wait-for-recorder "${rt[@]}" "${sets[@]}" \
   2>"$out/slave.log" &
 slave=$!
 pids+=("$slave")
 set +e
-"$build/master_node/master_node" --config "$config" --clock "$clock" --duration "$duration" \
+"$build/master_node/master_node" --config "$config" --clock "$clock" "${dur[@]}" \
   --domain "$domain" --csv "$out/master.csv" --wait-for-recorder "${rt[@]}" "${sets[@]}" \
   2> >(tee "$out/master.log" >&2)
 master_rc=$?
@@ -113,7 +115,7 @@ fi
 "$record" info "$out/run.mcap" > "$out/run_info.txt"
 
 # The same configuration in one process: the reference to compare the distributed run with.
-"$build/tools/teleop_sim/teleop_sim" --config "$config" --duration "$duration" \
+"$build/tools/teleop_sim/teleop_sim" --config "$config" "${dur[@]}" \
   --csv "$out/teleop_sim.csv" --quiet "${sets[@]}"
 # The figures and metrics take the delay, each axis's wall (or none: free space, a MuJoCo
 # world's contacts) and units (rad and N m on a revolute joint) from the run's own config and
@@ -128,13 +130,21 @@ figure_args=("${run_args[@]}")
   "${figure_args[@]}" --title "teleop_sim (in-process reference)" >/dev/null
 # A manipulator run (MuJoCo devices with an end effector): joint, path and contact-force figures
 # in joint and Cartesian space, from the recording's export (telemetry carries the end effector).
-if head -n 1 "$out/run.csv" | grep -q xs_ee_x; then
+if head -n 1 "$out/run.csv" | grep -q xs_ee_x && ! head -n 1 "$out/run.csv" | grep -q follow_state; then
   slave_model=$(awk '/^slave:/ {s = 1} s && /^    model: / {print $2; exit}' "$config")
   [[ $slave_model == /* ]] || slave_model=$(dirname "$config")/$slave_model
   "$py" "$root/scripts/plot_arm.py" "$out/run.csv" --model "$slave_model" \
     --delay "${delay:-0.05}" --out-dir "$out/figures/arm" \
     --title "master_node + slave_node over DDS ($clock)" >/dev/null ||
     echo "demo: no arm figures for this model (plot_arm.py draws planar hinge chains)" >&2
+fi
+# A task-space run (config/desk_to_arm6.yaml): the tool paths, the force and its estimate, the
+# tracking and the follow state, and issue 21's measures (docs/task_space.md).
+if head -n 1 "$out/run.csv" | grep -q follow_state; then
+  "$py" "$root/scripts/plot_task_space.py" "$out/run.csv" --out-dir "$out/figures/task" \
+    "${run_args[@]}" --title "master_node + slave_node over DDS ($clock)" >/dev/null
+  "$py" "$root/scripts/task_space_metrics.py" "$out/run.csv" "${run_args[@]}" \
+    --json "$out/task_space_metrics.json" > "$out/task_space_metrics.txt"
 fi
 "$py" "$root/scripts/metrics.py" "$out/run.csv" "${run_args[@]}" > "$out/metrics.json"
 "$py" "$root/scripts/metrics.py" "$out/teleop_sim.csv" "${run_args[@]}" \
@@ -145,4 +155,5 @@ echo "  master.csv/slave.csv (each node's own telemetry with link columns), *.lo
 echo "  figures/fig1_positions.png fig2_environment_force.png fig3_human_force.png"
 echo "  metrics.json; teleop_sim.csv and figures/teleop_sim/ for the in-process reference"
 [[ ! -d $out/figures/arm ]] || echo "  figures/arm/: joints, end-effector path, contact torque and force vs estimate"
+[[ ! -d $out/figures/task ]] || echo "  figures/task/: tool paths, force and estimate, tracking and follow state; task_space_metrics.txt"
 [[ -z $serve ]] || echo "  $(grep -o "live view: [0-9]* clients served.*" "$out/record.log")"

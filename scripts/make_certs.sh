@@ -10,7 +10,8 @@
 #   ca.pem, ca.key              the teleop CA (ECDSA P-256), identity CA and permissions CA in
 #                               one. ca.key signs everything below: keep it off the robots.
 #   governance.xml, .p7s        the domain rules (and the copy signed by the CA, S/MIME)
-#   <id>/cert.pem, key.pem      an identity issued by the CA, for id = master, slave, recorder
+#   <id>/cert.pem, key.pem      an identity issued by the CA, for id = master, slave, recorder,
+#                               operator (teleop_ctl)
 #   <id>/permissions.xml, .p7s  what that identity may publish and subscribe (signed by the CA),
 #                               on DDS domain N only (--domain; N-M: that range, for test rigs)
 #   <id>.xml                    a ready Fast DDS profile for that identity: the participant
@@ -283,11 +284,16 @@ EOF
 # --wait-for-recorder); the recorder reads everything and publishes only that status.
 rules_master() {
   topics_block publish 'teleop/master_*'
-  topics_block subscribe 'teleop/slave_*' 'teleop/recorder_status'
+  topics_block subscribe 'teleop/slave_*' 'teleop/recorder_status' 'teleop/operator_command'
 }
 rules_slave() {
   topics_block publish 'teleop/slave_*'
   topics_block subscribe 'teleop/master_*' 'teleop/recorder_status'
+}
+# The operator's console (teleop_ctl): commands to the master, and its telemetry for `status`.
+rules_operator() {
+  topics_block publish 'teleop/operator_command'
+  topics_block subscribe 'teleop/master_telemetry'
 }
 rules_recorder() {
   topics_block publish 'teleop/recorder_status'
@@ -302,9 +308,10 @@ rules_rogue() {
 # profile_xml ID CA_DIR ID_DIR GOVERNANCE_P7S: the Fast DDS profile of one identity.
 profile_xml() {
   local id=$1 ca=$2 dir=$3 gov=$4 extra_transport="" extra_builtin=""
-  if [[ $id == recorder ]]; then
+  if [[ $id == recorder || $id == operator ]]; then
     # As tools/teleop_record/recorder_loopback.xml: announce every 100 ms so a node started
-    # after the recorder is matched at once, and larger socket buffers (all topics, one port).
+    # after the recorder (or a running node, by teleop_ctl) is matched at once, and larger
+    # socket buffers (all topics, one port).
     extra_transport="
         <sendBufferSize>4194304</sendBufferSize>
         <receiveBufferSize>4194304</receiveBufferSize>"
@@ -405,7 +412,7 @@ make_ca "$out" "/C=XX/O=teleop-dds/CN=teleop-dds CA"
 governance_xml | write_if_changed "$out/governance.xml"
 sign "$out/governance.xml" "$out/governance.p7s" "$out"
 specs=(master:"$out":"$out/governance.p7s" slave:"$out":"$out/governance.p7s"
-       recorder:"$out":"$out/governance.p7s")
+       recorder:"$out":"$out/governance.p7s" operator:"$out":"$out/governance.p7s")
 if (( test_ids )); then
   make_ca "$out/rogue_ca" "/C=XX/O=teleop-dds/CN=teleop-dds CA"  # same name, other key
   sign "$out/governance.xml" "$out/rogue_ca/governance.p7s" "$out/rogue_ca"

@@ -16,8 +16,11 @@ teleop_record's export):
 * the workspace box: how far the tool went outside it, and the force felt back along y while
   the target was held on a y face.
 
-Usage: task_space_metrics.py RUN.csv --force-scale S --delay-s D --box-min X Y Z --box-max X Y Z
+Usage: task_space_metrics.py RUN.csv --config YAML [--set K=V ...] [--check]
+       task_space_metrics.py RUN.csv --force-scale S --delay-s D --box-min X Y Z --box-max X Y Z
        [--check]
+(with --config, the force scale, the slave -> master delay and the box come from the run's
+task_space.mapping and link; the other options override them)
 --check exits 1 naming every bound missed: 2 mm and 2 degrees RMS, 1 mm clutched, 0.1 mm and
 0.5 N at the re-engage, 2 % out of contact, 15 % estimate error, the rendered force within 5 % of
 force_scale times the estimate, the tool inside the box (to 1 mm) and the box felt (> 0.5 N).
@@ -25,8 +28,14 @@ Exit 2 with a one-line message on bad input.
 """
 import argparse
 import csv
+import json
 import math
+import os
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python",
+                                "teleop"))
+import run_config  # noqa: E402
 
 COLUMNS = ["t", "follow_state", "clutch", "ee_rot_err_rad"] + [
     f"{q}_{a}" for q in ("xs_ee", "xs_ee_ref", "Fe_ee", "Fe_ee_hat", "Fm_render")
@@ -208,13 +217,32 @@ def violations(m):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("csv")
-    ap.add_argument("--force-scale", type=float, required=True)
-    ap.add_argument("--delay-s", type=float, required=True, help="slave -> master delay")
-    ap.add_argument("--box-min", type=float, nargs=3, required=True)
-    ap.add_argument("--box-max", type=float, nargs=3, required=True)
+    run_config.add_arguments(ap)
+    ap.add_argument("--force-scale", type=float)
+    ap.add_argument("--delay-s", type=float, help="slave -> master delay")
+    ap.add_argument("--box-min", type=float, nargs=3)
+    ap.add_argument("--box-max", type=float, nargs=3)
+    ap.add_argument("--json", metavar="FILE", help="also write the measures as JSON")
     ap.add_argument("--check", action="store_true")
     a = ap.parse_args()
-    m = metrics(load(a.csv), a.force_scale, a.delay_s, a.box_min, a.box_max)
+    p = {}
+    if a.config:
+        try:
+            p = run_config.task_space_parameters(a.config, a.set)
+        except run_config.ConfigProblem as e:
+            fail(str(e))
+    elif a.set:
+        fail("--set needs --config")
+    given = {"force_scale": a.force_scale, "delay_s": a.delay_s, "box_min_m": a.box_min,
+             "box_max_m": a.box_max}
+    p.update({k: v for k, v in given.items() if v is not None})
+    missing = [k for k in given if k not in p]
+    if missing:
+        fail(f"give --config or --{missing[0].replace('_m', '').replace('_', '-')}")
+    m = metrics(load(a.csv), p["force_scale"], p["delay_s"], p["box_min_m"], p["box_max_m"])
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump(m, f, indent=1)
     if m["tracking_rms_m"] is not None:
         print(f"free motion: {1e3 * m['tracking_rms_m']:.3f} mm, {m['rotation_rms_deg']:.3f} deg "
               f"RMS over {m['free_ticks']} ticks")

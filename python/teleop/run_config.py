@@ -90,7 +90,9 @@ def joint_types(model_path, axes):
         root = ET.fromstring(_read_bounded(model_path, MAX_MODEL_BYTES, "the MJCF model"))
     except ET.ParseError as e:
         raise ConfigProblem("%s: not an MJCF file: %s" % (model_path, e))
-    types = [j.get("type", "hinge") for j in root.iter("joint")]
+    # The model's joints, not the <default> classes' templates (those are in <default> only).
+    world = root.find("worldbody")
+    types = [j.get("type", "hinge") for j in world.iter("joint")] if world is not None else []
     if len(types) != axes:
         raise ConfigProblem("%s: has %d joints, the config's axes is %d"
                             % (model_path, len(types), axes))
@@ -173,3 +175,30 @@ def run_parameters(path, sets=()):
         "joint_types": kinds,
         "units": [units_of(k) for k in kinds],
     }
+
+
+def task_space_parameters(path, sets=()):
+    """{force_scale, delay_s (slave -> master), box_min_m, box_max_m} of a task-space config
+    (its `task_space.mapping`, the loader's defaults where a key is absent); ConfigProblem if it
+    has no task_space section."""
+    doc = load(path, sets)
+    ts = doc.get("task_space")
+    if not isinstance(ts, dict):
+        raise ConfigProblem("%s: task_space: not a task-space config" % path)
+    mapping = ts.get("mapping") or {}
+    if not isinstance(mapping, dict):
+        raise ConfigProblem("%s: task_space.mapping: expected a map" % path)
+    link = doc.get("link") or {}
+    s2m = _number(link.get("delay_slave_to_master_s"), path, "link.delay_slave_to_master_s")
+    force_scale = _number(mapping.get("force_scale", 1.0), path, "task_space.mapping.force_scale")
+    box = mapping.get("workspace") or {}
+
+    def corner(key, fallback):
+        v = box.get(key, [fallback] * 3)
+        if not isinstance(v, list) or len(v) != 3:
+            raise ConfigProblem("%s: task_space.mapping.workspace.%s: expected 3 numbers"
+                                % (path, key))
+        return [_number(x, path, "task_space.mapping.workspace." + key) for x in v]
+
+    return {"force_scale": force_scale, "delay_s": s2m,
+            "box_min_m": corner("min_m", -1e3), "box_max_m": corner("max_m", 1e3)}

@@ -43,8 +43,8 @@ from nodes import PAPER, Workdir, columns, free_domain, node_args  # noqa: E402
 MAKE_CERTS = os.path.join(nodes.ROOT, "scripts", "make_certs.sh")
 LOOPBACK = os.path.join(nodes.ROOT, "config", "fastdds", "loopback.xml")
 STATE = ("teleop/master_state", "teleop/slave_state")
-IDENTITIES = ("master", "slave", "recorder", "intruder", "rogue")
-DEPLOYMENT = ("master", "slave", "recorder")
+IDENTITIES = ("master", "slave", "recorder", "operator", "intruder", "rogue")
+DEPLOYMENT = ("master", "slave", "recorder", "operator")
 # The test PKI grants the domains nodes.free_domain() picks from (a deployment's grants one).
 TEST_DOMAINS = "20-231"
 MAKE_CERTS_ARGS = ("--test-identities", "--domain", TEST_DOMAINS)
@@ -448,6 +448,25 @@ class Security(unittest.TestCase):
                 self.assertGreater(int(recorded), 0, rec.stderr())
         if lossless:
             self.assertIn("loss check passed", rec.stderr())
+
+    def test_only_the_operator_identity_commands_a_secure_master(self):
+        # teleop_ctl with operator.xml reaches a secure real-time master (it may publish
+        # teleop/operator_command, the master may read it); with the intruder's identity (valid,
+        # granted nothing to publish) it cannot even create its writer.
+        domain = self.quiet_domain()
+        slave = self.node("slave_node", domain, "realtime", 6, None, self.profile("slave"))
+        master = self.node("master_node", domain, "realtime", 6, None, self.profile("master"))
+        ctl = [nodes.BIN["teleop_ctl"], "--domain", str(domain), "--timeout", "4"]
+        ok = subprocess.run(ctl + ["clutch", "--dds-profile", self.profile("operator")],
+                            capture_output=True, text=True, timeout=30)
+        bad = subprocess.run(ctl + ["clutch", "--dds-profile", self.profile("intruder")],
+                             capture_output=True, text=True, timeout=30)
+        for p in (master, slave):
+            self.assertEqual(p.wait(90), 0, p.stderr())
+        self.assertEqual(ok.returncode, 0, ok.stdout + ok.stderr)
+        self.assertNotEqual(bad.returncode, 0, bad.stdout + bad.stderr)
+        self.assertIn("cannot create a writer on 'teleop/operator_command'", bad.stderr)
+        self.assertIn("operator: 1 command(s) applied, 0 rejected", master.stderr())
 
     # -- permissions -----------------------------------------------------------------------
 

@@ -134,6 +134,52 @@ class TeleopSim(unittest.TestCase):
         self.assertEqual(len(axis["contact_intervals_s"]), 1)  # the first contact, ~2.9-5.1 s
         self.assertGreater(axis["max_penetration_m"], 0.01)
 
+    def test_task_space_plots_and_metrics_on_a_real_run(self):
+        # config/desk_to_arm6.yaml (MuJoCo): the task-space columns, plot_task_space.py's three
+        # figures and task_space_metrics.py's measures and checks, with the run's own config.
+        cfg = os.path.join(ROOT, "config", "desk_to_arm6.yaml")
+        out = self.path("task.csv")
+        r = run("--config", cfg, "--csv", out, "--quiet")
+        if "needs a build with MuJoCo" in r.stderr:
+            self.skipTest("built without MuJoCo")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        p = subprocess.run([PY, os.path.join(ROOT, "scripts", "plot_task_space.py"), out,
+                            "--out-dir", self.path("task"), "--config", cfg],
+                           capture_output=True, text=True, timeout=120)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        for name in ("task_paths.png", "task_force.png", "task_tracking.png"):
+            with open(self.path(os.path.join("task", name)), "rb") as f:
+                self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
+        metrics = os.path.join(ROOT, "scripts", "task_space_metrics.py")
+        m = subprocess.run([PY, metrics, out, "--config", cfg, "--check", "--json",
+                            self.path("m.json")], capture_output=True, text=True, timeout=120)
+        self.assertEqual(m.returncode, 0, m.stdout + m.stderr)
+        with open(self.path("m.json")) as f:
+            j = json.load(f)
+        self.assertLess(j["tracking_rms_m"], 0.002)
+        self.assertEqual(len(j["clutches"]), 1)
+        self.assertEqual(len(j["presses"]), 1)
+        # --check fails, naming the bound, when a bound is missed: a box the tool leaves.
+        m = subprocess.run([PY, metrics, out, "--config", cfg, "--check", "--set",
+                            "task_space.mapping.workspace.max_m=[0.7, 0.01, 0.1]"],
+                           capture_output=True, text=True, timeout=120)
+        self.assertEqual(m.returncode, 1, m.stdout + m.stderr)
+        self.assertIn("the tool left its box", m.stderr)
+        # Bad input: one line, exit 2.
+        for args, problem in (([self.path("nope.csv"), "--config", cfg], "nope.csv"),
+                              ([out], "give --config or --force-scale"),
+                              ([PRINTED.replace("paper_as_printed.yaml", "paper.yaml"), "--config",
+                                cfg], "not a task-space run")):
+            m = subprocess.run([PY, metrics, *args], capture_output=True, text=True, timeout=60)
+            self.assertEqual(m.returncode, 2, m.stderr)
+            self.assertIn(problem, m.stderr)
+            self.assertEqual(len(m.stderr.strip().splitlines()), 1, m.stderr)
+        p = subprocess.run([PY, os.path.join(ROOT, "scripts", "plot_task_space.py"), out,
+                            "--out-dir", self.path("x"), "--config", PAPER],
+                           capture_output=True, text=True, timeout=60)
+        self.assertEqual(p.returncode, 2, p.stderr)
+        self.assertIn("not a task-space config", p.stderr)
+
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser()

@@ -137,13 +137,20 @@ class Node {
     std::optional<dds::Reader<msg::OperatorCommandPubSubType>> command_reader;
     if (W::kMaster && !lockstep_) {
       if (participant.hasReaderProfile(dds::profiles::kCommandReader)) {
-        command_reader.emplace(participant, dds::topics::kOperatorCommand,
-                               dds::profiles::kCommandReader,
-                               [this](const msg::OperatorCommand& c, const dds::fdds::SampleInfo&) {
-                                 if (!dds::validCommand(c) || !commands_.push(c)) {
-                                   commands_rejected_.fetch_add(1, std::memory_order_relaxed);
-                                 }
-                               });
+        try {
+          command_reader.emplace(
+              participant, dds::topics::kOperatorCommand, dds::profiles::kCommandReader,
+              [this](const msg::OperatorCommand& c, const dds::fdds::SampleInfo&) {
+                if (!dds::validCommand(c) || !commands_.push(c)) {
+                  commands_rejected_.fetch_add(1, std::memory_order_relaxed);
+                }
+              });
+        } catch (const dds::DdsError& e) {
+          // e.g. DDS Security permissions from before the topic existed: the pair runs, the
+          // operator's console cannot reach it, and the node says so.
+          std::fprintf(stderr, "%s: warning: operator commands (teleop_ctl) are not taken: %s\n",
+                       W::kProcess, e.what());
+        }
       } else {
         std::fprintf(stderr,
                      "%s: warning: the QoS profiles have no data_reader 'command_reader': "
