@@ -26,7 +26,6 @@ Errors (a missing file or column, a bad config) print one line on stderr and exi
 """
 
 import argparse
-import csv
 import math
 import os
 import sys
@@ -35,32 +34,15 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
                                 "teleop"))
 import run_config  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import task_space_metrics  # noqa: E402  (its load: the same columns, the same checks)
+
 PROG = "plot_task_space.py"
-COLUMNS = ["t", "follow_state", "clutch", "ee_rot_err_rad"] + [
-    f"{q}_{a}" for q in ("xs_ee", "xs_ee_ref", "Fe_ee", "Fe_ee_hat", "Fm_render") for a in "xyz"]
 
 
 def fail(msg):
     print(f"{PROG}: {msg}", file=sys.stderr)
     sys.exit(2)
-
-
-def load(path):
-    try:
-        with open(path, newline="") as f:
-            rows = list(csv.reader(f))
-    except OSError as e:
-        fail(f"{path}: {e.strerror}")
-    if len(rows) < 2:
-        fail(f"{path}: no rows")
-    header = rows[0]
-    for c in COLUMNS:
-        if c not in header:
-            fail(f"{path}: not a task-space run (no column {c})")
-    try:
-        return {c: [float(r[header.index(c)]) for r in rows[1:]] for c in COLUMNS}
-    except (ValueError, IndexError):
-        fail(f"{path}: a row is short or not numbers")
 
 
 def spans(t, flags):
@@ -92,7 +74,8 @@ def main():
             fail(str(e))
     elif args.set:
         fail("--set needs --config")
-    col = load(args.csv)
+    task_space_metrics.fail = fail  # its messages under this script's name
+    col = task_space_metrics.load(args.csv)
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
