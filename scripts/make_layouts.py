@@ -4,7 +4,10 @@
 (one per joint count of the shipped arm configs): every joint's position (master, the slave's
 delayed reference, slave), every joint's external torque against its estimate on both sides,
 both tools' paths (x and z against time, and the slave's z against x), the slave tool's contact
-force, and each port's energy. config/foxglove/teleop.json (the paper's Figs. 1-3, axis 0) is
+force, and each port's energy; and config/foxglove/desk_to_arm6.json (the task-space pair): both
+tools in the 3D panel (the recorder's tool frames, tools/teleop_record/tool_frames.hpp), the
+tool against its mapped target, the tool's force against its estimate and what the operator
+felt, the follow state and the clutch. config/foxglove/teleop.json (the paper's Figs. 1-3, axis 0) is
 kept by hand. Test tools.foxglove_layouts checks every shipped layout against the IDL and that
 these files are what this script writes.
 
@@ -81,7 +84,48 @@ def arm_layout(joints):
                        "splitPercentage": 45}}
 
 
-LAYOUTS = {"arm2.json": 2, "arm3.json": 3}
+def scalar(topic, field, label):
+    return {"value": "%s.%s" % (topic, field), "enabled": True,
+            "timestampMethod": "receiveTime", "label": label}
+
+
+def task_layout():
+    panels = {
+        "3D!tools": {
+            "followTf": "world", "followMode": "follow-pose",
+            "cameraState": {"distance": 1.6, "perspective": True, "phi": 55.0,
+                            "thetaOffset": 35.0, "targetOffset": [0.3, -0.25, -0.1],
+                            "target": [0, 0, 0], "targetOrientation": [0, 0, 0, 1],
+                            "fovy": 45.0, "near": 0.01, "far": 100.0},
+            "scene": {"enableStats": False},
+            "transforms": {"showLabel": True, "axisScale": 1.0},
+            "topics": {}, "layers": {}},
+    }
+    panels["Plot!tool"] = plot(
+        "Slave tool against its mapped target, y and z [m]",
+        [path(SLAVE, "tool_target_m", 1, "target y"), path(SLAVE, "tool_position_m", 1, "tool y"),
+         path(SLAVE, "tool_target_m", 2, "target z"), path(SLAVE, "tool_position_m", 2, "tool z")])
+    panels["Plot!force"] = plot(
+        "Tool force z: truth, estimate, rendered at the master (force-scaled) [N]",
+        [path(SLAVE, "ee_force_N", 2, "contact F_z (truth)"),
+         path(SLAVE, "tool_force_N", 2, "estimate F^_z"),
+         path(MASTER, "tool_force_N", 2, "rendered at the master")])
+    panels["Plot!follow"] = plot(
+        "Follow state (0 disabled .. 2 following, 3 clutched, 4 cannot follow) and clutch",
+        [scalar(SLAVE, "follow_state", "slave follow state"),
+         scalar(MASTER, "clutch", "master clutch")])
+    ids = list(panels)
+    return {"configById": panels, "globalVariables": {}, "userNodes": {},
+            "linkedGlobalVariables": [], "playbackConfig": {"speed": 1},
+            "layout": {"first": ids[0],
+                       "second": {"first": ids[1], "second": {"first": ids[2], "second": ids[3],
+                                                              "direction": "column"},
+                                  "direction": "column"},
+                       "direction": "row", "splitPercentage": 50}}
+
+
+LAYOUTS = {"arm2.json": lambda: arm_layout(2), "arm3.json": lambda: arm_layout(3),
+           "desk_to_arm6.json": task_layout}
 
 
 def main():
@@ -90,8 +134,8 @@ def main():
         print("make_layouts.py: usage: make_layouts.py [--check]", file=sys.stderr)
         return 2
     bad = 0
-    for name, joints in LAYOUTS.items():
-        text = json.dumps(arm_layout(joints), indent=2) + "\n"
+    for name, make in LAYOUTS.items():
+        text = json.dumps(make(), indent=2) + "\n"
         target = os.path.join(ROOT, "config", "foxglove", name)
         if check:
             with open(target) as f:

@@ -169,6 +169,12 @@ if(TELEOP_BUILD_DDS)
   # itself: integration.liveview).
   teleop_add_gtest(test_live_protocol SOURCES unit/test_live_protocol.cpp
     LIBS teleop::live_protocol)
+  # The recorder's tool frames (foxglove.FrameTransforms from task-space telemetry).
+  find_package(nlohmann_json 3.9 REQUIRED)
+  teleop_add_gtest(test_tool_frames SOURCES unit/test_tool_frames.cpp
+    LIBS teleop::idl teleop::mcap teleop::live_protocol nlohmann_json::nlohmann_json)
+  target_include_directories(test_tool_frames PRIVATE ${PROJECT_SOURCE_DIR}/tools/teleop_record
+    ${PROJECT_SOURCE_DIR}/common/dds/include)
 endif()
 
 # The tools as real subprocesses, and the analysis scripts (Debian's python3 with numpy and

@@ -190,6 +190,7 @@ class TopicColumns {
     scalar("tool_rotation_error_rad", t.tool_rotation_error_rad());
     array("tool_force_N", t.tool_force_N(), 3);
     array("tool_torque_Nm", t.tool_torque_Nm(), 3);
+    array("tool_orientation_wxyz", t.tool_orientation_wxyz(), 4);
     scalar("clutch", t.clutch() ? 1.0 : 0.0);
     scalar("follow_state", static_cast<double>(t.follow_state()));
     ++n_;

@@ -13,9 +13,12 @@ box) as a real master_node and slave_node pair over Fast DDS on loopback.
 
 Usage: test_task_space_rt.py --bin-dir BUILD_DIR [--part all|alone|shared] [unittest args]
 """
+import json
 import os
+import shutil
 import subprocess
 import sys
+import time
 import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -85,6 +88,58 @@ class TaskSpacePair(unittest.TestCase):
         self.assertIn("follow_state", theirs.split("\n", 1)[0])
         self.assertEqual(mine, theirs, "the lock-step pair differs from teleop_sim")
         self.check_bounds(run, "lock-step task-space pair")
+
+    @nodes.shares_the_machine("lock-step runs in simulated time")
+    def test_a_recording_has_both_tools_as_frame_transforms(self):
+        # teleop_record derives foxglove.FrameTransforms (JSON) from each node's telemetry
+        # (tools/teleop_record/tool_frames.hpp): one message per telemetry sample, the tool's
+        # pose as the node sent it, for Foxglove's 3D panel. Read back with the MCAP reference
+        # reader (tests/mcap/validate.mjs), which parses every JSON message.
+        if shutil.which("node") is None or not os.path.isdir(
+                os.path.join(nodes.ROOT, "tests", "mcap", "node_modules", "@mcap", "core")):
+            self.skipTest("the MCAP reference reader is not installed (tests/mcap/install.sh)")
+        domain = free_domain()
+        mcap = self.w.file("frames.mcap")
+        rec = self.w.start("teleop_record", ["--out", mcap, "--domain", str(domain), "--quiet"])
+        deadline = time.monotonic() + 30
+        while "teleop_record: ready:" not in rec.stderr():
+            self.assertIsNone(rec.p.poll(), rec.stderr())
+            self.assertLess(time.monotonic(), deadline, rec.stderr())
+            time.sleep(0.05)
+        wait = ["--wait-for-recorder"]
+        slave = self.w.start("slave_node", node_args(domain, "lockstep", 1, None, wait,
+                                                     config=CONFIG))
+        master = self.w.start("master_node", node_args(domain, "lockstep", 1, None, wait,
+                                                       config=CONFIG))
+        for p in (slave, master, rec):
+            self.assertEqual(p.wait(120), 0, p.stderr())
+        decoded = self.w.file("decoded.json")
+        r = subprocess.run(["node", os.path.join(nodes.ROOT, "tests", "mcap", "validate.mjs"),
+                            mcap, "--decode-every", "100", "--decode-out", decoded],
+                           capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        counts = json.loads(r.stdout)["topics"]
+        for side in ("master", "slave"):
+            self.assertEqual(counts[f"teleop/{side}_tool_frames"], 1000, counts)
+        with open(decoded) as f:
+            d = json.load(f)
+        for side, tool in (("master", "master_tool"), ("slave", "slave_tool")):
+            frames, telemetry = d[f"teleop/{side}_tool_frames"], d[f"teleop/{side}_telemetry"]
+            self.assertEqual(len(frames), len(telemetry))
+            for f, t in zip(frames, telemetry):
+                by_child = {x["child_frame_id"]: x for x in f["transforms"]}
+                self.assertEqual(by_child[f"{side}_base"]["parent_frame_id"], "world")
+                x = by_child[tool]
+                self.assertEqual(x["parent_frame_id"], f"{side}_base")
+                for k, axis in enumerate("xyz"):
+                    self.assertAlmostEqual(x["translation"][axis], t["tool_position_m"][k],
+                                           places=8)
+                w, qx, qy, qz = t["tool_orientation_wxyz"]
+                self.assertAlmostEqual(x["rotation"]["w"], w, places=8)
+                self.assertAlmostEqual(x["rotation"]["y"], qy, places=8)
+                if side == "slave":
+                    target = by_child["slave_target"]["translation"]
+                    self.assertAlmostEqual(target["z"], t["tool_target_m"][2], places=8)
 
     def ctl(self, *args, stdin=None):
         r = subprocess.run([nodes.BIN["teleop_ctl"], *args, "--domain", str(self.domain),

@@ -21,7 +21,8 @@
 // the recorder's code); a message that does not decode fails the check. Every K-th message of
 // each topic (0, K, 2K, ...) is written, decoded, to --decode-out as {topic: [message, ...]}
 // (64-bit integers as strings, arrays as lists), for the caller to compare with what the
-// nodes logged.
+// nodes logged. A `json` channel with a `jsonschema` schema (the derived tool frames) is parsed as
+// JSON, message and schema, and kept the same way.
 //
 // Prints a JSON summary (topics, counts, time range) and exits 0; on any inconsistency prints
 // one line "validate.mjs: FILE: reason" to stderr and exits 1 (2 for bad usage).
@@ -128,6 +129,20 @@ class Decoder {
     if (this.every === 0) return;
     const channel = this.channels.get(message.channelId);
     const schema = this.schemas.get(channel.schemaId);
+    if (channel.messageEncoding === "json" && schema !== undefined &&
+        schema.encoding === "jsonschema") {
+      // A derived channel (the tool frames): its messages must be JSON, its schema too.
+      let value;
+      try {
+        JSON.parse(new TextDecoder().decode(schema.data));
+        value = JSON.parse(new TextDecoder().decode(message.data));
+      } catch (e) {
+        throw new Invalid(`a ${channel.topic} message (sequence ${message.sequence}) or its ` +
+          `schema ${schema.name} is not JSON: ${e.message}`);
+      }
+      this.keep(channel.topic, value);
+      return;
+    }
     if (channel.messageEncoding !== "cdr" || schema === undefined || schema.encoding !== "omgidl") {
       return;
     }
@@ -147,10 +162,13 @@ class Decoder {
       throw new Invalid(`a ${channel.topic} message (sequence ${message.sequence}) does not decode ` +
         `with its schema ${schema.name}: ${e.message}`);
     }
+    this.keep(channel.topic, value);
+  }
+  keep(topic, value) {
     this.decoded += 1;
-    const index = this.seen.get(channel.topic) ?? 0;
-    this.seen.set(channel.topic, index + 1);
-    if (index % this.every === 0) (this.kept[channel.topic] ??= []).push(value);
+    const index = this.seen.get(topic) ?? 0;
+    this.seen.set(topic, index + 1);
+    if (index % this.every === 0) (this.kept[topic] ??= []).push(value);
   }
   json() {
     return JSON.stringify(this.kept, (_, x) =>

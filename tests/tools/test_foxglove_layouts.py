@@ -2,8 +2,9 @@
 # SPDX-License-Identifier: Apache-2.0
 """The shipped Foxglove layouts (config/foxglove/*.json) plot fields that exist: every path is
 a telemetry topic's double array field of idl/teleop.idl, indexed inside the array (and inside
-the joint count of the configs a layout is for); every panel is placed in the layout tree; the
-arm layouts are what scripts/make_layouts.py writes. (integration.liveview checks teleop.json
+the joint count of the configs a layout is for), or one of its scalar fields; every panel is
+placed in the layout tree; a 3D panel follows the tool frames' root; the generated layouts are
+what scripts/make_layouts.py writes. (integration.liveview checks teleop.json
 against a live pair's decoded samples.)"""
 import json
 import os
@@ -17,7 +18,8 @@ LAYOUTS = os.path.join(ROOT, "config", "foxglove")
 TOPICS = {"teleop/master_telemetry": "Telemetry", "teleop/slave_telemetry": "Telemetry"}
 # A layout and the configs it goes with (docs/running.md "Live view"): its joints.
 FOR_CONFIGS = {"teleop.json": ["paper.yaml", "mujoco_paper.yaml", "stiff_wall.yaml"],
-               "arm2.json": ["arm2.yaml"], "arm3.json": ["arm3.yaml"]}
+               "arm2.json": ["arm2.yaml"], "arm3.json": ["arm3.yaml"],
+               "desk_to_arm6.json": ["desk_to_arm6.yaml"]}
 
 
 def idl_arrays(struct):
@@ -25,6 +27,13 @@ def idl_arrays(struct):
     body = re.search(r"struct %s \{(.*?)\n\};" % struct, text, re.S).group(1)
     return {m.group(1): int(m.group(2))
             for m in re.finditer(r"double (\w+)\[(\d+)\];", body)}
+
+
+def idl_scalars(struct):
+    text = open(os.path.join(ROOT, "idl", "teleop.idl")).read()
+    body = re.search(r"struct %s \{(.*?)\n\};" % struct, text, re.S).group(1)
+    return set(re.findall(r"^\s*(?:double|octet|boolean|unsigned long long|long long) (\w+);",
+                          body, re.M))
 
 
 def config_axes(name):
@@ -49,12 +58,22 @@ class Layouts(unittest.TestCase):
             self.assertEqual(len(axes), 1, name)
             joints = axes.pop()
             values = []
-            for panel in layout["configById"].values():
+            for pid, panel in layout["configById"].items():
+                if pid.startswith("3D!"):
+                    # The recorder's tool frames hang off "world" (tool_frames.hpp).
+                    self.assertEqual(panel["followTf"], "world", f"{name}: {pid}")
+                    continue
                 values += [p["value"] for p in panel["paths"]]
                 if "xAxisPath" in panel:
                     values.append(panel["xAxisPath"]["value"])
             self.assertGreater(len(values), 0, name)
             for v in values:
+                scalar = re.fullmatch(r"([\w/]+)\.(\w+)", v)
+                if scalar:
+                    topic, field = scalar.groups()
+                    self.assertIn(topic, TOPICS, f"{name}: {v}")
+                    self.assertIn(field, idl_scalars(TOPICS[topic]), f"{name}: {v}")
+                    continue
                 topic, field, index = re.fullmatch(r"([\w/]+)\.(\w+)\[(\d+)\]", v).groups()
                 self.assertIn(topic, TOPICS, f"{name}: {v}")
                 arrays = idl_arrays(TOPICS[topic])

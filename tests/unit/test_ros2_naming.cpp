@@ -118,10 +118,10 @@ TEST(Ros2Types, TelemetryIsLaidOutAsTheMsgSays) {
   // energy_in_j 672, energy_out_j 720, energy_margin_j 768, then round_trip_ns 816,
   // clock_offset_ns 824, delay_in_ns 832, delay_out_ns 840 .. 848, task_space 848,
   // tool_position_m 856, tool_target_m 880, tool_rotation_error_rad 904, tool_force_n 912,
-  // tool_torque_nm 936, clutch 960, follow_state 961, follow_reason 962 .. 963. In ours, role and
-  // mode are 4 bytes each.
-  ASSERT_EQ(serialize(type, t, payload), 4U + 963U);
-  EXPECT_EQ(type.getSerializedSizeProvider(nullptr)(), 4U + 963U);
+  // tool_torque_nm 936, clutch 960, follow_state 961, follow_reason 962, tool_orientation_wxyz
+  // 968 .. 1000. In ours, role and mode are 4 bytes each.
+  ASSERT_EQ(serialize(type, t, payload), 4U + 1000U);
+  EXPECT_EQ(type.getSerializedSizeProvider(nullptr)(), 4U + 1000U);
   const std::uint8_t* b = payload.data;
   EXPECT_EQ(b[1], 0x01);    // CDR_LE
   EXPECT_EQ(b[4 + 20], 1);  // ROLE_SLAVE
@@ -256,8 +256,8 @@ TEST(Ros2Types, BatchesConvertEveryTick) {
   static msg::TelemetryBatch back;
   ASSERT_TRUE(type.deserialize(&payload, &back));
   EXPECT_EQ(back, batch);
-  // tick 1's mode (tick 0 starts at 8: count, padding; it is 963 bytes, so tick 1 starts at 976)
-  payload.data[4 + 976 + 21] = 9;
+  // tick 1's mode (tick 0 starts at 8: count, padding; it is 1000 bytes, so tick 1 at 1008)
+  payload.data[4 + 1008 + 21] = 9;
   EXPECT_FALSE(type.deserialize(&payload, &back));
 }
 

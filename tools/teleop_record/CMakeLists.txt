@@ -51,4 +51,5 @@ teleop_data(DESTINATION config/fastdds FILES ${CMAKE_CURRENT_SOURCE_DIR}/recorde
 install(TARGETS teleop_record RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The Foxglove layout of the live view and the recordings (the paper's Figs. 1-3).
 teleop_data(DESTINATION config/foxglove FILES ${PROJECT_SOURCE_DIR}/config/foxglove/teleop.json
-  ${PROJECT_SOURCE_DIR}/config/foxglove/arm2.json ${PROJECT_SOURCE_DIR}/config/foxglove/arm3.json)
+  ${PROJECT_SOURCE_DIR}/config/foxglove/arm2.json ${PROJECT_SOURCE_DIR}/config/foxglove/arm3.json
+  ${PROJECT_SOURCE_DIR}/config/foxglove/desk_to_arm6.json)

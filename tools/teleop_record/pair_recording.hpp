@@ -27,6 +27,7 @@
 #include "teleop/dds/topics.hpp"
 #include "teleop/mcap/writer.hpp"
 #include "teleopPubSubTypes.h"
+#include "tool_frames.hpp"
 
 namespace teleop::record {
 
@@ -140,6 +141,19 @@ class PairRecording {
         t->setLive(live, live->addChannel(info, t->maxPayload()));
       }
     }
+    // The tools of a task-space pair as frame transforms, from both telemetry topics.
+    std::map<std::string, std::string> metadata{{"pair", name_},
+                                                {"dds_naming", config::ddsNamingName(naming_)}};
+    const std::array<std::string, 2> topics = {std::string(kMasterToolFramesTopic),
+                                               std::string(kSlaveToolFramesTopic)};
+    std::array<std::string, 2> recorded = topics, live_topics = topics;
+    for (std::size_t i = 0; i < 2; ++i) {
+      if (ros2) recorded[i] = dds::topics::ros2TopicName(name_, topics[i].c_str());
+      live_topics[i] = ros2 ? recorded[i] : liveTopic(topics[i]);
+    }
+    frames_.prepare(&schema_ids, live, recorded, live_topics, std::move(metadata));
+    topics_[2]->setFrames(&frames_);
+    topics_[3]->setFrames(&frames_);
   }
 
   /// A topic's name in the live view: as in the MCAP file for the default pair (so one layout
@@ -291,6 +305,7 @@ class PairRecording {
   std::string partition_;                            // native naming; empty in ROS 2 naming
   fdds::Subscriber* subscriber_;                     // owned by the participant
   dds::Writer<msg::StatusPubSubType> ready_writer_;  // teleop/recorder_status, this partition
+  ToolFrames frames_;                                // before the topics, which point at it
   std::vector<std::unique_ptr<Topic>> topics_;
   std::array<NodeFinal, 2> finals_{};            // writer thread; report() after the join
   std::array<std::uint32_t, 2> seen_session_{};  // writer thread

@@ -27,6 +27,7 @@
 #include "teleop/dds/spsc_queue.hpp"
 #include "teleop/mcap/writer.hpp"
 #include "teleop/runtime/clock.hpp"
+#include "tool_frames.hpp"
 
 namespace teleop::record {
 
@@ -109,6 +110,9 @@ class Topic {
     live_ = feed;
     live_channel_ = channel;
   }
+  /// Telemetry topics: the pair's tool frames each written sample feeds (null: none).
+  void setFrames(ToolFrames* frames) { frames_ = frames; }
+  [[nodiscard]] ToolFrames* frames() const { return frames_; }
   /// Writer thread: a written message, offered to the live view (never blocks).
   void offerLive(std::uint64_t log_time_ns, const std::uint8_t* data, std::size_t size) {
     if (live_ != nullptr) {
@@ -130,6 +134,7 @@ class Topic {
   std::uint16_t channel_ = 0;
   live::LiveFeed* live_ = nullptr;
   std::uint32_t live_channel_ = 0;
+  ToolFrames* frames_ = nullptr;
   Counts counts_;
   std::atomic<std::uint64_t> overflow_{0};
 };
@@ -169,6 +174,9 @@ class TypedTopic final : public Topic {
                    payload_.length);
       noteWritten(payload_.length, out_.sample.session());
       offerLive(out_.log_time_ns, payload_.data, payload_.length);
+      if constexpr (std::is_same_v<Sample, msg::Telemetry>) {
+        if (frames_ != nullptr) frames_->write(writer, out_.sample, out_.log_time_ns);
+      }
       if (on_written_) on_written_(*this, out_.sample);
       ++n;
     }
@@ -298,6 +306,9 @@ class BatchTopic final : public Topic {
                      payload_.length);
         ticks_topic_.noteWritten(payload_.length, tick.session());
         ticks_topic_.offerLive(out_.log_time_ns, payload_.data, payload_.length);
+        if constexpr (std::is_same_v<typename TickPubSub::type, msg::Telemetry>) {
+          if (ToolFrames* f = ticks_topic_.frames()) f->write(writer, tick, out_.log_time_ns);
+        }
       }
       ++n;
     }

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 // A task-space pair's tools as Foxglove frame transforms (docs/task_space.md): from each node's
-// telemetry, the recorder derives a foxglove.FrameTransforms message (JSON) on the channel
-// teleop/tool_frames, recorded and served to the live view, so Foxglove's 3D panel shows both
-// tools moving. The frames:
+// telemetry, the recorder derives a foxglove.FrameTransforms message (JSON) on the channels
+// teleop/master_tool_frames and teleop/slave_tool_frames, recorded and served to the live view,
+// so Foxglove's 3D panel shows both tools moving. The channels appear with the first task-space
+// telemetry sample (a joint-space recording has none). The frames:
 //   world -> slave_base    identity: the slave's base is the scene's origin
 //   slave_base -> slave_tool, slave_base -> slave_target   the measured tool, the mapped target
 //   world -> master_base   a display offset (kMasterDisplayOffsetY_m), the two devices side by
@@ -12,16 +13,22 @@
 // The target frame carries the tool's orientation (the telemetry has the target's position).
 #pragma once
 
+#include <array>
 #include <cinttypes>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <map>
+#include <string>
 
+#include "live_feed.hpp"
 #include "teleop.h"
+#include "teleop/mcap/writer.hpp"
 
 namespace teleop::record {
 
-inline constexpr const char* kToolFramesTopic = "teleop/tool_frames";
+inline constexpr const char* kMasterToolFramesTopic = "teleop/master_tool_frames";
+inline constexpr const char* kSlaveToolFramesTopic = "teleop/slave_tool_frames";
 inline constexpr const char* kFrameTransformsSchemaName = "foxglove.FrameTransforms";
 /// Where the master's base is drawn, world frame: beside the slave's workspace.
 inline constexpr double kMasterDisplayOffsetY_m = -0.5;
@@ -116,5 +123,77 @@ inline std::size_t toolFramesJson(const msg::Telemetry& t, std::uint64_t log_tim
   used += static_cast<std::size_t>(std::snprintf(out + used, size - used, "]}"));
   return used;
 }
+
+/// One pair's two frame channels, on the writer thread: added to the recording (and the live
+/// view) with the first task-space telemetry sample of each side, then one message per sample.
+class ToolFrames {
+ public:
+  /// Before the first sample: where the schema ids live (shared by the recording's pairs), the
+  /// live view (null: none), each channel's topic in the recording and in the live view, and
+  /// the metadata of the pair's channels.
+  void prepare(std::map<std::string, std::uint16_t>* schema_ids, live::LiveFeed* live,
+               const std::array<std::string, 2>& topics,
+               const std::array<std::string, 2>& live_topics,
+               std::map<std::string, std::string> metadata) {
+    schema_ids_ = schema_ids;
+    live_ = live;
+    topics_ = topics;
+    live_topics_ = live_topics;
+    metadata_ = std::move(metadata);
+  }
+
+  /// The frames of one telemetry sample, if it is a task-space node's.
+  void write(mcap::Writer& writer, const msg::Telemetry& t, std::uint64_t log_time_ns) {
+    if (schema_ids_ == nullptr || !t.task_space()) return;
+    const std::size_t side = t.role() == msg::Role::MASTER ? 0 : 1;
+    const std::size_t n = toolFramesJson(t, log_time_ns, buffer_.data(), buffer_.size());
+    if (n == 0) return;
+    Channel& c = channels_[side];
+    if (c.id == 0) add(writer, side);
+    writer.write(c.id, ++c.sequence, log_time_ns, log_time_ns, buffer_.data(), n);
+    if (live_ != nullptr && c.live_id != 0) {
+      live_->offer(c.live_id, log_time_ns, static_cast<std::int64_t>(log_time_ns),
+                   reinterpret_cast<const std::uint8_t*>(buffer_.data()), n);
+    }
+  }
+
+ private:
+  struct Channel {
+    std::uint16_t id = 0;
+    std::uint32_t live_id = 0;
+    std::uint32_t sequence = 0;
+  };
+
+  void add(mcap::Writer& writer, std::size_t side) {
+    auto it = schema_ids_->find(kFrameTransformsSchemaName);
+    if (it == schema_ids_->end()) {
+      it = schema_ids_
+               ->emplace(kFrameTransformsSchemaName,
+                         writer.addSchema(kFrameTransformsSchemaName, "jsonschema",
+                                          kFrameTransformsSchema))
+               .first;
+    }
+    std::map<std::string, std::string> metadata = metadata_;
+    metadata["teleop_topic"] = side == 0 ? kMasterToolFramesTopic : kSlaveToolFramesTopic;
+    metadata["derived_from"] = side == 0 ? "teleop/master_telemetry" : "teleop/slave_telemetry";
+    channels_[side].id = writer.addChannel(it->second, topics_[side], "json", metadata);
+    if (live_ != nullptr) {
+      live::ChannelInfo info;
+      info.topic = live_topics_[side];
+      info.encoding = "json";
+      info.schema_name = kFrameTransformsSchemaName;
+      info.schema = kFrameTransformsSchema;
+      info.schema_encoding = "jsonschema";
+      channels_[side].live_id = live_->addChannel(info, kMaxToolFramesBytes);
+    }
+  }
+
+  std::map<std::string, std::uint16_t>* schema_ids_ = nullptr;
+  live::LiveFeed* live_ = nullptr;
+  std::array<std::string, 2> topics_, live_topics_;
+  std::map<std::string, std::string> metadata_;
+  std::array<Channel, 2> channels_{};
+  std::array<char, kMaxToolFramesBytes> buffer_{};
+};
 
 }  // namespace teleop::record

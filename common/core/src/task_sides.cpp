@@ -84,6 +84,7 @@ void MasterSide::stepTask(const AxisVector& measured_position_m, const SlaveToMa
   m.position_scale = controls_.position_scale;
   out.telemetry.task_space = true;
   out.telemetry.tool_position_m = m.position_m;
+  out.telemetry.tool_orientation = m.orientation;
   out.telemetry.render_force_N = render_N;
   out.telemetry.clutch = controls_.clutch;
   out.telemetry.follow_state = tool ? s.follow_state : 0;
@@ -158,6 +159,7 @@ void SlaveSide::stepTask(const AxisVector& measured_position_m, const MasterToSl
   t.task_space = true;
   t.tool_target_m = mo.target.position_m;
   t.tool_position_m = mi.slave.position_m;
+  t.tool_orientation = mi.slave.orientation;
   t.tool_rotation_error_rad = mo.orientation_error_rad;
   t.wrench_hat = law_out_.force_hat;
   t.follow_state = s.follow_state;

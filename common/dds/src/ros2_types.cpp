@@ -104,7 +104,8 @@ namespace {
   X(tool_torque_Nm, tool_torque_nm) \
   X(clutch, clutch) \
   X(follow_state, follow_state) \
-  X(follow_reason, follow_reason)
+  X(follow_reason, follow_reason) \
+  X(tool_orientation_wxyz, tool_orientation_wxyz)
 
 // Status's fields but role and mode.
 #define TELEOP_STATUS_FIELDS(X) \

@@ -22,6 +22,11 @@ inline void put3(const Eigen::Vector3d& v, std::array<double, 3>& a) {
   for (std::size_t i = 0; i < 3; ++i) a[i] = v[static_cast<Eigen::Index>(i)];
 }
 
+/// A quaternion into a wire array (w, x, y, z).
+inline void putQuaternion(const Eigen::Quaterniond& q, std::array<double, 4>& a) {
+  a = {q.w(), q.x(), q.y(), q.z()};
+}
+
 /// Each side's telemetry fields (what differs between the two telemetry samples).
 inline void fillTelemetry(const core::MasterSide::Telemetry& t, msg::Telemetry& m) {
   dds::put(t.position_hat_m, m.position_hat_m());
@@ -42,6 +47,7 @@ inline void fillTelemetry(const core::MasterSide::Telemetry& t, msg::Telemetry& 
   m.clutch(t.clutch);
   m.follow_state(t.follow_state);
   m.follow_reason(t.follow_reason);
+  putQuaternion(t.tool_orientation, m.tool_orientation_wxyz());
 }
 inline void fillTelemetry(const core::SlaveSide::Telemetry& t, msg::Telemetry& m) {
   dds::put(t.position_hat_m, m.position_hat_m());
@@ -63,6 +69,7 @@ inline void fillTelemetry(const core::SlaveSide::Telemetry& t, msg::Telemetry& m
   m.clutch(t.clutch);
   m.follow_state(t.follow_state);
   m.follow_reason(t.reason);
+  putQuaternion(t.tool_orientation, m.tool_orientation_wxyz());
 }
 
 /// A node's side on the wire: what it sends is its own state, what it receives its peer's.

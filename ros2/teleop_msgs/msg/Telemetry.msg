@@ -55,3 +55,4 @@ float64[3] tool_torque_nm      # slave: the tool-torque estimate
 bool clutch
 uint8 follow_state
 uint8 follow_reason
+float64[4] tool_orientation_wxyz  # the tool's orientation (master: at q^; slave: measured)

@@ -163,6 +163,7 @@ class MasterSide : public SideBase<ImpedanceController> {
     /// Task space: the tool (base frame, at q^), the controls sent and the force rendered.
     bool task_space = false;
     Eigen::Vector3d tool_position_m = Eigen::Vector3d::Zero();
+    Eigen::Quaterniond tool_orientation = Eigen::Quaterniond::Identity();
     Eigen::Vector3d render_force_N = Eigen::Vector3d::Zero();
     bool clutch = false;
     std::uint8_t follow_state = 0;   ///< the slave's, as last received
@@ -245,6 +246,7 @@ class SlaveSide : public SideBase<SlidingModeController> {
     bool task_space = false;
     Eigen::Vector3d tool_target_m = Eigen::Vector3d::Zero();
     Eigen::Vector3d tool_position_m = Eigen::Vector3d::Zero();
+    Eigen::Quaterniond tool_orientation = Eigen::Quaterniond::Identity();
     double tool_rotation_error_rad = 0.0;
     Eigen::Matrix<double, 6, 1> wrench_hat = Eigen::Matrix<double, 6, 1>::Zero();
     std::uint8_t follow_state = 0;  ///< TaskSpaceMapping::State
