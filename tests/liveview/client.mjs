@@ -7,7 +7,7 @@
 //
 //   node client.mjs watch URL --out OUT.json [--topics a,b] [--max-s S]
 //       Subscribes to every advertised channel (or the listed topics), decodes every message with
-//       its channel's schema, and when the server closes (or after --max-s) writes
+//       its channel's schema (a json channel's is parsed as JSON), and when the server closes (or after --max-s) writes
 //       {serverInfo, channels, statuses, times, messages: {topic: [decoded, ...]}} (64-bit
 //       integers as strings). Fails if a message does not decode, arrives on a subscription it
 //       did not make, or the server's time goes backwards.
@@ -80,6 +80,19 @@ async function watch(url, outPath, topics, maxS) {
       out.channels.push({ id: ch.id, topic: ch.topic, encoding: ch.encoding,
                           schemaName: ch.schemaName, schemaEncoding: ch.schemaEncoding });
       if (topics && !topics.includes(ch.topic)) continue;
+      if (ch.encoding === "json" && ch.schemaEncoding === "jsonschema") {
+        // A derived channel (the task-space tool frames): its schema and messages are JSON.
+        try {
+          JSON.parse(ch.schema);
+        } catch (e) {
+          fail(`channel ${ch.topic}: its schema is not JSON: ${e.message}`);
+          continue;
+        }
+        const id = client.subscribe(ch.id);
+        readers.set(id, { topic: ch.topic, json: true });
+        out.messages[ch.topic] ??= [];
+        continue;
+      }
       if (ch.encoding !== "cdr" || ch.schemaEncoding !== "omgidl") {
         fail(`channel ${ch.topic}: encoding ${ch.encoding}/${ch.schemaEncoding}`);
         continue;
@@ -92,7 +105,7 @@ async function watch(url, outPath, topics, maxS) {
     }
     const parsed = new Map();
     for (const r of readers.values()) {
-      if (r.reader) continue;
+      if (r.reader || r.json) continue;
       if (!parsed.has(r.schema)) parsed.set(r.schema, parseIDL(r.schema));
       r.reader = new MessageReader(r.schemaName, parsed.get(r.schema));
     }
@@ -101,8 +114,9 @@ async function watch(url, outPath, topics, maxS) {
     const r = readers.get(subscriptionId);
     if (!r) return fail(`message on subscription ${subscriptionId}, which this client never made`);
     try {
-      const decoded = r.reader.readMessage(new Uint8Array(data.buffer, data.byteOffset,
-                                                         data.byteLength));
+      const bytes = new Uint8Array(data.buffer, data.byteOffset, data.byteLength);
+      const decoded = r.json ? JSON.parse(new TextDecoder().decode(bytes))
+                             : r.reader.readMessage(bytes);
       decoded.__log_time = timestamp.toString();
       out.messages[r.topic].push(plain(decoded));
     } catch (e) {
