@@ -31,6 +31,8 @@ task_space:
     site: stylus
     actuated_joints: [0, 1, 2]      # the gimbal is sensed, not driven
     damping_Ns_per_m: [10.0, 10.0, 10.0]
+    # The device's range about its home (the stylus at (0.194, 0, -0.011) m), felt as a spring.
+    workspace: { min_m: [0.12, -0.08, -0.07], max_m: [0.26, 0.08, 0.05], stiffness_N_per_m: 300.0 }
   slave:
     site: tool
     rows: [x, y, z, rx, ry, rz]

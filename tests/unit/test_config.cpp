@@ -1095,6 +1095,8 @@ TEST(ConfigMujoco, TheTaskSpaceSectionLoadsIntoBothSides) {
   ASSERT_TRUE(static_cast<bool>(c.slave.task_space.make_kinematics));
   EXPECT_EQ(c.master.task_space.make_kinematics()->dof(), 6);
   EXPECT_EQ(c.master.task_space.renderer.actuated, 0b000111u);
+  EXPECT_EQ(c.master.task_space.renderer.workspace_max_m.x(), 0.26);
+  EXPECT_EQ(c.master.task_space.renderer.workspace_stiffness_N_per_m, 300.0);
   EXPECT_EQ(c.slave.task_space.mapping.position_scale, 2.0);
   EXPECT_EQ(c.master.task_space.position_scale, 2.0);  // the master sends the scale
   EXPECT_EQ(c.slave.task_space.mapping.force_scale, 0.1);
@@ -1135,6 +1137,8 @@ TEST(ConfigMujoco, BadTaskSpaceKeysAreOneLineErrorsNamingTheKey) {
   expect({"task_space.slave.mass=[1, 1, 1, 1, 1, 0]"}, "task_space.slave.mass", "> 0");
   expect({"task_space.master.damping_Ns_per_m=[1, .nan, 1]"}, "task_space.master.damping_Ns_per_m",
          "finite");
+  expect({"task_space.master.workspace.max_m=[0.0, 0.08, 0.05]"},
+         "task_space.master.workspace.max_m", "must exceed min_m");
   expect({"task_space.mapping.workspace.max_m=[0.7, -0.05, 0.1]"},
          "task_space.mapping.workspace.max_m", "must exceed min_m");
   expect({"task_space.mapping.registration.rotation_wxyz=[0, 0, 0, 0]"},

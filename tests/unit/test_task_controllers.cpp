@@ -290,3 +290,30 @@ TEST(TaskImpedanceRenderer, RendersTheForceThroughJTransposeOnTheActuatedJointsO
   c.damping_Ns_per_m(1) = -1.0;
   EXPECT_THROW(tc::TaskImpedanceRenderer(c, 3), std::invalid_argument);
 }
+
+TEST(TaskImpedanceRenderer, TheMastersWorkspaceBoxIsASpringOutsideItOnly) {
+  tc::LinearDynamics model(slides());
+  Slides tool;
+  tc::TaskImpedanceRenderer::Config c;
+  c.damping_Ns_per_m.setZero();
+  c.workspace_min_m = Eigen::Vector3d(-0.1, -0.1, -0.1);
+  c.workspace_max_m = Eigen::Vector3d(0.1, 0.1, 0.1);
+  c.workspace_stiffness_N_per_m = 400.0;
+  c.actuated = 0b111;
+  const tc::TaskImpedanceRenderer renderer(c, 3);
+  tc::JointVector q(3), qd = tc::JointVector::Zero(3), u(3);
+  auto at = [&](double x, double y, double z) {
+    q << x, y, z;
+    model.update(q, qd);
+    tool.update(q);
+    renderer.command(model, tool, tc::JointVector::Zero(3), qd, Eigen::Vector3d::Zero(), u);
+    return Eigen::Vector3d(u(0) - model.bias()(0), u(1) - model.bias()(1), u(2) - model.bias()(2));
+  };
+  EXPECT_LT(at(0.05, -0.09, 0.0).norm(), 1e-12) << "inside: nothing";
+  const Eigen::Vector3d push = at(0.12, -0.13, 0.05);  // 2 cm beyond +x, 3 cm beyond -y
+  EXPECT_NEAR(push.x(), -400.0 * 0.02, 1e-9);
+  EXPECT_NEAR(push.y(), 400.0 * 0.03, 1e-9);
+  EXPECT_NEAR(push.z(), 0.0, 1e-12);
+  c.workspace_max_m.x() = -0.2;  // max below min
+  EXPECT_THROW(tc::TaskImpedanceRenderer(c, 3), std::invalid_argument);
+}

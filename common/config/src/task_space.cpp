@@ -107,6 +107,19 @@ void readMaster(MapReader& r, const std::string& mjcf, int axes,
   c.stiffness_N_per_m =
       fixedList<3>(r, "stiffness_N_per_m", c.stiffness_N_per_m, Constraint::kNonNegative);
   c.home_m = fixedList<3>(r, "home_m", c.home_m);
+  if (r.has("workspace")) {
+    MapReader w = r.child("workspace");
+    c.workspace_min_m = fixedList<3>(w, "min_m", c.workspace_min_m);
+    c.workspace_max_m = fixedList<3>(w, "max_m", c.workspace_max_m);
+    if (!(c.workspace_min_m.array() < c.workspace_max_m.array()).all()) {
+      w.fail("max_m", "must exceed min_m on every axis");
+    }
+    c.workspace_stiffness_N_per_m =
+        w.number("stiffness_N_per_m", c.workspace_stiffness_N_per_m, Constraint::kNonNegative);
+    w.finish();
+  } else {
+    r.allow("workspace");
+  }
   r.allow("actuated_joints");
   c.actuated = (1u << axes) - 1u;
   if (r.has("actuated_joints")) {

@@ -141,6 +141,12 @@ TaskImpedanceRenderer::TaskImpedanceRenderer(const Config& config, int dof)
     bad("damping and stiffness must be finite and >= 0");
   }
   if (!config.home_m.allFinite()) bad("home_m must be finite");
+  if (!config.workspace_min_m.allFinite() || !config.workspace_max_m.allFinite() ||
+      !(config.workspace_min_m.array() < config.workspace_max_m.array()).all() ||
+      !std::isfinite(config.workspace_stiffness_N_per_m) ||
+      config.workspace_stiffness_N_per_m < 0.0) {
+    bad("the workspace box must be finite with min < max, its stiffness finite and >= 0");
+  }
   if ((config.actuated & ((1u << dof) - 1u)) == 0) bad("no joint is actuated");
 }
 
@@ -149,9 +155,12 @@ void TaskImpedanceRenderer::command(const DynamicsModel& model, const Kinematics
                                     const Eigen::Vector3d& render_N, JointVector& command) const {
   const TaskJacobian& j = kinematics.jacobian();
   const Eigen::Vector3d velocity = j.topRows<3>() * velocity_hat;
-  const Eigen::Vector3d force =
-      render_N - config_.damping_Ns_per_m.cwiseProduct(velocity) -
-      config_.stiffness_N_per_m.cwiseProduct(kinematics.toolPosition_m() - config_.home_m);
+  const Eigen::Vector3d& x = kinematics.toolPosition_m();
+  const Eigen::Vector3d outside =
+      x - x.cwiseMax(config_.workspace_min_m).cwiseMin(config_.workspace_max_m);
+  const Eigen::Vector3d force = render_N - config_.damping_Ns_per_m.cwiseProduct(velocity) -
+                                config_.stiffness_N_per_m.cwiseProduct(x - config_.home_m) -
+                                config_.workspace_stiffness_N_per_m * outside;
   command = model.bias() + model.damping() + n_extra;
   command.noalias() += j.topRows<3>().transpose() * force;  // J^T F
   for (int i = 0; i < dof_; ++i) {

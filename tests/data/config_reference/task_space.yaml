@@ -12,6 +12,7 @@ task_space:
     damping_Ns_per_m: [10.0, 10.0, 10.0]
     stiffness_N_per_m: [0.0, 0.0, 0.0]
     home_m: [0.0, 0.0, 0.0]
+    workspace: { min_m: [0.12, -0.08, -0.07], max_m: [0.26, 0.08, 0.05], stiffness_N_per_m: 300.0 }
   slave:
     site: tool
     rows: [x, y, z, rx, ry, rz]

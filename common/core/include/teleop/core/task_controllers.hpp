@@ -120,9 +120,9 @@ class TaskSlidingModeController {
 /// over the position rows, J_a the Jacobian's columns of the actuated joints (a sensed gimbal
 /// is not driven: its commands are 0). Impedance-type rendering, as haptic devices' own SDKs do:
 /// the device's inertia is not reshaped (eq. 18's mbar_m, which needs F^_h in task space, is
-/// not done here), so the operator feels the handle's own light mass, the damper, the spring and
-/// F_render (the slave's scaled wrench, the workspace box, the spring to a slave that cannot
-/// follow: TaskSpaceMapping's master force).
+/// not done here), so the operator feels the handle's own light mass, the damper, the spring,
+/// the master's own workspace box and F_render (the slave's scaled wrench, the slave's
+/// workspace box, the spring to a slave that cannot follow: TaskSpaceMapping's master force).
 class TaskImpedanceRenderer {
  public:
   struct Config {
@@ -131,6 +131,12 @@ class TaskImpedanceRenderer {
     Eigen::Vector3d home_m = Eigen::Vector3d::Zero();                   ///< x_home, base frame
     /// Which joints have an actuator (bit i: joint i); the others get no command.
     unsigned actuated = 0x3F;
+    /// The master's own workspace box (its base frame): outside it the handle is pushed back by
+    /// a spring, -K (x - clamp(x)), so the operator feels the device's range before its
+    /// mechanical stops. The default box is unbounded.
+    Eigen::Vector3d workspace_min_m = Eigen::Vector3d::Constant(-1e3);
+    Eigen::Vector3d workspace_max_m = Eigen::Vector3d::Constant(1e3);
+    double workspace_stiffness_N_per_m = 500.0;
   };
 
   /// Throws std::invalid_argument naming the bad field.
