@@ -568,9 +568,10 @@ class RecorderTest(unittest.TestCase):
         out = self.w.file("killed.mcap")
         rec = start_recorder(self.w, domain, out, ["--flush-interval", "0.5"])
         master, slave = start_recorded_pair(self.w, rec, domain, "realtime", 30)
-        # Until the recorder has received 3 s of telemetry, then SIGKILL mid-chunk.
+        # Until the recorder has received about 3 s of ticks (each about 3.2 kB recorded: two
+        # states and two telemetry samples of 1 kB), then SIGKILL mid-chunk.
         deadline = time.monotonic() + 30
-        while os.path.getsize(out) < 6_000_000 and time.monotonic() < deadline:
+        while os.path.getsize(out) < 8_500_000 and time.monotonic() < deadline:
             time.sleep(0.05)
         time.sleep(0.3)
         rec.signal(signal.SIGKILL)
