@@ -47,7 +47,8 @@ task_space:
     force_scale: 0.1                # the operator feels a tenth of the tool's force
     orientation: relative
     align_speed_m_per_s: 0.05
-    workspace: { min_m: [0.3, -0.03, -0.2], max_m: [0.7, 0.03, 0.1], stiffness_N_per_m: 500.0 }
+    workspace: { min_m: [0.3, -0.03, -0.2], max_m: [0.7, 0.03, 0.1], stiffness_N_per_m: 500.0,
+                 soft_m: 0.005 }   # the target slows over the last 5 mm: the tool stays inside
     max_force_N: 10.0
     force_ramp_s: 0.2
     cannot_follow_m: 0.03           # 1.5 cm into the table is contact, not a failure to follow

@@ -14,7 +14,7 @@ teleop_record's export):
   RMS), and the force the master rendered against force_scale times the estimate one delay
   earlier (the means);
 * the workspace box: how far the tool went outside it, and the force felt back along y while
-  the target was held on a y face.
+  the target was held on a y face (or in its soft band, task_space.mapping.workspace.soft_m).
 
 Usage: task_space_metrics.py RUN.csv --config YAML [--set K=V ...] [--check]
        task_space_metrics.py RUN.csv --force-scale S --delay-s D --box-min X Y Z --box-max X Y Z
@@ -23,7 +23,7 @@ Usage: task_space_metrics.py RUN.csv --config YAML [--set K=V ...] [--check]
 task_space.mapping and link; the other options override them)
 --check exits 1 naming every bound missed: 2 mm and 2 degrees RMS, 1 mm clutched, 0.1 mm and
 0.5 N at the re-engage, 2 % out of contact, 15 % estimate error, the rendered force within 5 % of
-force_scale times the estimate, the tool inside the box (to 1 mm) and the box felt (> 0.5 N).
+force_scale times the estimate, the tool inside the box and the box felt (> 0.5 N).
 Exit 2 with a one-line message on bad input.
 """
 import argparse
@@ -79,7 +79,7 @@ def norm(a):
     return math.sqrt(sum(x * x for x in a))
 
 
-def metrics(d, force_scale, delay_s, box_min, box_max):
+def metrics(d, force_scale, delay_s, box_min, box_max, box_soft=0.0):
     t = d["t"]
     n = len(t)
     dt = (t[-1] - t[0]) / (n - 1) if n > 1 else 0.001
@@ -168,7 +168,8 @@ def metrics(d, force_scale, delay_s, box_min, box_max):
         outside = max(outside, max(lo - x for lo, x in zip(box_min, p)),
                       max(x - hi for hi, x in zip(box_max, p)))
         y = d["xs_ee_ref_y"][i]
-        on_face = abs(y - box_max[1]) < 1e-9 or abs(y - box_min[1]) < 1e-9
+        band = max(box_soft, 1e-9)  # a face, or its soft band (the target slowing to it)
+        on_face = y > box_max[1] - band or y < box_min[1] + band
         if d["follow_state"][i] == FOLLOWING and on_face and i + delay < n:
             clamped += 1
             felt = max(felt, -math.copysign(1.0, y - 0.5 * (box_min[1] + box_max[1]))
@@ -207,8 +208,8 @@ def violations(m):
         if abs(p["rendered_z_N"] - p["expected_z_N"]) > 0.05 * abs(p["expected_z_N"]):
             v.append(f"press at {p['from_s']:.3f} s: rendered {p['rendered_z_N']:.3f} N, "
                      f"force_scale x estimate {p['expected_z_N']:.3f} N")
-    if m["box_outside_m"] > 0.001:
-        v.append(f"the tool left its box by {1e3 * m['box_outside_m']:.2f} mm")
+    if m["box_outside_m"] > 0.0:
+        v.append(f"the tool left its box by {1e3 * m['box_outside_m']:.3f} mm")
     if m["box_clamped_ticks"] > 0 and m["box_felt_N"] <= 0.5:
         v.append(f"the box was felt at {m['box_felt_N']:.2f} N only")
     return v
@@ -239,7 +240,8 @@ def main():
     missing = [k for k in given if k not in p]
     if missing:
         fail(f"give --config or --{missing[0].replace('_m', '').replace('_', '-')}")
-    m = metrics(load(a.csv), p["force_scale"], p["delay_s"], p["box_min_m"], p["box_max_m"])
+    m = metrics(load(a.csv), p["force_scale"], p["delay_s"], p["box_min_m"], p["box_max_m"],
+                p.get("box_soft_m", 0.0))
     if a.json:
         with open(a.json, "w") as f:
             json.dump(m, f, indent=1)

@@ -178,7 +178,7 @@ def run_parameters(path, sets=()):
 
 
 def task_space_parameters(path, sets=()):
-    """{force_scale, delay_s (slave -> master), box_min_m, box_max_m} of a task-space config
+    """{force_scale, delay_s (slave -> master), box_min_m, box_max_m, box_soft_m} of a task-space config
     (its `task_space.mapping`, the loader's defaults where a key is absent); ConfigProblem if it
     has no task_space section."""
     doc = load(path, sets)
@@ -200,5 +200,6 @@ def task_space_parameters(path, sets=()):
                                 % (path, key))
         return [_number(x, path, "task_space.mapping.workspace." + key) for x in v]
 
-    return {"force_scale": force_scale, "delay_s": s2m,
+    soft = _number(box.get("soft_m", 0.0), path, "task_space.mapping.workspace.soft_m")
+    return {"force_scale": force_scale, "delay_s": s2m, "box_soft_m": soft,
             "box_min_m": corner("min_m", -1e3), "box_max_m": corner("max_m", 1e3)}

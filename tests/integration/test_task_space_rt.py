@@ -33,7 +33,7 @@ DURATION_S = 10.5
 # The config's mapping (config/desk_to_arm6.yaml): force scale, delay, workspace box.
 FORCE_SCALE = 0.1
 DELAY_S = 0.01
-BOX = ((0.3, -0.03, -0.2), (0.7, 0.03, 0.1))
+BOX = ((0.3, -0.03, -0.2), (0.7, 0.03, 0.1), 0.005)  # min, max, the soft band
 
 
 class TaskSpacePair(unittest.TestCase):
@@ -197,9 +197,16 @@ class TaskSpacePair(unittest.TestCase):
         self.assertIn(1.0, clutch, "the commanded clutch never reached the master's controls")
         self.assertIn(3, state, "the slave never clutched")
         self.assertIn(0, state[100:], "the hold never disabled following")
-        jumps = [sum((a - b) ** 2 for a, b in zip(target[i], target[i - 1])) ** 0.5
-                 for i in range(1, len(target))]
-        self.assertLess(max(jumps), 5e-4, "the slave's target jumped")
+        step = lambda i: sum((a - b) ** 2 for a, b in zip(target[i], target[i - 1])) ** 0.5  # noqa: E731
+        # Every re-engage (clutch released, following resumed after the hold) starts on the
+        # tool: at most 0.1 mm (issue 21's bound). While following (the scale change's anchor
+        # included) the target moves on smoothly. (Entering a hold latches the tool's measured
+        # pose: a clutch-out during the press lets the press go, by design.)
+        engages = [i for i in range(1, len(state)) if state[i] == 2 and state[i - 1] != 2]
+        self.assertGreaterEqual(len(engages), 3, state[:1])  # start, release, follow
+        self.assertLessEqual(max(step(i) for i in engages), 1e-4, "a re-engage jumped")
+        following = [i for i in range(1, len(state)) if state[i] == 2 and state[i - 1] == 2]
+        self.assertLess(max(step(i) for i in following), 5e-4, "the target jumped while following")
 
     def test_real_time_pair_meets_the_bounds(self):
         run, master, slave = self.pair("realtime", ["--rt-priority", "20"])

@@ -174,7 +174,9 @@ TEST(DeskToArm6, TheToolStaysInItsWorkspaceBoxAndTheMasterFeelsIt) {
     const Eigen::Vector3d below = map.workspace_min_m - r.tool[i];
     const Eigen::Vector3d above = r.tool[i] - map.workspace_max_m;
     outside = std::max({outside, below.maxCoeff(), above.maxCoeff()});
-    if (r.state[i] == kFollowing && std::abs(r.target[i].y()) >= map.workspace_max_m.y() - 1e-12) {
+    // On a y face, or in its soft band (the target slowing to it).
+    const double band = std::max(map.workspace_soft_m, 1e-12);
+    if (r.state[i] == kFollowing && std::abs(r.target[i].y()) >= map.workspace_max_m.y() - band) {
       ++clamped;
       felt = std::max(felt, -std::copysign(1.0, r.target[i].y()) * r.rendered[i + kDelayTicks].y());
     }
@@ -182,6 +184,8 @@ TEST(DeskToArm6, TheToolStaysInItsWorkspaceBoxAndTheMasterFeelsIt) {
   std::printf("desk_to_arm6 box: %d ticks clamped, outside by at most %.2f mm, felt %.2f N\n",
               clamped, 1e3 * outside, felt);
   EXPECT_GT(clamped, 50) << "the script never reached the box";
-  EXPECT_LE(outside, 0.001);
+  // The target never leaves the box, and with the soft band the tool, which follows it to a
+  // tenth of a millimetre, does not either.
+  EXPECT_LE(outside, 0.0);
   EXPECT_GT(felt, 0.5);
 }

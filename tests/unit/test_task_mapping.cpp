@@ -185,6 +185,56 @@ TEST(TaskSpaceMapping, TheWorkspaceBoxHoldsTheTargetAndIsFeltAtTheMaster) {
   EXPECT_NEAR(moving.target_velocity_m_per_s.y(), c.position_scale * 0.05, 1e-12);
 }
 
+TEST(TaskSpaceMapping, ASoftBoxSlowsTheTargetToTheFaceAndAnAnchorInItsBandDoesNotJump) {
+  TaskSpaceMapping::Config c = config();
+  c.registration_rotation = Q::Identity();
+  c.workspace_min_m = V(0.4, 0.0, 0.1);
+  c.workspace_max_m = V(0.6, 0.2, 0.3);
+  c.workspace_soft_m = 0.01;
+  c.workspace_stiffness_N_per_m = 1000.0;
+  c.max_force_N = 100.0;
+  TaskSpaceMapping map(c);
+  TaskSpaceMapping::Inputs in = aligned(c);  // the slave at x = 0.5: 9 cm inside the band
+  map.step(in);
+  // Inside the band's knee (x <= 0.59): exact. Past it: towards the face, never on it.
+  in.master.position_m.x() += 0.08;
+  EXPECT_NEAR(map.step(in).target.position_m.x(), 0.58, 1e-12);
+  double last = 0.0;
+  for (const double dx : {0.095, 0.11, 0.15, 0.5}) {
+    in.master.position_m.x() = aligned(c).master.position_m.x() + dx;
+    const double x = map.step(in).target.position_m.x();
+    const double expected = 0.6 - 0.01 * std::exp(-(0.5 + dx - 0.59) / 0.01);
+    EXPECT_NEAR(x, expected, 1e-12) << dx;
+    EXPECT_LE(x, 0.6);  // below it, until the approach is below a double's resolution there
+    if (dx < 0.2) {
+      EXPECT_LT(x, 0.6);
+    }
+    EXPECT_GT(x, last);
+    last = x;
+  }
+  // Felt: what the band takes off, 1000 N/m x (0.5 + 0.5 - x).
+  EXPECT_NEAR(map.output().workspace_force_N.x(), -1000.0 * (1.0 - last), 1e-9);
+  // The target's velocity shrinks with the band's slope (e^-1 at 1 cm past the knee).
+  in.master.position_m.x() = aligned(c).master.position_m.x() + 0.1;
+  in.master_velocity_m_per_s = V(0.1, 0.0, 0.0);
+  EXPECT_NEAR(map.step(in).target_velocity_m_per_s.x(), c.position_scale * 0.1 * std::exp(-1.0),
+              1e-12);
+  // Clutch, the slave now in the band (x = 0.595), release: the target starts on the tool.
+  in.master_velocity_m_per_s.setZero();
+  in.clutch = true;
+  map.step(in);
+  in.slave.position_m.x() = 0.595;
+  in.clutch = false;
+  const auto& again = map.step(in);
+  EXPECT_TRUE(again.anchored);
+  EXPECT_NEAR(again.target.position_m.x(), 0.595, 1e-12);
+  in.master.position_m.x() += 0.001;  // and moves on from there, softly
+  EXPECT_GT(map.step(in).target.position_m.x(), 0.595);
+  EXPECT_LT(map.output().target.position_m.x(), 0.6);
+  c.workspace_soft_m = 0.1;  // half the box's 0.2 m: refused
+  EXPECT_THROW(TaskSpaceMapping{c}, std::invalid_argument);
+}
+
 TEST(TaskSpaceMapping, TheFeltForceIsSaturatedAlongItsDirectionAndRampedIn) {
   TaskSpaceMapping::Config c = config();
   c.registration_rotation = Q::Identity();

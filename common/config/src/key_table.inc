@@ -86,6 +86,7 @@
 {"task_space.mapping.workspace.min_m", "the box's lower corner"},
 {"task_space.mapping.workspace.max_m", "the box's upper corner (above min_m on every axis)"},
 {"task_space.mapping.workspace.stiffness_N_per_m", "the box felt at the master"},
+{"task_space.mapping.workspace.soft_m", "the soft band inside each face (0: a hard clamp): the target slows exponentially to the face instead of stopping at it, so the tool does not overshoot it"},
 {"task_space.mapping.max_force_N", "the rendered force's magnitude at most this (direction kept)"},
 {"task_space.mapping.force_ramp_s", "the force ramps in over this after each engage"},
 {"task_space.mapping.cannot_follow_m", "a tool this far from its target for `cannot_follow_s` cannot follow (reported; the master feels a spring to it)"},

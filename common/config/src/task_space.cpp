@@ -221,6 +221,10 @@ void readMapping(MapReader& r, core::TaskSpaceMapping::Config& c, bool& start_en
     }
     c.workspace_stiffness_N_per_m =
         w.number("stiffness_N_per_m", c.workspace_stiffness_N_per_m, Constraint::kNonNegative);
+    c.workspace_soft_m = w.number("soft_m", c.workspace_soft_m, Constraint::kNonNegative);
+    if (!(2.0 * c.workspace_soft_m < (c.workspace_max_m - c.workspace_min_m).array()).all()) {
+      w.fail("soft_m", "must be less than half the box on every axis");
+    }
     w.finish();
   } else {
     r.allow("workspace");

@@ -21,6 +21,36 @@ bool finite(const Eigen::Quaterniond& q) {
   return q.coeffs().allFinite() && q.coeffs().norm() > 1e-9;
 }
 
+/// `p` into [lo, hi]: hard, or within `soft` of a face the exponential approach of
+/// Config::workspace_soft_m. `slope` is dp'/dp (1 inside, 0 clamped hard).
+double boxed(double p, double lo, double hi, double soft, double& slope) {
+  slope = 1.0;
+  if (soft <= 0.0) {
+    if (p > hi || p < lo) slope = 0.0;
+    return std::clamp(p, lo, hi);
+  }
+  if (p > hi - soft) {
+    slope = std::exp(-(p - (hi - soft)) / soft);
+    return hi - soft * slope;
+  }
+  if (p < lo + soft) {
+    slope = std::exp(-((lo + soft) - p) / soft);
+    return lo + soft * slope;
+  }
+  return p;
+}
+
+/// The inverse of boxed() (soft > 0): the p that boxed() maps to `q`, for q inside the box (a q
+/// on or beyond a face is taken a hair inside it). With a hard clamp, q itself.
+double unboxed(double q, double lo, double hi, double soft) {
+  if (soft <= 0.0) return q;
+  const double hair = 1e-9 * soft;
+  q = std::clamp(q, lo + hair, hi - hair);
+  if (q > hi - soft) return (hi - soft) + soft * std::log(soft / (hi - q));
+  if (q < lo + soft) return (lo + soft) - soft * std::log(soft / (q - lo));
+  return q;
+}
+
 /// `v` with its magnitude at most `limit`, its direction kept.
 Eigen::Vector3d saturated(const Eigen::Vector3d& v, double limit) {
   const double n = v.norm();
@@ -41,6 +71,9 @@ TaskSpaceMapping::TaskSpaceMapping(const Config& config) : config_(config) {
   require(finite(c.workspace_min_m) && finite(c.workspace_max_m) &&
               (c.workspace_min_m.array() < c.workspace_max_m.array()).all(),
           "the workspace box must be finite with min < max on every axis");
+  require(std::isfinite(c.workspace_soft_m) && c.workspace_soft_m >= 0.0 &&
+              (2.0 * c.workspace_soft_m < (c.workspace_max_m - c.workspace_min_m).array()).all(),
+          "workspace_soft_m must be finite, >= 0 and less than half the box on every axis");
   for (const double v : {c.align_orientation_rad, c.align_speed_m_per_s,
                          c.workspace_stiffness_N_per_m, c.max_force_N, c.force_ramp_s,
                          c.cannot_follow_m, c.cannot_follow_s, c.follow_error_stiffness_N_per_m}) {
@@ -107,7 +140,12 @@ TaskSpaceMapping::Pose TaskSpaceMapping::mapped(const Inputs& in) const {
 
 void TaskSpaceMapping::anchor(const Inputs& in) {
   master_anchor_m_ = config_.registration_rotation * in.master.position_m;
-  slave_anchor_m_ = in.slave.position_m;
+  // The anchor in the box's unclamped coordinates, so that the boxed target starts exactly on
+  // the slave's tool even inside a soft band (else it would step by up to the band's width).
+  for (int i = 0; i < 3; ++i) {
+    slave_anchor_m_(i) = unboxed(in.slave.position_m(i), config_.workspace_min_m(i),
+                                 config_.workspace_max_m(i), config_.workspace_soft_m);
+  }
   master_anchor_q_ = config_.registration_rotation * in.master.orientation.normalized();
   slave_anchor_q_ = in.slave.orientation.normalized();
   scale_ = in.position_scale;
@@ -191,14 +229,16 @@ const TaskSpaceMapping::Output& TaskSpaceMapping::step(const Inputs& in) {
   if (following) {
     Pose target = mapped(in);
     // The workspace box: the target is clamped into it, the clamped-off part felt as a spring.
-    const Eigen::Vector3d clamped =
-        target.position_m.cwiseMax(c.workspace_min_m).cwiseMin(c.workspace_max_m);
+    Eigen::Vector3d clamped, slope;
+    for (int i = 0; i < 3; ++i) {
+      clamped(i) = boxed(target.position_m(i), c.workspace_min_m(i), c.workspace_max_m(i),
+                         c.workspace_soft_m, slope(i));
+    }
     const Eigen::Vector3d outside = target.position_m - clamped;  // slave frame
     target.position_m = clamped;
-    Eigen::Vector3d v = scale_ * (c.registration_rotation * in.master_velocity_m_per_s);
-    for (int i = 0; i < 3; ++i) {
-      if (outside(i) != 0.0) v(i) = 0.0;  // held on the box's face along this axis
-    }
+    // Held on a face (or slowed towards it) along an axis: its velocity so too.
+    const Eigen::Vector3d v =
+        (scale_ * (c.registration_rotation * in.master_velocity_m_per_s)).cwiseProduct(slope);
     out_.target_velocity_m_per_s = v;
     // A displacement d in the slave's frame is R^-1 d / scale at the master.
     const Eigen::Matrix3d to_master = c.registration_rotation.conjugate().toRotationMatrix();

@@ -34,7 +34,7 @@ task_space:
     registration: { rotation_wxyz: [1.0, 0.0, 0.0, 0.0], offset_m: [0.0, 0.0, 0.0] }
     align_orientation_rad: 0.1
     align_speed_m_per_s: 0.05
-    workspace: { min_m: [0.3, -0.1, -0.2], max_m: [0.7, 0.1, 0.1], stiffness_N_per_m: 500.0 }
+    workspace: { min_m: [0.3, -0.1, -0.2], max_m: [0.7, 0.1, 0.1], stiffness_N_per_m: 500.0, soft_m: 0.005 }
     max_force_N: 10.0
     force_ramp_s: 0.2
     cannot_follow_m: 0.03

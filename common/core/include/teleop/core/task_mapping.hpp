@@ -15,8 +15,9 @@
 //     frame); `kRelative`: q_target = (R dq R^-1) q_s0 with dq = q_m q_m0^-1, the handle's rotation
 //     since the anchor applied to the slave's tool. Both are q_s0 at the anchor, and the target
 //     quaternion keeps the hemisphere of the last one (no sign flips);
-//   a workspace box on the slave's side: the target is clamped into it, and the master feels
-//     the clamped-off part as a spring (`workspace_force_N`, in the master's frame);
+//   a workspace box on the slave's side: the target is clamped into it (softly, within
+//     `workspace_soft_m` of a face), and the master feels the clamped-off part as a spring
+//     (`workspace_force_N`, in the master's frame);
 //   the force the master renders is the slave's wrench estimate times force_scale, saturated in
 //     magnitude keeping its direction, and ramped in over `force_ramp_s` after each engage.
 //
@@ -74,8 +75,14 @@ class TaskSpaceMapping {
     Eigen::Vector3d workspace_min_m = Eigen::Vector3d::Constant(-1e3);
     Eigen::Vector3d workspace_max_m = Eigen::Vector3d::Constant(1e3);
     double workspace_stiffness_N_per_m = 500.0;  ///< the box felt at the master
-    double max_force_N = 20.0;                   ///< |rendered force| at most this
-    double force_ramp_s = 0.5;                   ///< after each engage
+    /// The soft band inside each face, m (0: a hard clamp). Within it the target approaches the
+    /// face exponentially, p' = face -+ d exp(-|p - knee| / d) past the knee d inside the face,
+    /// so it slows to the face instead of stopping at it and the tool, which cannot stop at
+    /// once, does not overshoot it (a hard clamp let it out by its braking distance). The
+    /// target's velocity is scaled by the same slope; the master feels p - p'.
+    double workspace_soft_m = 0.0;
+    double max_force_N = 20.0;  ///< |rendered force| at most this
+    double force_ramp_s = 0.5;  ///< after each engage
     double cannot_follow_m = 0.01;
     double cannot_follow_s = 0.2;
     double follow_error_stiffness_N_per_m = 200.0;  ///< the spring to the slave, felt
