@@ -13,9 +13,10 @@
 //            rigid_body_per_substep (every model term at every sub-step: the reference the
 //            per-period choice is measured against in test_joint_space).
 //   task_space/<side>/dof:6  issue 21's task-space path at 6 DOF (docs/task_space.md): the
-//            joint-space observer, the model and the tool's kinematics at the estimate, then
-//            the slave's mapping and task-space law on arm6.xml, or the master's rendering on
-//            desk3.xml. Issue 21's target: at most 15 us per period, beside rigid_body/dof:6.
+//            side itself on that path (MasterSide / SlaveSide::step): the joint-space observer,
+//            the model and the tool's kinematics, then the slave's mapping (following) and
+//            task-space law on arm6.xml, or the master's rendering on desk3.xml. Issue 21's
+//            target: at most 15 us per period, beside rigid_body/dof:6.
 
 #include <benchmark/benchmark.h>
 
@@ -116,60 +117,56 @@ void run(benchmark::State& st, Path path) {
   st.counters["dof"] = n;
 }
 
-/// The task-space side's period at 6 DOF: observer, model, kinematics, then the slave's mapping
-/// and law (arm6.xml) or the master's rendering (desk3.xml).
-void runTaskSpace(benchmark::State& st, bool slave) {
+/// The task-space side's period at 6 DOF, the side itself (MasterSide / SlaveSide on the
+/// task-space path, as a node runs it): the observer, the model, the kinematics (the slave's
+/// twice: at q^ for its law, at the measured q for its mapping), then the slave's mapping,
+/// following, and its task-space law with the contact law (arm6.xml), or the master's rendering
+/// (desk3.xml), and the outgoing sample.
+template <class Side, class Peer>
+void runTaskSpace(benchmark::State& st) {
+  constexpr bool kSlave = std::is_same_v<Side, tc::SlaveSide>;
   const std::string file =
-      std::string(TELEOP_MUJOCO_MODEL_DIR "/") + (slave ? "arm6.xml" : "desk3.xml");
-  teleop::mujoco::MujocoDynamics model({file});
-  teleop::mujoco::MujocoKinematics kinematics({file, slave ? "tool" : "stylus"});
-  tc::JointSpaceObserver::Config oc;
-  oc.joint.assign(6, observerConfig());
-  tc::JointSpaceObserver observer(oc, model);
-  tc::TaskSlidingModeController::Config lc;
-  lc.contact.enabled = true;
-  lc.contact.damping_Ns_per_m = 600.0;
-  tc::TaskSlidingModeController law(lc, 6);
-  tc::TaskSpaceMapping::Config mc;
-  mc.orientation = tc::TaskSpaceMapping::OrientationMode::kRelative;
-  tc::TaskSpaceMapping mapping(mc);
-  tc::TaskImpedanceRenderer::Config rc;
-  rc.actuated = 0b000111;
-  const tc::TaskImpedanceRenderer renderer(rc, 6);
+      std::string(TELEOP_MUJOCO_MODEL_DIR "/") + (kSlave ? "arm6.xml" : "desk3.xml");
+  const std::string site = kSlave ? "tool" : "stylus";
+  typename Side::Config c = makeSide<Side>(6, Path::kRigidBody).config();
+  c.make_dynamics = [file] {
+    return std::make_unique<teleop::mujoco::MujocoDynamics>(
+        teleop::mujoco::MujocoDynamics::Config{file});
+  };
+  c.task_space.make_kinematics = [file, site] {
+    return std::make_unique<teleop::mujoco::MujocoKinematics>(
+        teleop::mujoco::MujocoKinematics::Config{file, site});
+  };
+  c.task_space.renderer.actuated = 0b000111;
+  c.task_space.law.contact.enabled = true;
+  c.task_space.law.contact.damping_Ns_per_m = 600.0;
+  c.task_space.mapping.orientation = tc::TaskSpaceMapping::OrientationMode::kRelative;
+  Side side(c);
+  typename Side::Result out = Side::Result::zeros(6);
+  Peer peer = Peer::zeros(6);
+  peer.valid = true;
+  peer.tool.valid = true;
+  if constexpr (kSlave) {
+    peer.tool.enabled = true;  // following: the mapping and the law both run
+    peer.tool.position_scale = 1.0;
+    peer.position_hat_m = tc::JointVector::Zero(6);
+  } else {
+    peer.env_force_hat_N = tc::JointVector::Zero(6);
+    peer.tool.render_force_N = Eigen::Vector3d(0.1, 0.0, 0.2);
+  }
   constexpr int kStates = 1024;
   std::vector<tc::JointVector> q(kStates, tc::JointVector(6));
   for (int k = 0; k < kStates; ++k) {
     for (int i = 0; i < 6; ++i) q[static_cast<std::size_t>(k)](i) = 0.3 * std::sin(6e-3 * k + i);
   }
-  tc::JointVector command = tc::JointVector::Zero(6);
-  tc::TaskSlidingModeController::Output out;
-  tc::TaskSpaceMapping::Inputs mi;
-  mi.enabled = true;
-  mi.position_scale = 1.0;
   std::uint64_t tick = 0;
   for (auto _ : st) {
-    const tc::JointSpaceObserver::Output& est = observer.step(q[tick % kStates], command);
-    model.update(est.position, est.velocity);
-    kinematics.update(est.position);
-    if (slave) {
-      mi.slave.position_m = kinematics.toolPosition_m();
-      mi.slave.orientation = kinematics.toolOrientation();
-      const tc::TaskSpaceMapping::Output& mo = mapping.step(mi);
-      tc::TaskSlidingModeController::Inputs in;
-      in.position_hat = est.position;
-      in.velocity_hat = est.velocity;
-      in.injection = est.injection;
-      in.env_force_hat = -est.unknown_input;
-      in.target.position_m = mo.target.position_m;
-      in.target.orientation = mo.target.orientation;
-      law.step(model, kinematics, observer.frictionForce(est.velocity), in, out);
-      command = out.command;
-    } else {
-      renderer.command(model, kinematics, observer.frictionForce(est.velocity), est.velocity,
-                       Eigen::Vector3d(0.1, 0.0, 0.2), command);
-    }
+    if constexpr (kSlave)
+      peer.tool.position_m = Eigen::Vector3d(1e-4 * static_cast<double>(tick % 100), 0.0, 0.0);
+    const auto status = side.step(tick, q[tick % kStates], peer, out);
     ++tick;
-    benchmark::DoNotOptimize(command.data());
+    benchmark::DoNotOptimize(status);
+    benchmark::DoNotOptimize(out.command_N.data());
     benchmark::ClobberMemory();
   }
   st.counters["dof"] = 6;
@@ -198,11 +195,12 @@ void registerAll() {
       b->ArgName("dof")->Arg(1)->Arg(2)->Arg(3)->Arg(6)->Unit(benchmark::kMicrosecond);
     }
   }
-  for (const bool slave : {false, true}) {
-    benchmark::RegisterBenchmark(slave ? "task_space/slave/dof:6" : "task_space/master/dof:6",
-                                 [slave](benchmark::State& st) { runTaskSpace(st, slave); })
-        ->Unit(benchmark::kMicrosecond);
-  }
+  benchmark::RegisterBenchmark("task_space/master/dof:6",
+                               runTaskSpace<tc::MasterSide, tc::SlaveToMaster>)
+      ->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("task_space/slave/dof:6",
+                               runTaskSpace<tc::SlaveSide, tc::MasterToSlave>)
+      ->Unit(benchmark::kMicrosecond);
 }
 
 }  // namespace
