@@ -286,10 +286,10 @@ if(TELEOP_BUILD_DDS)
   # to the node CSVs tick for tick, the default decimation, a stuck viewer dropped without the
   # pair's timing changing beyond noise, hostile clients, bad --serve arguments. Skipped (77)
   # only where node is missing.
-  add_test(NAME integration.liveview
-    COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_liveview.py
-            --bin-dir ${PROJECT_BINARY_DIR})
-  set_tests_properties(integration.liveview PROPERTIES TIMEOUT 420 RUN_SERIAL TRUE
+  # The task-space pair's frame transforms in lock-step and the argument checks share the
+  # machine (integration.liveview.shared).
+  teleop_integration_test(integration.liveview test_liveview.py 420)
+  set_tests_properties(integration.liveview integration.liveview.shared PROPERTIES
     SKIP_RETURN_CODE 77)
   # DDS Security (scripts/make_certs.sh identities): a secure pair runs the paper scenario; a
   # participant without credentials, with another CA's certificate, or without permission

@@ -208,6 +208,50 @@ class LiveView(unittest.TestCase):
               f"{len(got['messages']['teleop/slave_telemetry'])} slave telemetry ticks equal "
               "the node CSVs", file=sys.stderr)
 
+    @nodes.shares_the_machine("lock-step runs in simulated time")
+    def test_a_task_space_pair_serves_both_tools_as_frame_transforms(self):
+        # config/desk_to_arm6.yaml: the recorder derives foxglove.FrameTransforms (JSON) from
+        # each node's telemetry; Foxglove's client receives them beside the CDR channels, each
+        # the pose of a telemetry sample received at the same time (lock-step's batches share
+        # a receive time; the feed may drop some of either under lock-step's burst, and counts
+        # them).
+        cfg = os.path.join(nodes.ROOT, "config", "desk_to_arm6.yaml")
+        rec, url = self.recorder("--serve-rate", "0")
+        out = self.w.file("watch.json")
+        watch = self.client("watch", url, "--out", out, "--max-s", "60")
+        time.sleep(0.5)
+        wait = ["--wait-for-recorder"]
+        slave = self.w.start("slave_node", node_args(self.domain, "lockstep", 1, None, wait,
+                                                     config=cfg))
+        master = self.w.start("master_node", node_args(self.domain, "lockstep", 1, None, wait,
+                                                       config=cfg))
+        self.finish(rec, master, slave)
+        rc, text = watch.wait(30)
+        self.assertEqual(rc, 0, text)
+        with open(out) as f:
+            got = json.load(f)
+        kinds = {c["topic"]: (c["encoding"], c["schemaName"]) for c in got["channels"]}
+        for side in ("master", "slave"):
+            topic = f"teleop/{side}_tool_frames"
+            self.assertEqual(kinds[topic], ("json", "foxglove.FrameTransforms"))
+            frames, telemetry = got["messages"][topic], got["messages"][f"teleop/{side}_telemetry"]
+            self.assertGreater(len(frames), 100, topic)
+            poses = {}
+            for t in telemetry:
+                poses.setdefault(int(t["__log_time"]), []).append(t["tool_position_m"])
+            matched = 0
+            for f in frames:
+                tool = next(x for x in f["transforms"] if x["child_frame_id"] == f"{side}_tool")
+                self.assertEqual(tool["parent_frame_id"], f"{side}_base")
+                stamp = tool["timestamp"]["sec"] * 1_000_000_000 + tool["timestamp"]["nsec"]
+                self.assertEqual(stamp, int(f["__log_time"]), "a frame's stamp is its log time")
+                here = [tool["translation"][a] for a in "xyz"]
+                if stamp in poses:
+                    matched += 1
+                    self.assertTrue(any(max(abs(a - b) for a, b in zip(here, p)) < 1e-8
+                                        for p in poses[stamp]), f"{topic}: {here}")
+            self.assertGreater(matched, 50, topic)
+
     def test_the_default_rate_decimates_the_1khz_topics_and_says_so(self):
         # A pair other than "default": its live topics are prefixed with its name.
         rec, url = self.recorder()
@@ -322,6 +366,7 @@ class LiveView(unittest.TestCase):
         self.assertRegex(rec.stderr(), r"[1-9]\d* refused, \d+ dropped as too slow, [1-9]\d* for "
                                        r"flooding")
 
+    @nodes.shares_the_machine("argument checks: no pair runs")
     def test_bad_serve_arguments_are_one_line_and_exit_2(self):
         blocker = self.w.start("teleop_record", ["--serve", "127.0.0.1:0", "--domain",
                                                  str(self.domain), "--quiet", "--duration", "30"])
