@@ -197,16 +197,22 @@ class TaskSpacePair(unittest.TestCase):
         self.assertIn(1.0, clutch, "the commanded clutch never reached the master's controls")
         self.assertIn(3, state, "the slave never clutched")
         self.assertIn(0, state[100:], "the hold never disabled following")
-        step = lambda i: sum((a - b) ** 2 for a, b in zip(target[i], target[i - 1])) ** 0.5  # noqa: E731
-        # Every re-engage (clutch released, following resumed after the hold) starts on the
-        # tool: at most 0.1 mm (issue 21's bound). While following (the scale change's anchor
-        # included) the target moves on smoothly. (Entering a hold latches the tool's measured
-        # pose: a clutch-out during the press lets the press go, by design.)
+        tool = [[float(r[sh.index(f"xs_ee_{a}")]) for a in "xyz"] for r in srows]
+        dist = lambda a, b: sum((x - y) ** 2 for x, y in zip(a, b)) ** 0.5  # noqa: E731
+        # Every re-engage (the clutch released, following resumed after the hold) re-anchors on
+        # the tool's measured pose: the target starts on the tool, so the tool's error does not
+        # step (the target moves by what the tool drifted from its held pose, up to its tracking
+        # error; the scripted clutch's step is checked against issue 21's 0.1 mm elsewhere).
         engages = [i for i in range(1, len(state)) if state[i] == 2 and state[i - 1] != 2]
         self.assertGreaterEqual(len(engages), 3, state[:1])  # start, release, follow
-        self.assertLessEqual(max(step(i) for i in engages), 1e-4, "a re-engage jumped")
+        self.assertLessEqual(max(dist(target[i], tool[i]) for i in engages), 1e-4,
+                             "a re-engage did not start on the tool")
+        # While following (the scale change's anchor included) the target moves on smoothly.
+        # (Entering a hold latches the tool's measured pose: a clutch-out during the press lets
+        # the press go, by design.)
         following = [i for i in range(1, len(state)) if state[i] == 2 and state[i - 1] == 2]
-        self.assertLess(max(step(i) for i in following), 5e-4, "the target jumped while following")
+        self.assertLess(max(dist(target[i], target[i - 1]) for i in following), 5e-4,
+                        "the target jumped while following")
 
     def test_real_time_pair_meets_the_bounds(self):
         run, master, slave = self.pair("realtime", ["--rt-priority", "20"])
