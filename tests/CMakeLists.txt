@@ -172,7 +172,7 @@ if(TELEOP_BUILD_DDS)
   # The recorder's tool frames (foxglove.FrameTransforms from task-space telemetry).
   find_package(nlohmann_json 3.9 REQUIRED)
   teleop_add_gtest(test_tool_frames SOURCES unit/test_tool_frames.cpp
-    LIBS teleop::idl teleop::mcap teleop::live_protocol nlohmann_json::nlohmann_json)
+    LIBS teleop::idl teleop::mcap teleop::core teleop::live_protocol nlohmann_json::nlohmann_json)
   target_include_directories(test_tool_frames PRIVATE ${PROJECT_SOURCE_DIR}/tools/teleop_record
     ${PROJECT_SOURCE_DIR}/common/dds/include)
 endif()

@@ -15,6 +15,7 @@
 
 #include <array>
 #include <cinttypes>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -23,6 +24,7 @@
 
 #include "live_feed.hpp"
 #include "teleop.h"
+#include "teleop/dds/convert.hpp"
 #include "teleop/mcap/writer.hpp"
 
 namespace teleop::record {
@@ -96,11 +98,11 @@ inline void unitOrIdentity(const std::array<double, 4>& in, double (&q)[4]) {
 inline std::size_t toolFramesJson(const msg::Telemetry& t, std::uint64_t log_time_ns, char* out,
                                   std::size_t size) {
   if (!t.task_space() || size < 32) return 0;
-  for (const double v : t.tool_position_m()) {
-    if (!(v == v) || v > 1e6 || v < -1e6) return 0;  // not finite, or beyond the wire's bound
-  }
-  for (const double v : t.tool_target_m()) {
-    if (!(v == v) || v > 1e6 || v < -1e6) return 0;
+  // Not finite, or beyond the wire's bound: nothing (the JSON holds what a viewer can draw).
+  for (const auto* a : {&t.tool_position_m(), &t.tool_target_m()}) {
+    for (const double v : *a) {
+      if (!std::isfinite(v) || std::abs(v) > dds::kMaxWireMagnitude) return 0;
+    }
   }
   const bool master = t.role() == msg::Role::MASTER;
   const double identity[4] = {1.0, 0.0, 0.0, 0.0};

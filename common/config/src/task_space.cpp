@@ -98,6 +98,28 @@ unsigned taskRows(MapReader& r) {
   return mask;
 }
 
+/// `workspace`: a box {min_m, max_m, stiffness_N_per_m[, soft_m]} (the master's has no soft
+/// band: `soft` null), the defaults kept where a key is absent.
+void readBox(MapReader& r, Eigen::Vector3d& min_m, Eigen::Vector3d& max_m,
+             double& stiffness_N_per_m, double* soft_m) {
+  if (!r.has("workspace")) {
+    r.allow("workspace");
+    return;
+  }
+  MapReader w = r.child("workspace");
+  min_m = fixedList<3>(w, "min_m", min_m);
+  max_m = fixedList<3>(w, "max_m", max_m);
+  if (!(min_m.array() < max_m.array()).all()) w.fail("max_m", "must exceed min_m on every axis");
+  stiffness_N_per_m = w.number("stiffness_N_per_m", stiffness_N_per_m, Constraint::kNonNegative);
+  if (soft_m != nullptr) {
+    *soft_m = w.number("soft_m", *soft_m, Constraint::kNonNegative);
+    if (!(2.0 * *soft_m < (max_m - min_m).array()).all()) {
+      w.fail("soft_m", "must be less than half the box on every axis");
+    }
+  }
+  w.finish();
+}
+
 void readMaster(MapReader& r, const std::string& mjcf, int axes,
                 core::MasterSide::Config::TaskSpace& t) {
   t.make_kinematics = kinematics(r, mjcf, site(r), axes);
@@ -107,19 +129,7 @@ void readMaster(MapReader& r, const std::string& mjcf, int axes,
   c.stiffness_N_per_m =
       fixedList<3>(r, "stiffness_N_per_m", c.stiffness_N_per_m, Constraint::kNonNegative);
   c.home_m = fixedList<3>(r, "home_m", c.home_m);
-  if (r.has("workspace")) {
-    MapReader w = r.child("workspace");
-    c.workspace_min_m = fixedList<3>(w, "min_m", c.workspace_min_m);
-    c.workspace_max_m = fixedList<3>(w, "max_m", c.workspace_max_m);
-    if (!(c.workspace_min_m.array() < c.workspace_max_m.array()).all()) {
-      w.fail("max_m", "must exceed min_m on every axis");
-    }
-    c.workspace_stiffness_N_per_m =
-        w.number("stiffness_N_per_m", c.workspace_stiffness_N_per_m, Constraint::kNonNegative);
-    w.finish();
-  } else {
-    r.allow("workspace");
-  }
+  readBox(r, c.workspace_min_m, c.workspace_max_m, c.workspace_stiffness_N_per_m, nullptr);
   r.allow("actuated_joints");
   c.actuated = (1u << axes) - 1u;
   if (r.has("actuated_joints")) {
@@ -212,23 +222,8 @@ void readMapping(MapReader& r, core::TaskSpaceMapping::Config& c, bool& start_en
       r.number("align_orientation_rad", c.align_orientation_rad, Constraint::kNonNegative);
   c.align_speed_m_per_s =
       r.number("align_speed_m_per_s", c.align_speed_m_per_s, Constraint::kNonNegative);
-  if (r.has("workspace")) {
-    MapReader w = r.child("workspace");
-    c.workspace_min_m = fixedList<3>(w, "min_m", c.workspace_min_m);
-    c.workspace_max_m = fixedList<3>(w, "max_m", c.workspace_max_m);
-    if (!(c.workspace_min_m.array() < c.workspace_max_m.array()).all()) {
-      w.fail("max_m", "must exceed min_m on every axis");
-    }
-    c.workspace_stiffness_N_per_m =
-        w.number("stiffness_N_per_m", c.workspace_stiffness_N_per_m, Constraint::kNonNegative);
-    c.workspace_soft_m = w.number("soft_m", c.workspace_soft_m, Constraint::kNonNegative);
-    if (!(2.0 * c.workspace_soft_m < (c.workspace_max_m - c.workspace_min_m).array()).all()) {
-      w.fail("soft_m", "must be less than half the box on every axis");
-    }
-    w.finish();
-  } else {
-    r.allow("workspace");
-  }
+  readBox(r, c.workspace_min_m, c.workspace_max_m, c.workspace_stiffness_N_per_m,
+          &c.workspace_soft_m);
   c.max_force_N = r.number("max_force_N", c.max_force_N, Constraint::kNonNegative);
   c.force_ramp_s = r.number("force_ramp_s", c.force_ramp_s, Constraint::kNonNegative);
   c.cannot_follow_m = r.number("cannot_follow_m", c.cannot_follow_m, Constraint::kNonNegative);

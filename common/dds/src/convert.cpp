@@ -95,14 +95,8 @@ SampleCheck tool(const msg::SlaveState& s) {
 }
 
 Eigen::Vector3d vector3(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
-void put3(const Eigen::Vector3d& v, std::array<double, 3>& a) {
-  for (std::size_t i = 0; i < 3; ++i) a[i] = v[static_cast<Eigen::Index>(i)];
-}
 Eigen::Quaterniond quaternion(const std::array<double, 4>& a) {
   return Eigen::Quaterniond(a[0], a[1], a[2], a[3]);
-}
-void putQuaternion(const Eigen::Quaterniond& q, std::array<double, 4>& a) {
-  a = {q.w(), q.x(), q.y(), q.z()};
 }
 
 }  // namespace

@@ -17,16 +17,6 @@
 
 namespace teleop::runtime {
 
-/// A 3-vector into a wire array of 3.
-inline void put3(const Eigen::Vector3d& v, std::array<double, 3>& a) {
-  for (std::size_t i = 0; i < 3; ++i) a[i] = v[static_cast<Eigen::Index>(i)];
-}
-
-/// A quaternion into a wire array (w, x, y, z).
-inline void putQuaternion(const Eigen::Quaterniond& q, std::array<double, 4>& a) {
-  a = {q.w(), q.x(), q.y(), q.z()};
-}
-
 /// Each side's telemetry fields (what differs between the two telemetry samples).
 inline void fillTelemetry(const core::MasterSide::Telemetry& t, msg::Telemetry& m) {
   dds::put(t.position_hat_m, m.position_hat_m());
@@ -39,15 +29,15 @@ inline void fillTelemetry(const core::MasterSide::Telemetry& t, msg::Telemetry& 
   dds::put(t.energy_out_J, m.energy_out_J());
   dds::put(t.energy_margin_J, m.energy_margin_J());
   m.task_space(t.task_space);
-  put3(t.tool_position_m, m.tool_position_m());
+  dds::put3(t.tool_position_m, m.tool_position_m());
   m.tool_target_m().fill(0.0);
   m.tool_rotation_error_rad(0.0);
-  put3(t.render_force_N, m.tool_force_N());
+  dds::put3(t.render_force_N, m.tool_force_N());
   m.tool_torque_Nm().fill(0.0);
   m.clutch(t.clutch);
   m.follow_state(t.follow_state);
   m.follow_reason(t.follow_reason);
-  putQuaternion(t.tool_orientation, m.tool_orientation_wxyz());
+  dds::putQuaternion(t.tool_orientation, m.tool_orientation_wxyz());
 }
 inline void fillTelemetry(const core::SlaveSide::Telemetry& t, msg::Telemetry& m) {
   dds::put(t.position_hat_m, m.position_hat_m());
@@ -61,15 +51,15 @@ inline void fillTelemetry(const core::SlaveSide::Telemetry& t, msg::Telemetry& m
   dds::put(t.energy_out_J, m.energy_out_J());
   dds::put(t.energy_margin_J, m.energy_margin_J());
   m.task_space(t.task_space);
-  put3(t.tool_position_m, m.tool_position_m());
-  put3(t.tool_target_m, m.tool_target_m());
+  dds::put3(t.tool_position_m, m.tool_position_m());
+  dds::put3(t.tool_target_m, m.tool_target_m());
   m.tool_rotation_error_rad(t.tool_rotation_error_rad);
-  put3(t.wrench_hat.head<3>(), m.tool_force_N());
-  put3(t.wrench_hat.tail<3>(), m.tool_torque_Nm());
+  dds::put3(t.wrench_hat.head<3>(), m.tool_force_N());
+  dds::put3(t.wrench_hat.tail<3>(), m.tool_torque_Nm());
   m.clutch(t.clutch);
   m.follow_state(t.follow_state);
   m.follow_reason(t.reason);
-  putQuaternion(t.tool_orientation, m.tool_orientation_wxyz());
+  dds::putQuaternion(t.tool_orientation, m.tool_orientation_wxyz());
 }
 
 /// A node's side on the wire: what it sends is its own state, what it receives its peer's.

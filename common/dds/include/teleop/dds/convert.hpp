@@ -3,6 +3,7 @@
 // with the wrong axis count or a non-finite value is rejected, never used.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <tuple>
 #include <type_traits>
@@ -64,6 +65,15 @@ template <class Array>
 void put(const core::AxisVector& v, Array& a) {
   a.fill(0.0);
   for (int i = 0; i < v.size(); ++i) a[static_cast<std::size_t>(i)] = v[i];
+}
+
+/// A 3-vector into a wire array of 3, and a quaternion into one of 4 as (w, x, y, z): the
+/// task-space fields (the tool's position, force, orientation).
+inline void put3(const Eigen::Vector3d& v, std::array<double, 3>& a) {
+  for (std::size_t i = 0; i < 3; ++i) a[i] = v[static_cast<Eigen::Index>(i)];
+}
+inline void putQuaternion(const Eigen::Quaterniond& q, std::array<double, 4>& a) {
+  a = {q.w(), q.x(), q.y(), q.z()};
 }
 
 /// Core -> wire. `stamp_ns` is the sender's clock; `session` identifies the sender's run.
