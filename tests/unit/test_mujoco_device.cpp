@@ -231,6 +231,42 @@ TEST(MujocoDevice, TheTableContactIsSolvedByMujocoAndReportedConsistently) {
   EXPECT_GT(std::abs(x_last - x_first), 0.02) << "the tool slides along the table";
 }
 
+TEST(MujocoDevice, TheSolverContactTruthIsThePeriodsMeanForce) {
+  // The same tool pressed and dragged along the table by two devices: one steps 1 ms periods
+  // of ten 0.1 ms sub-steps, the other one 0.1 ms period at a time under the same commands. The
+  // first's contact force over a period is the mean of the second's ten (the impulse over the
+  // period), not its last sub-step's: a sliding contact makes and breaks within a period.
+  MujocoDevice::Config fine_config = arm2TableSlave();
+  fine_config.control_period_s = 1e-4;
+  auto coarse = started(arm2TableSlave());
+  auto fine = started(fine_config);
+  th::Reading r;
+  int periods_differing_from_the_last_substep = 0;
+  for (int k = 0; k < 1500; ++k) {
+    const double t = k * 1e-3;
+    tc::AxisVector u(2);
+    u << -4.0, t > 0.5 ? -1.5 : 0.0;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    tc::AxisVector mean_joint = tc::AxisVector::Zero(2);
+    Eigen::Vector3d last = Eigen::Vector3d::Zero();
+    for (int s = 0; s < 10; ++s) {
+      ASSERT_TRUE(fine->write(t + s * 1e-4, 1e-4, u).ok());
+      ASSERT_TRUE(fine->read(t + (s + 1) * 1e-4, 1e-4, r).ok());
+      last = r.cartesian_force_N;
+      mean += r.cartesian_force_N / 10.0;
+      mean_joint += r.true_force_N / 10.0;
+    }
+    ASSERT_TRUE(coarse->write(t, 1e-3, u).ok());
+    ASSERT_TRUE(coarse->read(t + 1e-3, 1e-3, r).ok());
+    ASSERT_NEAR((r.cartesian_force_N - mean).norm(), 0.0, 1e-9 * (1.0 + mean.norm()))
+        << "period " << k;
+    ASSERT_NEAR((r.true_force_N - mean_joint).norm(), 0.0, 1e-9 * (1.0 + mean_joint.norm()))
+        << "period " << k;
+    if ((last - mean).norm() > 0.05) ++periods_differing_from_the_last_substep;
+  }
+  // The case matters: in many periods the last sub-step's force is not the period's.
+  EXPECT_GT(periods_differing_from_the_last_substep, 50);
+}
 TEST(MujocoDevice, NothingAllocatesInReadOrWriteAfterConfigure) {
   TELEOP_SKIP_UNDER_ASAN();
   const MujocoDevice::Config table = arm2TableSlave();

@@ -437,6 +437,11 @@ hw::Result MujocoDevice::write(double t_s, double /*dt_s*/, const core::AxisVect
   // Everything in the jump's way is trivially destructible (Eigen fixed-size, scalars).
   const char* fatal = detail::guarded([&] {
     Eigen::Vector3d cartesian;
+    // The solver's contact force over the period: the mean of its sub-steps' (the impulse over
+    // the period, per second), the truth until the next write. One sub-step's would be a sample
+    // of a force that a sliding or chattering contact makes and breaks within the period.
+    solver_joint_.setZero();
+    solver_cartesian_N_.setZero();
     for (int s = 0; s < substeps_; ++s) {
       positionStage();
       const bool compensate = active_ && config_.compensate_bias;
@@ -451,9 +456,12 @@ hw::Result MujocoDevice::write(double t_s, double /*dt_s*/, const core::AxisVect
       for (int i = 0; i < axes_; ++i) data_->qfrc_applied[i] += scratch_[i];
       mj_step2(model_, data_);  // actuation, acceleration, constraint solver, integration
       stage1_fresh_ = false;
+      solverContactForce(scratch_, cartesian);
+      solver_joint_ += scratch_;
+      solver_cartesian_N_ += cartesian;
     }
-    // The solver's contact forces of the last sub-step: the truth until the next write.
-    solverContactForce(solver_joint_, solver_cartesian_N_);
+    solver_joint_ /= static_cast<double>(substeps_);
+    solver_cartesian_N_ /= static_cast<double>(substeps_);
   });
   if (fatal != nullptr) return mujocoFailed("mj_step", fatal);
   if (diverged()) {

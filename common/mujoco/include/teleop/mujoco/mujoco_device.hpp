@@ -176,7 +176,7 @@ class MujocoDevice final : public hw::Device {
   core::AxisVector truth_;
   core::AxisVector applied_;       ///< scratch: the generalised force of one sub-step
   core::AxisVector scratch_;       ///< scratch: one contribution to it
-  core::AxisVector solver_joint_;  ///< solver contacts of the last sub-step, generalised
+  core::AxisVector solver_joint_;  ///< solver contacts, generalised: the last period's mean
   Eigen::Vector3d solver_cartesian_N_ = Eigen::Vector3d::Zero();
   mutable Jacobian jacp_{};  ///< scratch for mj_jac (3 x nv, row-major)
   mutable Jacobian jacr_{};  ///< its rotational part (the hand's turn)
