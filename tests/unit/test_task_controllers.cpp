@@ -95,10 +95,11 @@ TEST(TaskSlidingMode, TheRealisedAccelerationIsTheReachingLaws) {
 
 TEST(TaskSlidingMode, TheContactLawRealisesItsContactTargetWithTheTrueForce) {
   // Engaged, with an exact model (Lbar = the slides' masses) and any torque estimate: the
-  // realised acceleration under the true force F_e is the contact target's,
-  //   Lbar x'' = -(Bbar + b_c) x' - Kbar (x - x_t) - F_e,
-  // whatever s^, the target's velocity and acceleration and the (lagging) estimate: no filter
-  // lag in contact. Below force_on_N it is the free law, bit for bit.
+  // realised acceleration under the true force F_e is the contact target's, with P = n n^T,
+  //   Lbar x'' = (I - P)(Lbar x_t'' + Bbar x_t') - Bbar x' - P b_c x' - Kbar (x - x_t) - F_e:
+  // along n a spring to x_t damped to ground, across n the free target, whatever s^ and the
+  // (lagging) estimate: no filter lag in contact. Below force_on_N it is the free law, bit for
+  // bit.
   tc::LinearDynamics model(slides());
   Slides tool;
   Law::Config c = law();
@@ -136,12 +137,22 @@ TEST(TaskSlidingMode, TheContactLawRealisesItsContactTargetWithTheTrueForce) {
     ++engaged;
     tc::JointVector rhs = out.command - model.bias() - model.damping() - tau_true, qdd(3);
     model.solveM(rhs, qdd);
+    const Eigen::Vector3d n = out.contact_normal;
+    ASSERT_NEAR(n.norm(), 1.0, 1e-12);
+    const Eigen::Matrix3d p = n * n.transpose();
+    const Eigen::Vector3d v = qd.head<3>();
+    const Eigen::Vector3d fed = c.mass.head<3>().cwiseProduct(in.target.acceleration.head<3>()) +
+                                c.damping.head<3>().cwiseProduct(in.target.twist.head<3>());
+    const Eigen::Vector3d force =
+        (Eigen::Matrix3d::Identity() - p) * fed - c.damping.head<3>().cwiseProduct(v) -
+        p * (c.contact.damping_Ns_per_m * v) -
+        c.stiffness.head<3>().cwiseProduct(q.head<3>() - in.target.position_m) - tau_true.head<3>();
     for (int r = 0; r < 3; ++r) {
-      const double target = (-(c.damping(r) + c.contact.damping_Ns_per_m) * qd(r) -
-                             c.stiffness(r) * (q(r) - in.target.position_m(r)) - tau_true(r)) /
-                            c.mass(r);
+      const double target = force(r) / c.mass(r);
       ASSERT_NEAR(qdd(r), target, 1e-9 * (1.0 + std::abs(target))) << "tick " << k << " row " << r;
     }
+    // The surface is pressed along z: n stays near it (the estimate's noise leans it a little).
+    EXPECT_GT(-n.z(), 0.9) << "tick " << k;
   }
   EXPECT_GT(engaged, 250);
   // Off, or below force_on_N: the free law exactly.
@@ -163,6 +174,50 @@ TEST(TaskSlidingMode, TheContactLawRealisesItsContactTargetWithTheTrueForce) {
   free_law.step(model, tool, tc::JointVector::Zero(3), in, b);
   EXPECT_EQ(a.command, b.command);
   EXPECT_EQ(a.contact_engagement, 0.0);
+}
+
+TEST(TaskSlidingMode, TheContactNormalIsTheForceLessItsFrictionAlongTheSlip) {
+  // The tool presses down on a surface (z) with 10 N and slides along x, friction 0.4 along the
+  // slip: the force leans by atan(0.4) = 22 degrees. At the touch n is the force's direction;
+  // while sliding it turns to the surface's normal at normal_rate (1 rad/s: within 1 % after
+  // 5 s). Still (below slip_speed), it keeps what it had.
+  tc::LinearDynamics model(slides());
+  Slides tool;
+  Law::Config c = law();
+  c.contact.enabled = true;
+  c.contact.damping_Ns_per_m = 100.0;
+  Law ctl(c, 3);
+  Law::Output out;
+  auto step = [&](double vx_m_per_s) {
+    tc::JointVector q = tc::JointVector::Zero(3), qd = tc::JointVector::Zero(3), tau(3);
+    qd(0) = vx_m_per_s;
+    tau << (vx_m_per_s > 0.0 ? 4.0 : 0.0), 0.0, -10.0;  // friction on the surface along the slip
+    model.update(q, qd);
+    tool.update(q);
+    Law::Inputs in;
+    in.position_hat = q;
+    in.velocity_hat = qd;
+    in.env_force_hat = tau;
+    in.injection = tc::JointVector::Zero(3);
+    in.target.position_m = Eigen::Vector3d(0.0, 0.0, -0.01);
+    ctl.step(model, tool, tc::JointVector::Zero(3), in, out);
+  };
+  step(0.05);  // the touch, sliding
+  const Eigen::Vector3d leaning = Eigen::Vector3d(4.0, 0.0, -10.0).normalized();
+  EXPECT_NEAR((out.contact_normal - leaning).norm(), 0.0, 0.01);
+  for (int k = 0; k < 5000; ++k) step(0.05);
+  EXPECT_NEAR((out.contact_normal - Eigen::Vector3d(0.0, 0.0, -1.0)).norm(), 0.0, 0.01 * 0.38);
+  EXPECT_GT((out.contact_normal - leaning).norm(), 0.3);
+  // At rest the force has no slip to be told from: n is kept.
+  const Eigen::Vector3d kept = out.contact_normal;
+  for (int k = 0; k < 1000; ++k) step(0.0);
+  EXPECT_EQ(out.contact_normal, kept);
+  // With the law's own rate at 0, n stays the touch's.
+  c.contact.normal_rate_rad_per_s = 0.0;
+  Law fixed(c, 3);
+  std::swap(ctl, fixed);
+  for (int k = 0; k < 1000; ++k) step(0.05);
+  EXPECT_NEAR((out.contact_normal - leaning).norm(), 0.0, 1e-12);
 }
 
 TEST(TaskSlidingMode, ThePostureTaskActsInTheNullSpaceOnly) {

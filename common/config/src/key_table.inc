@@ -73,6 +73,8 @@
 {"task_space.slave.contact.force_off_N", "|F^_e| below which it releases (below `force_on_N`)"},
 {"task_space.slave.contact.engage_s", "the engagement's ramp-in time"},
 {"task_space.slave.contact.release_s", "the release's ramp-out time"},
+{"task_space.slave.contact.normal_rate_rad_per_s", "low-pass rate of the contact normal (the force less its component along the slip) while sliding"},
+{"task_space.slave.contact.slip_speed_m_per_s", "tool speed above which the contact normal is re-estimated from the slip"},
 {"task_space.mapping", "where the slave's tool goes (core::TaskSpaceMapping): scale, registration, workspace, follow state machine"},
 {"task_space.mapping.position_scale", "slave motion per master motion (2: the tool moves twice the handle); the operator may change it at run time (re-anchored)"},
 {"task_space.mapping.force_scale", "master force per slave force"},

@@ -187,6 +187,10 @@ void readSlave(MapReader& r, const std::string& mjcf, int axes, Scheme scheme,
     law.force_off_N = k.number("force_off_N", law.force_off_N, Constraint::kPositive);
     law.engage_s = k.number("engage_s", law.engage_s, Constraint::kPositive);
     law.release_s = k.number("release_s", law.release_s, Constraint::kPositive);
+    law.normal_rate_rad_per_s =
+        k.number("normal_rate_rad_per_s", law.normal_rate_rad_per_s, Constraint::kNonNegative);
+    law.slip_speed_m_per_s =
+        k.number("slip_speed_m_per_s", law.slip_speed_m_per_s, Constraint::kPositive);
     if (!(law.force_on_N > law.force_off_N)) {
       k.fail("force_on_N",
              "must be > force_off_N (" + fmt(law.force_off_N) + "), got " + fmt(law.force_on_N));

@@ -49,6 +49,9 @@ TaskSlidingModeController::TaskSlidingModeController(const Config& config, int d
     require(std::isfinite(k.engage_s) && k.engage_s > 0.0 && std::isfinite(k.release_s) &&
                 k.release_s > 0.0,
             "contact.engage_s and release_s must be finite and > 0");
+    require(std::isfinite(k.normal_rate_rad_per_s) && k.normal_rate_rad_per_s >= 0.0 &&
+                std::isfinite(k.slip_speed_m_per_s) && k.slip_speed_m_per_s > 0.0,
+            "contact.normal_rate_rad_per_s must be finite and >= 0, slip_speed_m_per_s > 0");
   }
   require(config.posture.allFinite() && std::isfinite(config.posture_stiffness) &&
               config.posture_stiffness >= 0.0 && std::isfinite(config.posture_damping) &&
@@ -81,7 +84,8 @@ void TaskSlidingModeController::step(const DynamicsModel& model, const Kinematic
   Wrench yield = out.force_hat;
   if (c.contact.enabled) {
     const Contact& k = c.contact;
-    const Eigen::Vector3d f = out.force_hat.head<3>();
+    const Eigen::Vector3d on = row_on_.head<3>();
+    const Eigen::Vector3d f = out.force_hat.head<3>().cwiseProduct(on);
     const Eigen::Vector3d into = t.position_m - kinematics.toolPosition_m();  // target - tool
     if (!engaged_ && f.norm() > k.force_on_N) {
       engaged_ = true;
@@ -90,18 +94,37 @@ void TaskSlidingModeController::step(const DynamicsModel& model, const Kinematic
                into.dot(contact_normal_) < 0.0) {
       engaged_ = false;
     }
+    const Eigen::Vector3d v = tool_twist.head<3>().cwiseProduct(on);
+    const double speed_m_per_s = v.norm();
+    if (engaged_ && speed_m_per_s > k.slip_speed_m_per_s) {
+      // Friction acts along the slip: the rest of the force is the surface's normal one.
+      const Eigen::Vector3d slip = v / speed_m_per_s;
+      const Eigen::Vector3d normal = f - f.dot(slip) * slip;
+      if (normal.norm() > k.force_off_N) {
+        const double a = std::min(1.0, k.normal_rate_rad_per_s * c.dt_s);
+        contact_normal_ =
+            (contact_normal_ + a * (normal.normalized() - contact_normal_)).normalized();
+      }
+    }
     const double rate = engaged_ ? c.dt_s / k.engage_s : c.dt_s / k.release_s;
     engagement_ += std::clamp((engaged_ ? 1.0 : 0.0) - engagement_, -rate, rate);
     const double g = engagement_;
-    const Eigen::Vector3d v = tool_twist.head<3>();
+    // What turns the target into a spring to x_t damped to ground, as a force: applied along
+    // n only (the class comment).
+    Eigen::Vector3d grounded = Eigen::Vector3d::Zero();
     for (int r = 0; r < 3; ++r) {
       if (row_on_(r) == 0.0) continue;
-      yield(r) = out.force_hat(r) - g * c.mass(r) * c.gain_Kg * sat(r) +  // F~_e
-                 g * (c.mass(r) * t.acceleration(r) + c.damping(r) * t.twist(r) +
-                      k.damping_Ns_per_m * v(r));  // a spring to x_t, damped to ground
+      grounded(r) =
+          c.mass(r) * t.acceleration(r) + c.damping(r) * t.twist(r) + k.damping_Ns_per_m * v(r);
+    }
+    grounded = contact_normal_ * contact_normal_.dot(grounded);
+    for (int r = 0; r < 3; ++r) {
+      if (row_on_(r) == 0.0) continue;
+      yield(r) = out.force_hat(r) + g * (-c.mass(r) * c.gain_Kg * sat(r) + grounded(r));  // F~_e
     }
   }
   out.contact_engagement = engagement_;
+  out.contact_normal = contact_normal_;
 
   // Lbar^-1 (Bbar e^' + Kbar e^ + F): the surface's integrand, row by row.
   const Twist integrand =

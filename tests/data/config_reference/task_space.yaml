@@ -26,7 +26,8 @@ task_space:
     posture: [0.0, -0.3, 1.5, 0.0, 0.3708, 0.0]
     posture_stiffness: 25.0
     posture_damping: 10.0
-    contact: { damping_Ns_per_m: 600.0, force_on_N: 3.0, force_off_N: 0.5, engage_s: 0.002, release_s: 0.05 }
+    contact: { damping_Ns_per_m: 600.0, force_on_N: 3.0, force_off_N: 0.5, engage_s: 0.002, release_s: 0.05,
+               normal_rate_rad_per_s: 1.0, slip_speed_m_per_s: 0.01 }
   mapping:
     position_scale: 2.0
     force_scale: 0.1

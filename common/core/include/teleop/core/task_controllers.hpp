@@ -29,13 +29,20 @@ namespace teleop::core {
 ///
 /// The contact law of the linear path (SlidingModeController::Contact, docs/stiff_contact.md) in
 /// the translation rows, for stiff surfaces: engaged while |F^_e| passes force_on_N (released
-/// below force_off_N once the target has withdrawn out of the surface along the force's
-/// direction n at the touch), ramped in with the engagement g, it
+/// below force_off_N once the target has withdrawn out of the surface along the contact normal
+/// n), ramped in with the engagement g, it
 ///   1. makes the impedance yield to the equivalent force F~_e = F^_e - g Lbar Kg sat(s^/eps)
 ///      (the force the robust term rejects, added to the estimate): no filter lag in contact;
-///   2. turns the target into a spring to the target's position damped to ground:
-///      Lbar x'' + (Bbar + b_c) x' + Kbar (x - x_t) = -F_e (the target's velocity and
-///      acceleration no longer fed forward, b_c taking the impact's energy).
+///   2. along n, turns the target into a spring to the target's position damped to ground:
+///      Lbar x_n'' + (Bbar + b_c) x_n' + Kbar (x_n - x_t,n) = -F_e,n (the target's velocity and
+///      acceleration no longer fed forward there, b_c taking the impact's energy). Across n the
+///      target stays the free law's, so the tool follows the target along the surface (damped
+///      to ground there it would lag by (Bbar + b_c) / Kbar times the sliding speed).
+/// n is F^_e's direction at the touch; while the tool slides (faster than slip_speed_m_per_s) it
+/// is F^_e less its component along the slip, low-passed at normal_rate_rad_per_s: friction
+/// acts along the slip, so the rest is the surface's normal force (the force's own direction
+/// leans by the friction angle, and a leaning n turns the sliding speed into a normal force).
+/// The normal's filter is slow so that the velocity estimate's noise does not turn it.
 class TaskSlidingModeController {
  public:
   using TaskVector = Eigen::Matrix<double, 6, 1>;
@@ -47,6 +54,8 @@ class TaskSlidingModeController {
     double force_off_N = 0.5;
     double engage_s = 0.002;
     double release_s = 0.05;
+    double normal_rate_rad_per_s = 1.0;  ///< the contact normal's low-pass while sliding
+    double slip_speed_m_per_s = 0.01;    ///< below this the tool is not taken to slide
   };
 
   struct Config {
@@ -87,6 +96,7 @@ class TaskSlidingModeController {
     Wrench force_hat = Wrench::Zero();       ///< F^_e (N, N m)
     double dls_damping = 0.0;                ///< lambda^2 of this tick
     double contact_engagement = 0.0;         ///< g in [0, 1] (0 when the contact law is off)
+    Eigen::Vector3d contact_normal = Eigen::Vector3d::UnitZ();  ///< n (the last contact's)
   };
 
   /// Throws std::invalid_argument naming the bad field.
@@ -109,7 +119,7 @@ class TaskSlidingModeController {
   Twist integral_ = Twist::Zero();
   bool engaged_ = false;
   double engagement_ = 0.0;
-  Eigen::Vector3d contact_normal_ = Eigen::Vector3d::UnitZ();  ///< F^_e's direction at the touch
+  Eigen::Vector3d contact_normal_ = Eigen::Vector3d::UnitZ();  ///< n (the class comment)
   TaskJacobian previous_jacobian_;
   bool have_previous_ = false;
 };
