@@ -12,7 +12,8 @@ teleop_record's export):
 * every press (the target held more than 5 mm into the surface, along the contact force, for
   more than 0.5 s; from 0.2 s after the touch): the ticks out of contact, the tool-force estimate against the true contact force (50 ms averages, relative
   RMS), and the force the master rendered against force_scale times the estimate one delay
-  earlier (the means);
+  earlier (the means); the contact's make-or-break events per second, and the contact-torque estimate against the
+  truth over the joints (50 ms averages, relative RMS);
 * the workspace box: how far the tool went outside it, and the force felt back along y while
   the target was held on a y face (or in its soft band, task_space.mapping.workspace.soft_m).
 
@@ -24,6 +25,9 @@ task_space.mapping and link; the other options override them)
 --check exits 1 naming every bound missed: 2 mm and 2 degrees RMS, 1 mm clutched, 0.1 mm and
 0.5 N at the re-engage, 2 % out of contact, 15 % estimate error, the rendered force within 5 % of
 force_scale times the estimate, the tool inside the box and the box felt (> 0.5 N).
+--check-contact checks the presses only, against issue 20's bounds for a manipulator on a
+surface (docs/stiff_contact.md): 2 % out of contact, 1 make-or-break per second, the contact-torque
+estimate (50 ms averages, over the joints) within 15 % RMS.
 Exit 2 with a one-line message on bad input.
 """
 import argparse
@@ -60,7 +64,10 @@ def load(path):
     missing = [c for c in COLUMNS if c not in header]
     if missing:
         fail(f"{path}: not a task-space run (no column {missing[0]})")
-    idx = {c: header.index(c) for c in COLUMNS}
+    # The per-joint contact torques too, where the run has them (Fe_0, Fe_hat_0, ...).
+    joints = [c for c in header if c.startswith("Fe_") and c[3:].isdigit()]
+    joints += [c for c in header if c.startswith("Fe_hat_") and c[7:].isdigit()]
+    idx = {c: header.index(c) for c in COLUMNS + joints}
     try:
         return {c: [float(r[i]) for r in rows[1:]] for c, i in idx.items()}
     except (ValueError, IndexError):
@@ -77,6 +84,23 @@ def dist(a, b):
 
 def norm(a):
     return math.sqrt(sum(x * x for x in a))
+
+
+def joint_estimate_error(d, first, end, block):
+    """The contact-torque estimate against the truth (Fe_j, Fe_hat_j over the joints), 50 ms
+    averages over ticks first..end: the error's RMS over the truth's, both over every joint
+    (a joint that carries almost no torque does not make it a ratio of two small numbers);
+    None without the columns."""
+    err = ref = 0.0
+    j = 0
+    while f"Fe_{j}" in d and f"Fe_hat_{j}" in d:
+        for b in range(first, end - block, block):
+            f = sum(d[f"Fe_{j}"][k] for k in range(b, b + block)) / block
+            fh = sum(d[f"Fe_hat_{j}"][k] for k in range(b, b + block)) / block
+            err += (fh - f) ** 2
+            ref += f * f
+        j += 1
+    return math.sqrt(err / ref) if ref > 0.0 else None
 
 
 def metrics(d, force_scale, delay_s, box_min, box_max, box_soft=0.0):
@@ -151,8 +175,12 @@ def metrics(d, force_scale, delay_s, box_min, box_max, box_soft=0.0):
                     rendered += sum(d["Fm_render_z"][k + delay] for k in range(b, b + block)) / block
                     expected += -force_scale * fh
                 blocks += 1
+            # Make-or-break events: the contact's changes of state within the press.
+            changes = sum(1 for k in range(first + 1, end) if contact[k] != contact[k - 1])
             presses.append({"from_s": t[first], "to_s": t[end - 1],
                             "out_of_contact": out / max(1, end - first),
+                            "make_or_break_per_s": changes / max(dt, t[end - 1] - t[first]),
+                            "joint_estimate_error": joint_estimate_error(d, first, end, block),
                             "mean_force_z_N": -math.sqrt(ref / blocks) if blocks else 0.0,
                             "estimate_error": math.sqrt(err / ref) if ref > 0 else None,
                             "rendered_z_N": rendered / blocks if blocks else 0.0,
@@ -178,6 +206,24 @@ def metrics(d, force_scale, delay_s, box_min, box_max, box_soft=0.0):
     m["box_clamped_ticks"] = clamped
     m["box_felt_N"] = felt
     return m
+
+
+def contact_violations(m):
+    """Issue 20's bounds for a manipulator pressing on a surface: in every press at most 2 %
+    of the ticks out of contact, at most 1 make-or-break per second, the contact torques
+    estimated (50 ms averages) within 15 % RMS."""
+    v = []
+    if not m["presses"]:
+        v.append("no press")
+    for p in m["presses"]:
+        if p["out_of_contact"] > 0.02:
+            v.append(f"press at {p['from_s']:.3f} s: {100 * p['out_of_contact']:.1f} % out of contact")
+        if p["make_or_break_per_s"] > 1.0:
+            v.append(f"press at {p['from_s']:.3f} s: {p['make_or_break_per_s']:.1f} make-or-breaks/s")
+        e = p["joint_estimate_error"]
+        if e is None or e > 0.15:
+            v.append(f"press at {p['from_s']:.3f} s: joint torque estimate off by {e}")
+    return v
 
 
 def violations(m):
@@ -225,6 +271,8 @@ def main():
     ap.add_argument("--box-max", type=float, nargs=3)
     ap.add_argument("--json", metavar="FILE", help="also write the measures as JSON")
     ap.add_argument("--check", action="store_true")
+    ap.add_argument("--check-contact", action="store_true",
+                    help="check the presses only, against issue 20's manipulator bounds")
     a = ap.parse_args()
     p = {}
     if a.config:
@@ -255,11 +303,13 @@ def main():
         print(f"press {p['from_s']:.3f}-{p['to_s']:.3f} s: {p['mean_force_z_N']:.2f} N RMS, "
               f"{100 * p['out_of_contact']:.2f} % out of contact, estimate "
               f"{100 * (p['estimate_error'] or 0):.1f} % RMS, rendered {p['rendered_z_N']:.3f} N "
-              f"(force_scale x estimate {p['expected_z_N']:.3f} N)")
+              f"(force_scale x estimate {p['expected_z_N']:.3f} N), "
+              f"{p['make_or_break_per_s']:.1f} make-or-breaks/s, joint torque estimate "
+              f"{100 * (p['joint_estimate_error'] or 0):.1f} % RMS")
     print(f"box: outside by {1e3 * max(0.0, m['box_outside_m']):.2f} mm at most; "
           f"{m['box_clamped_ticks']} ticks on a y face, felt {m['box_felt_N']:.2f} N")
-    if a.check:
-        v = violations(m)
+    if a.check or a.check_contact:
+        v = (violations(m) if a.check else []) + (contact_violations(m) if a.check_contact else [])
         for line in v:
             print(f"task_space_metrics: {line}", file=sys.stderr)
         sys.exit(1 if v else 0)

@@ -189,6 +189,11 @@ add_test(NAME scenario.stiff_contact
   COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/scenario/test_stiff_contact.py
           --binary $<TARGET_FILE:teleop_sim>)
 set_tests_properties(scenario.stiff_contact PROPERTIES TIMEOUT 240)
+# config/arm2_contact.yaml: the task-space contact law on MuJoCo's table, and without it.
+add_test(NAME scenario.arm2_contact
+  COMMAND ${TELEOP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/scenario/test_arm2_contact.py
+          --binary $<TARGET_FILE:teleop_sim>)
+set_tests_properties(scenario.arm2_contact PROPERTIES TIMEOUT 120)
 # docs/config_reference.md is what the loader reads (its key table and its own record of how).
 add_test(NAME config.reference
   COMMAND ${CMAKE_SOURCE_DIR}/scripts/config_reference.sh --check

@@ -18,7 +18,7 @@ LAYOUTS = os.path.join(ROOT, "config", "foxglove")
 TOPICS = {"teleop/master_telemetry": "Telemetry", "teleop/slave_telemetry": "Telemetry"}
 # A layout and the configs it goes with (docs/running.md "Live view"): its joints.
 FOR_CONFIGS = {"teleop.json": ["paper.yaml", "mujoco_paper.yaml", "stiff_wall.yaml"],
-               "arm2.json": ["arm2.yaml"], "arm3.json": ["arm3.yaml"],
+               "arm2.json": ["arm2.yaml", "arm2_contact.yaml"], "arm3.json": ["arm3.yaml"],
                "desk_to_arm6.json": ["desk_to_arm6.yaml"]}
 
 
