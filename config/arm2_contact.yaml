@@ -14,7 +14,10 @@ scheme: contact                # the task-space contact law in the tool's rows
 task_space:
   master:
     site: tip
-    damping_Ns_per_m: [10.0, 10.0, 10.0]
+    # The handle's damper: the force the slave's 300 N/m target spring sends back comes round
+    # a 100 ms loop; with 10 N s/m (desk_to_arm6's) the press force wobbled at 1.6 Hz (its
+    # 100 ms averages 1.2 N RMS about the mean), with 30 it is 0.4 N.
+    damping_Ns_per_m: [30.0, 30.0, 30.0]
   slave:
     site: tip
     rows: [x, z]
