@@ -7,6 +7,12 @@
 # about 5 cm inside the wall. Two presses, each held for 3 s, with free motion between them.
 axes: 1
 scheme: contact                # paper | contact (docs/stiff_contact.md "Schemes")
+# The passivity layer with the energy tank (docs/stiff_contact.md "The energy tank"): the
+# channel's energy stays at or above 0 (-1 mJ is the bound), the master's target damping
+# paying for the touch before the operator has felt it.
+passivity:
+  controller: true
+  tank: true
 
 timing:
   control_period_s: 0.001

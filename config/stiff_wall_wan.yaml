@@ -5,6 +5,12 @@
 # 1 ms of jitter and 5 % bursty loss (Gilbert-Elliott: bursts of 5 samples on average).
 axes: 1
 scheme: contact                # paper | contact (docs/stiff_contact.md "Schemes")
+# The passivity layer with the energy tank (docs/stiff_contact.md "The energy tank"): the
+# channel's energy stays at or above 0 (-1 mJ is the bound), the master's target damping
+# paying for the touch before the operator has felt it.
+passivity:
+  controller: true
+  tank: true
 
 timing:
   control_period_s: 0.001

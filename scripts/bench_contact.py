@@ -9,10 +9,13 @@ Usage::
     bench_contact.py [--binary build/tools/teleop_sim/teleop_sim] [--config FILE]
                      [--out DIR] [--stiffness 150,1000,5000,20000] [--delay 0.01,0.05,0.25]
                      [--links constant,varying,lossy]
-                     [--schemes paper,passivity,contact,contact+passivity,wave,wave_contact]
+                     [--schemes paper,passivity,contact,contact+passivity,contact+tank,wave,
+                                wave_contact]
 
 A scheme is a `scheme` value with flags: ``+passivity`` switches the passivity controllers on,
-``+reflection`` energy reflection (``contact+passivity+reflection``).
+``+reflection`` energy reflection (``contact+passivity+reflection``), ``+tank`` the controllers
+with the energy tank (``contact+tank``: config/stiff_wall.yaml's own). A cell's bounds include
+the channel's energy (never below -1 mJ).
 
 Links: ``constant`` (the delay alone), ``varying`` (config/links/wan_varying.csv added to it:
 0-180 ms more, slowly varying), ``lossy`` (5 % Gilbert-Elliott loss in bursts of 5.3 samples).
@@ -37,6 +40,7 @@ import contact_metrics  # noqa: E402
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 WALL_M = 0.1
 SLAVE_KG = 5.0
+ENERGY_BOUND_J = 0.001  # the channel's energy never below -1 mJ
 LINKS = {
     "constant": [],
     "varying": ["link.delay_trace=links/wan_varying.csv"],
@@ -53,12 +57,14 @@ def run_cell(binary, config, directory, scheme, stiffness, delay_s, link, extra)
     # "X+passivity": scheme X with the passivity controller at both ports; "+reflection" adds
     # energy reflection to it.
     name, *flags = scheme.split("+")
-    unknown = set(flags) - {"passivity", "reflection"}
+    unknown = set(flags) - {"passivity", "reflection", "tank"}
     if unknown:
         raise SystemExit(f"bench_contact: unknown scheme flag(s) {sorted(unknown)} in '{scheme}'")
-    switches = [f"scheme={name}"]
-    if "passivity" in flags:
-        switches.append("passivity.controller=true")
+    # The config's own passivity block is overridden by the scheme's: the controllers on
+    # under `passivity` or a flag, the tank only with its flag.
+    controller = name == "passivity" or "passivity" in flags or "tank" in flags
+    switches = [f"scheme={name}", f"passivity.controller={str(controller).lower()}",
+                f"passivity.tank={str('tank' in flags).lower()}"]
     if "reflection" in flags:
         switches.append("passivity.energy_reflection=true")
     try:
@@ -69,7 +75,7 @@ def run_cell(binary, config, directory, scheme, stiffness, delay_s, link, extra)
     except RuntimeError as e:
         raise SystemExit(f"bench_contact: {e}") from e
     bound = 0.25 if delay_s <= 0.05 and link == "constant" else None
-    m["violations"] = contact_metrics.violations(m, bound)
+    m["violations"] = contact_metrics.violations(m, bound, ENERGY_BOUND_J)
     return m
 
 
@@ -166,7 +172,7 @@ def main(argv=None) -> int:
     ap.add_argument("--delay", type=floats, default=[0.01, 0.05, 0.25])
     ap.add_argument("--links", default="constant,varying,lossy")
     ap.add_argument("--schemes",
-                    default="paper,passivity,contact,contact+passivity,wave,wave_contact",
+                    default="paper,passivity,contact,contact+passivity,contact+tank,wave,wave_contact",
                     help="schemes; X+passivity is X with the passivity controller on")
     ap.add_argument("--set", action="append", default=[], help="another override for every cell")
     a = ap.parse_args(argv)

@@ -92,7 +92,9 @@ class StiffContactOverAWan(unittest.TestCase):
                           f"{p.get('impact_ratio', 0):.2f}, sustained {p.get('sustained_ratio', 0):.2f}"
                           for i, p in enumerate(m["presses"])), file=sys.stderr)
         self.assertEqual(len(m["presses"]), 2)
-        self.assertEqual(contact_metrics.violations(m, None), [])
+        # Every bound, the channel's energy (>= -1 mJ, the energy tank) included.
+        self.assertEqual(contact_metrics.violations(m, None, 0.001), [])
+        self.assertIsNotNone(m["channel_energy_J"])
 
 
 if __name__ == "__main__":

@@ -11,6 +11,9 @@ config/stiff_wall.yaml with only the wall's stiffness and the delays changed by 
 - config/stiff_wall_wan.yaml (a delay varying 20-200 ms, jitter, 5 % bursty loss), and the
   20 kN/m cells over the varying trace and over the bursty loss alone, meet the same bounds
   (but the rendered force's, which is stated for constant delays);
+- the channel's energy never falls below -1 mJ in those cells (the passivity layer with the
+  energy tank, config/stiff_wall.yaml's); without the layer, or with its controllers but not
+  the tank, it does, or the slave is held off the wall;
 - each mechanism of the contact law, removed on its own, breaks the 20 kN/m cell: the paper's
   scheme, the contact damper at 0, the impedance on the observer's lagging F^_e.
 
@@ -31,6 +34,9 @@ WALL_M = 0.1
 SLAVE_KG = 5.0
 BINARY = None
 VARYING = "link.delay_trace=links/wan_varying.csv"
+# The passivity layer off (the config's own has the controllers and the tank on).
+NO_LAYER = ("passivity.controller=false", "passivity.tank=false")
+ENERGY_J = 0.001  # the channel's energy never below -1 mJ
 LOSSY = ("link.loss={model: gilbert_elliott, p_good_to_bad: 0.01, p_bad_to_good: 0.19, "
          "loss_good: 0, loss_bad: 1}")
 
@@ -54,7 +60,7 @@ class StiffContact(unittest.TestCase):
                     m = run_cell(self.tmp.name, stiffness, delay_s)
                     self.assertEqual(len(m["presses"]), 2, "the config presses twice")
                     bound = 0.25 if delay_s <= 0.05 else None
-                    self.assertEqual(contact_metrics.violations(m, bound), [])
+                    self.assertEqual(contact_metrics.violations(m, bound, ENERGY_J), [])
                     for p in m["presses"]:
                         self.assertEqual(p["contacts"], 1)
                         if bound is not None:
@@ -70,21 +76,21 @@ class StiffContact(unittest.TestCase):
         m = contact_metrics.run_cell(BINARY, wan, self.tmp.name, 20000, 0.02, (), WALL_M,
                                      SLAVE_KG)
         self.assertEqual(len(m["presses"]), 2)
-        self.assertEqual(contact_metrics.violations(m, None), [])
+        self.assertEqual(contact_metrics.violations(m, None, ENERGY_J), [])
         # The same cells with the varying trace and the bursty loss on the stiff_wall base
         # delays (the benchmark's "varying" and "lossy" links).
         for link in (VARYING, LOSSY):
             for delay_s in (0.01, 0.05, 0.25):
                 with self.subTest(link=link, delay_s=delay_s):
                     m = run_cell(self.tmp.name, 20000, delay_s, link)
-                    self.assertEqual(contact_metrics.violations(m, None), [])
+                    self.assertEqual(contact_metrics.violations(m, None, ENERGY_J), [])
 
     def test_the_passivity_controller_keeps_the_slave_port_from_generating_energy(self):
         # The slave port's observer: without the controller the channel delivers more to the
         # wall than the master put in (the reference keeps pressing before the master has felt
         # anything); the admittance controller holds the reference back to the margin.
-        off = run_cell(self.tmp.name, 20000, 0.01)
-        on = run_cell(self.tmp.name, 20000, 0.01, "passivity.controller=true")
+        off = run_cell(self.tmp.name, 20000, 0.01, *NO_LAYER)
+        on = run_cell(self.tmp.name, 20000, 0.01, "passivity.controller=true", "passivity.tank=false")
         self.assertLess(off["least_energy_slave_J"], -0.1)
         self.assertGreaterEqual(on["least_energy_slave_J"], -0.001)
         # The master port's impedance controller at least halves its deficit (53 -> 15 mJ: its
@@ -92,8 +98,26 @@ class StiffContact(unittest.TestCase):
         self.assertLess(off["least_energy_master_J"], -0.02)
         self.assertGreater(on["least_energy_master_J"], 0.5 * off["least_energy_master_J"])
 
+    def test_without_the_tank_the_channel_generates_energy_or_feels_nothing(self):
+        # The contact law without the layer: the touch and the delayed spring generate
+        # energy. With the controllers but not the tank: the master port's bounded damper
+        # leaves a deficit at 10 ms, and at 250 ms the slave port holds the slave off the
+        # wall (the operator, already deep inside, never pays for the press): no press at all.
+        bare = run_cell(self.tmp.name, 20000, 0.01, *NO_LAYER)
+        self.assertLess(bare["channel_energy_J"], -0.1)
+        controllers = ("passivity.controller=true", "passivity.tank=false")
+        short = run_cell(self.tmp.name, 20000, 0.01, *controllers)
+        self.assertLess(short["channel_energy_J"], -ENERGY_J)
+        long = run_cell(self.tmp.name, 20000, 0.25, *controllers)
+        self.assertIn("no press (the delayed master never held 10 mm inside the wall)",
+                      contact_metrics.violations(long, None))
+        # With the tank: passive, and the slave presses with several newtons (above).
+        tank = run_cell(self.tmp.name, 20000, 0.25)
+        self.assertGreaterEqual(tank["channel_energy_J"], -ENERGY_J)
+        self.assertGreater(min(p["press_force_N"] for p in tank["presses"]), 4.0)
+
     def test_the_papers_scheme_bounces_on_the_same_wall(self):
-        m = run_cell(self.tmp.name, 20000, 0.25, "scheme=paper")
+        m = run_cell(self.tmp.name, 20000, 0.25, "scheme=paper", *NO_LAYER)
         self.assertGreater(max(p["contacts"] for p in m["presses"]), 1)
         self.assertGreater(max(p["out_of_contact"] for p in m["presses"]), 0.02)
 
@@ -123,7 +147,7 @@ class WaveVariables(unittest.TestCase):
 
     def cell(self, stiffness, delay_s, scheme="wave"):
         return contact_metrics.run_cell(BINARY, CONFIG, self.tmp.name, stiffness, delay_s,
-                                        (f"scheme={scheme}",), WALL_M, SLAVE_KG,
+                                        (f"scheme={scheme}", *NO_LAYER), WALL_M, SLAVE_KG,
                                         against_master=scheme == "wave")
 
     def test_the_waves_keep_the_channel_passive(self):
@@ -161,8 +185,8 @@ class WaveContact(unittest.TestCase):
 
     def cell(self, stiffness, delay_s, *extra, scheme="wave_contact"):
         return contact_metrics.run_cell(BINARY, CONFIG, self.tmp.name, stiffness, delay_s,
-                                        (f"scheme={scheme}", *extra), WALL_M, SLAVE_KG,
-                                        against_master=True)
+                                        (f"scheme={scheme}", *NO_LAYER, *extra), WALL_M,
+                                        SLAVE_KG, against_master=True)
 
     def test_the_slave_rests_on_the_wall_and_the_channel_stays_passive(self):
         for stiffness in (1000, 5000, 20000):

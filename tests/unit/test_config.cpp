@@ -1269,6 +1269,10 @@ TEST(ConfigStiffContact, TheShippedFileHasTheContactSchemeAndAHand) {
   EXPECT_EQ(c.human[0].hand_mass_kg, 1.5);
   EXPECT_EQ(c.human[0].path_time_s.size(), c.human[0].path_position_m.size());
   EXPECT_EQ(c.environment[0].stiffness_N_per_m, 20000.0);
+  // The passivity layer with the energy tank, at both ports; the master harvests bbar_m.
+  EXPECT_TRUE(c.master.passivity.controller && c.master.passivity.tank);
+  EXPECT_TRUE(c.slave.passivity.controller && c.slave.passivity.tank);
+  EXPECT_EQ(c.master.passivity.tank_reserve_J, 0.02);
   // One switch: the same file under the paper's scheme reads the block and does not use it.
   const SystemConfig p = loadConfig(path, {"scheme=paper"});
   EXPECT_EQ(p.scheme, teleop::config::Scheme::kPaper);
@@ -1283,6 +1287,21 @@ TEST(ConfigStiffContact, ThePaperFileKeepsThePapersScheme) {
   EXPECT_TRUE(k.slave.axis[0].controller.contact.enabled);
   EXPECT_EQ(k.slave.axis[0].controller.contact.damping_Ns_per_m,
             teleop::config::kDefaultContactDamping_Ns_per_m);
+}
+
+TEST(ConfigStiffContact, TheTankNeedsTheControllersAndTheLinearPath) {
+  expectSetError({"passivity={tank: true}"}, "passivity.tank", "needs the controllers");
+  expectSetError({"passivity={controller: true, tank_reserve_J: -1}"}, "passivity.tank_reserve_J",
+                 ">= 0");
+  const std::string arm = std::string(TELEOP_SOURCE_DIR) + "/config/arm2.yaml";
+  try {
+    (void)loadConfig(arm, {"passivity={controller: true, tank: true}"});
+    ADD_FAILURE() << "the tank on the rigid_body path was accepted";
+  } catch (const teleop::config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("tank is implemented on the linear path"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(ConfigStiffContact, BadSchemeAndContactKeysNameTheKey) {

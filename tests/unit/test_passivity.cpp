@@ -145,6 +145,71 @@ TEST(PassivityPort, EnergyReflectionPaysTheDeficitWithTheEnergyComingBackAndCoun
   }
 }
 
+TEST(PassivityPort, TheTankHarvestsTheMastersTargetDamping) {
+  // The master moves 2 mm per 1 ms tick (2 m/s) against no rendered force: with the tank the
+  // port books bbar_m v^2 dt = 50 x 4 x 1e-3 = 0.2 J per tick as input; without it, nothing.
+  for (const bool tank : {false, true}) {
+    tc::PassivityPort::Config c = config(true);
+    c.tank = tank;
+    c.harvest_damping_Ns_per_m = 50.0;
+    c.tank_reserve_J = 1e9;  // keep it all here: only the harvest
+    tc::PassivityPort port(c);
+    for (int n = 0; n <= 10; ++n) (void)port.masterStep(0.002 * n, 2.0, 0.0);
+    EXPECT_NEAR(port.energies().in_J, tank ? 10 * 0.2 : 0.0, 1e-12) << tank;
+    EXPECT_NEAR(port.energies().harvested_J, tank ? 10 * 0.2 : 0.0, 1e-12) << tank;
+    EXPECT_EQ(port.energies().out_J, 0.0);
+  }
+}
+
+TEST(PassivityPort, TheTankSendsTheMarginAboveItsReserveToThePeerCountedOnce) {
+  // 100 mJ arrive from the peer; the port keeps 20 mJ and sends the other 80 back as input.
+  tc::PassivityPort::Config c = config(true);
+  c.tank = true;
+  c.tank_reserve_J = 0.02;
+  tc::PassivityPort port(c);
+  (void)port.slaveStep(0.10, 0.0, 0.0);
+  port.receivePeer(0.1);
+  (void)port.slaveStep(0.10, 0.0, 0.0);
+  const tc::PassivityPort::Energies& e = port.energies();
+  EXPECT_NEAR(e.margin_J, 0.02, 1e-15);
+  EXPECT_NEAR(e.in_J, 0.08, 1e-15);
+  EXPECT_NEAR(e.shared_J, 0.08, 1e-15);
+  // Counted once: this port's margin plus what it sent is what it was given.
+  EXPECT_NEAR(e.margin_J + e.in_J, 0.1, 1e-15);
+  // Below the reserve nothing moves.
+  (void)port.slaveStep(0.10, 0.0, 0.0);
+  EXPECT_NEAR(port.energies().in_J, 0.08, 1e-15);
+}
+
+TEST(PassivityPort, TheTanksMasterControllerCancelsTheForceASlowMasterWouldTakeOut) {
+  // The master creeps out of a 10 N rendered force at 1 mm/s with no margin: the bounded damper
+  // (50 N s/m: 0.05 N) cannot stop its output; under the tank the damper may cancel the force
+  // (never reverse it), so nothing is taken out after the first period.
+  for (const bool tank : {false, true}) {
+    tc::PassivityPort::Config c = config(true);
+    c.max_damping_Ns_per_m = 50.0;
+    c.tank = tank;
+    c.tank_reserve_J = 1e9;
+    tc::PassivityPort port(c);
+    double x = 0.1;
+    double least = 0.0;
+    double f = port.masterStep(x, 0.0, 10.0);
+    for (int n = 0; n < 1000; ++n) {
+      x -= 1e-6;
+      f = port.masterStep(x, -1e-3, 10.0);
+      EXPECT_GE(f, 0.0) << "never reversed";
+      least = std::min(least, port.energies().margin_J);
+    }
+    if (tank) {
+      EXPECT_NEAR(f, 0.0, 1e-9);
+      EXPECT_GT(least, -10.0 * 1e-6 - 1e-12) << "one period's work at most";
+    } else {
+      EXPECT_NEAR(f, 10.0 - 0.05, 1e-9);
+      EXPECT_LT(least, -5e-3) << "the bounded damper leaves the output";
+    }
+  }
+}
+
 TEST(PassivityPort, WithoutTheControllerNothingChanges) {
   tc::PassivityPort port(config(false));
   (void)port.slaveStep(0.10, 0.0, 10.0);
@@ -162,7 +227,9 @@ TEST(PassivityPort, RejectsBadParameters) {
                     +[](tc::PassivityPort::Config& c) { c.horizon_s = -1.0; },
                     +[](tc::PassivityPort::Config& c) { c.max_damping_Ns_per_m = 0.0; },
                     +[](tc::PassivityPort::Config& c) { c.min_force_N = std::nan(""); },
-                    +[](tc::PassivityPort::Config& c) { c.drift_return_m_per_s = -1.0; }}) {
+                    +[](tc::PassivityPort::Config& c) { c.drift_return_m_per_s = -1.0; },
+                    +[](tc::PassivityPort::Config& c) { c.harvest_damping_Ns_per_m = -1.0; },
+                    +[](tc::PassivityPort::Config& c) { c.tank_reserve_J = std::nan(""); }}) {
     tc::PassivityPort::Config c = config(true);
     edit(c);
     EXPECT_THROW(tc::PassivityPort{c}, std::invalid_argument);

@@ -39,6 +39,8 @@
 {"passivity.min_force_N", "below this force the slave's controller does nothing"},
 {"passivity.drift_return_m_per_s", "the speed at which the slave's position drift from dissipation is returned"},
 {"passivity.energy_reflection", "energy reflection (Panzirsch et al. 2019): energy entering the channel at a port in deficit pays that deficit before the rest is sent to the peer, so a port's controller stops as soon as its own side gives the energy back; the channel's energy is still counted once (docs/stiff_contact.md \"Passivity\")"},
+{"passivity.tank", "the energy tank (docs/stiff_contact.md \"The energy tank\"; after Franken et al. 2011): the master's target damping funds the channel, a port's margin above `tank_reserve_J` goes on to its peer, and the master's controller may cancel the rendered force; needs `controller: true`, the linear path"},
+{"passivity.tank_reserve_J", "the energy a port keeps under the tank; the rest goes on to its peer"},
 {"wave", "the wave-variable channel (`scheme: wave` and `wave_contact`; read and checked under every scheme): the master renders F_m = b x^m2 - sqrt(2b) v_s, the slave tracks the wave's integrated velocity (sqrt(2b) u_m - F_s) / b, F_s the force coupling the slave to that reference (docs/stiff_contact.md \"Wave variables\")"},
 {"wave.impedance_Ns_per_m", "b, the wave impedance per axis (N m s/rad on a joint): default the slave's target damping `slave.impedance.damping_Ns_per_m`"},
 {"wave.filter_rad_per_s", "the first-order low-pass on each received wave (passive in the wave domain): damps the reflections of a mismatched impedance; 0: none"},

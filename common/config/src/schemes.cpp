@@ -110,6 +110,13 @@ void readPassivity(MapReader& top, SystemConfig& cfg) {
     p.drift_return_m_per_s =
         r.number("drift_return_m_per_s", p.drift_return_m_per_s, Constraint::kNonNegative);
     p.energy_reflection = r.boolean("energy_reflection", p.energy_reflection);
+    p.tank = r.boolean("tank", p.tank);
+    p.tank_reserve_J = r.number("tank_reserve_J", p.tank_reserve_J, Constraint::kNonNegative);
+    if (p.tank && !p.controller) {
+      r.fail("tank",
+             "needs the controllers (passivity.controller: true): the tank is what they "
+             "spend");
+    }
     r.finish();
   } else {
     top.allow("passivity");

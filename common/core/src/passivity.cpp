@@ -28,11 +28,28 @@ PassivityPort::PassivityPort(const Config& config) : config_(config) {
   if (!std::isfinite(config.drift_return_m_per_s) || config.drift_return_m_per_s < 0.0) {
     throw std::invalid_argument("PassivityPort: drift_return_m_per_s must be finite and >= 0");
   }
+  if (!std::isfinite(config.harvest_damping_Ns_per_m) || config.harvest_damping_Ns_per_m < 0.0) {
+    throw std::invalid_argument("PassivityPort: harvest_damping_Ns_per_m must be finite and >= 0");
+  }
+  if (!std::isfinite(config.tank_reserve_J) || config.tank_reserve_J < 0.0) {
+    throw std::invalid_argument("PassivityPort: tank_reserve_J must be finite and >= 0");
+  }
 }
 
 void PassivityPort::receivePeer(double peer_in_J) {
   // A late, lost or reordered sample can only under-state what the peer has taken in.
   if (std::isfinite(peer_in_J) && peer_in_J > e_.peer_in_J) e_.peer_in_J = peer_in_J;
+  updateMargin();
+}
+
+void PassivityPort::share() {
+  // Tank: what this port holds above its reserve goes on to the peer as input, and is booked
+  // out here, so the channel counts it once.
+  const double surplus_J = e_.margin_J - config_.tank_reserve_J;
+  if (!config_.tank || !(surplus_J > 0.0)) return;
+  e_.in_J += surplus_J;
+  e_.out_J += surplus_J;
+  e_.shared_J += surplus_J;
   updateMargin();
 }
 
@@ -62,6 +79,13 @@ double PassivityPort::masterStep(double position_m, double velocity_m_per_s, dou
     const double step_m = position_m - last_position_m_;
     book(last_rendered_N_ * step_m);
     v = step_m / config_.dt_s;
+    if (config_.tank) {
+      // Harvest: what the master's target damper took from the operator over the period
+      // (bbar_m v^2 dt, from the same displacement), put into the channel.
+      const double harvest_J = config_.harvest_damping_Ns_per_m * v * step_m;
+      e_.in_J += harvest_J;
+      e_.harvested_J += harvest_J;
+    }
   }
   started_ = true;
   last_position_m_ = position_m;
@@ -76,11 +100,16 @@ double PassivityPort::masterStep(double position_m, double velocity_m_per_s, dou
   if (config_.controller && predicted_J < 0.0 && std::abs(v) >= config_.min_velocity_m_per_s) {
     // Impedance-type controller: a damper that takes the deficit back over the horizon.
     const double horizon_s = std::max(config_.horizon_s, config_.dt_s);
-    const double alpha = std::min(-predicted_J / (horizon_s * v * v), config_.max_damping_Ns_per_m);
+    // Tank: the damper may cancel the rendered force, never reverse it (bounded by it).
+    const double cap = config_.tank
+                           ? std::max(config_.max_damping_Ns_per_m, std::abs(rendered_N / v))
+                           : config_.max_damping_Ns_per_m;
+    const double alpha = std::min(-predicted_J / (horizon_s * v * v), cap);
     out += alpha * v;
     e_.dissipated_J += alpha * v * v * config_.dt_s;
   }
   last_rendered_N_ = out;
+  share();
   return out;
 }
 
@@ -118,6 +147,7 @@ PassivityPort::Reference PassivityPort::slaveStep(double reference_m,
     drift_m_ -= give;
   }
   book(-force_N * step);
+  share();
   last_position_m_ = reference_m - drift_m_;
   // The held-back reference moves at the channel's velocity less the drift's rate.
   return Reference{last_position_m_,

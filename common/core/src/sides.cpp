@@ -40,6 +40,11 @@ void restartObservers(std::vector<SlidingModeObserver>& observers, int axes,
   last_command_N.setZero();
 }
 
+/// The tank's harvest at a port: the master's target damper (bbar_m, which eq. (18) realises),
+/// none at the slave's.
+double harvestDamping(const ImpedanceController::Config& c) { return c.desired.damping_Ns_per_m; }
+double harvestDamping(const SlidingModeController::Config& /*slave*/) { return 0.0; }
+
 }  // namespace
 
 template <class Controller>
@@ -56,6 +61,7 @@ SideBase<Controller>::SideBase(const Config& config, const char* who)
   for (const AxisConfig& a : config.axis) {
     observers_.emplace_back(a.observer);
     controllers_.emplace_back(a.controller);
+    port.harvest_damping_Ns_per_m = port.tank ? harvestDamping(a.controller) : 0.0;
     ports_.emplace_back(port);
     if (a.wave.enabled != wave_) {
       throw std::invalid_argument(std::string(who) + ": the wave scheme is on some axes only");

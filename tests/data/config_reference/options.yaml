@@ -26,6 +26,8 @@ passivity:
   min_force_N: 0.1
   drift_return_m_per_s: 0.01
   energy_reflection: true
+  tank: true
+  tank_reserve_J: 0.02
 master:
   device:
     driver: simulated

@@ -24,6 +24,23 @@
 // energy entering the channel at a port whose W is negative pays that deficit first and only the
 // rest is sent: the energy is counted once, so W_m + W_s still bounds the channel's energy, and
 // the port's controller stops acting as soon as its own side gives the energy back.
+//
+// The energy tank (`tank`; after the two-layer approach of Franken, Stramigioli, Misra, Secchi
+// and Macchelli 2011, "Bilateral telemanipulation with time delays: a two-layer approach
+// combining passivity and transparency"): a position-force channel generates energy at the
+// touch (the slave's reference presses before the master has felt anything) and lends it on
+// the way out (the master is pushed back before the slave has given the energy back), so
+// per-port controllers alone either let W go negative or, holding the slave back until the
+// operator has paid, feel nothing. Three things make the budget flow where it is needed:
+//   1. harvest: the master's target damper (bbar_m, eq. 18) takes bbar_m v^2 from the operator
+//      at every period; it is booked as energy the master puts into the channel, so the slave
+//      has a budget for the touch before the master has felt it;
+//   2. sharing: a port's margin above `tank_reserve_J` is sent on to its peer as input (and
+//      booked out here: counted once), so what the slave did not spend can pay the master's
+//      way out, and the other way;
+//   3. the master's controller may cancel the rendered force altogether (its damper bounded by
+//      the force it damps, never reversing it), not only up to max_damping: the operator is
+//      never pushed by energy the channel does not have.
 #pragma once
 
 namespace teleop::core {
@@ -52,6 +69,12 @@ class PassivityPort {
     double drift_return_m_per_s = 0.05;
     /// Energy reflection (above): this port's input pays its own deficit before it is sent.
     bool energy_reflection = false;
+    /// The energy tank (above): harvest, sharing and a force-cancelling master controller.
+    bool tank = false;
+    /// Master port, tank: the target damping the master realises (bbar_m), N s/m.
+    double harvest_damping_Ns_per_m = 0.0;
+    /// Tank: the margin a port keeps; the rest goes on to the peer, J.
+    double tank_reserve_J = 0.02;
   };
 
   struct Energies {
@@ -61,6 +84,8 @@ class PassivityPort {
     double margin_J = 0.0;      ///< W = peer_in - out
     double dissipated_J = 0.0;  ///< by the controller, cumulative
     double reflected_J = 0.0;   ///< input kept to pay this port's deficit (energy reflection)
+    double harvested_J = 0.0;   ///< tank: from the master's target damper, cumulative
+    double shared_J = 0.0;      ///< tank: margin sent on to the peer, cumulative
   };
 
   /// Throws std::invalid_argument naming the bad field.
@@ -102,6 +127,7 @@ class PassivityPort {
   double drift_m_ = 0.0;
 
   void book(double work_J);
+  void share();
   void updateMargin() { e_.margin_J = e_.peer_in_J - e_.out_J + e_.reflected_J; }
 };
 
