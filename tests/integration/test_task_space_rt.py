@@ -147,7 +147,6 @@ class TaskSpacePair(unittest.TestCase):
                            input=stdin)
         return r.returncode, r.stdout + r.stderr
 
-    @nodes.shares_the_machine("commands and follow states, no timing bound")
     def test_teleop_ctl_clutches_holds_and_rescales_a_running_pair(self):
         # The operator's commands over the DDS command topic to the real-time master: each is
         # applied (the run report counts them), the clutch and the hold are seen in the CSVs,
