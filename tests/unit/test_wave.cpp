@@ -35,11 +35,8 @@ TEST(WavePort, TheWavesAreTheTransformationOfThePowerVariables) {
   EXPECT_NEAR((b * 0.2 + m.force_N) / root, m.wave, 1e-12);
   // The slave's coupling (kbar 125, bbar 50) to its reference, x_sd = 0 at the start, with the
   // slave 4 cm behind moving at 0.1 m/s: F_s = kbar (x_sd - x^s1) + bbar (x' - x^s2).
-  WavePort::Config sc = config();
-  sc.coupling_stiffness_N_per_m = 125.0;
-  sc.coupling_damping_Ns_per_m = 50.0;
-  WavePort slave(sc);
-  const WavePort::SlaveOutput s = slave.slaveStep(0.7, true, -0.04, 0.1, 0.0);
+  WavePort slave(config());
+  const WavePort::SlaveOutput s = slave.slaveStep(0.7, true, -0.04, 0.1, 0.0, {125.0, 50.0});
   EXPECT_NEAR(s.force_N, 125.0 * 0.04 + 50.0 * (s.wave_velocity_m_per_s - 0.1), 1e-12);
   EXPECT_NEAR((b * s.wave_velocity_m_per_s + s.force_N) / root, 0.7, 1e-12);
   EXPECT_NEAR((b * s.wave_velocity_m_per_s - s.force_N) / root, s.wave, 1e-12);
@@ -54,8 +51,6 @@ TEST(WavePort, TheWavesAreTheTransformationOfThePowerVariables) {
 /// master less the work it did at the slave.
 double leastChannelEnergy(WavePort::Config c, int delay, unsigned seed) {
   WavePort master(c);
-  c.coupling_stiffness_N_per_m = 125.0;
-  c.coupling_damping_Ns_per_m = 50.0;
   WavePort slave(c);
   std::deque<double> to_slave(static_cast<std::size_t>(delay), 0.0);
   std::deque<double> to_master(static_cast<std::size_t>(delay), 0.0);
@@ -68,7 +63,8 @@ double leastChannelEnergy(WavePort::Config c, int delay, unsigned seed) {
     const WavePort::MasterOutput m = master.masterStep(velocity, to_master.front(), started);
     to_master.pop_front();
     to_slave.push_back(m.wave);
-    const WavePort::SlaveOutput s = slave.slaveStep(to_slave.front(), started, x, v, 0.0);
+    const WavePort::SlaveOutput s =
+        slave.slaveStep(to_slave.front(), started, x, v, 0.0, {125.0, 50.0});
     to_slave.pop_front();
     to_master.push_back(s.wave);
     const double wall_N = x > 0.01 ? 20000.0 * (x - 0.01) : 0.0;
@@ -82,16 +78,9 @@ double leastChannelEnergy(WavePort::Config c, int delay, unsigned seed) {
 
 TEST(WavePort, ACouplingGivenPerStepIsTheOneTheForceIsSolvedWith) {
   // The contact law changes the coupling as it engages (scheme wave_contact): given per step,
-  // F_s is solved with it, and with the config's coupling it is the config's step.
-  WavePort::Config c = config();
-  c.coupling_stiffness_N_per_m = 125.0;
-  c.coupling_damping_Ns_per_m = 50.0;
-  WavePort by_config(c), given(c), engaged(c);
-  const WavePort::SlaveOutput a = by_config.slaveStep(0.7, true, -0.04, 0.1, 0.0);
-  const WavePort::SlaveOutput b = given.slaveStep(0.7, true, -0.04, 0.1, 0.0, {125.0, 50.0});
-  EXPECT_EQ(a.force_N, b.force_N);
-  EXPECT_EQ(a.wave, b.wave);
-  EXPECT_EQ(a.position_m, b.position_m);
+  // F_s is solved with it.
+  const WavePort::Config c = config();
+  WavePort engaged(c);
   // Fully engaged: the damper went to ground, F_s is the spring's alone and the wave velocity
   // follows from u: x' = (sqrt(2b) u - F_s) / b.
   const double b_ns = 40.0, root = std::sqrt(2.0 * b_ns);
@@ -123,14 +112,14 @@ TEST(WavePort, TheDriftCorrectionBringsTheSlaveToTheDelayedMaster) {
   // 0.2) and x' = -F_s / b solve to x' = -0.1 m/s. x_sd drifts at that without the correction,
   // and settles where the correction balances it with it.
   WavePort::Config c = config(0.0, 0.0);
-  c.coupling_damping_Ns_per_m = 40.0;
   WavePort drifting(c);
   c.drift_rad_per_s = 2.0;
   WavePort corrected(c);
   WavePort::SlaveOutput a, b;
+  const WavePort::Coupling damper{0.0, 40.0};
   for (int k = 0; k < 5000; ++k) {
-    a = drifting.slaveStep(0.0, true, 0.0, -0.2, 0.05);
-    b = corrected.slaveStep(0.0, true, 0.0, -0.2, 0.05);
+    a = drifting.slaveStep(0.0, true, 0.0, -0.2, 0.05, damper);
+    b = corrected.slaveStep(0.0, true, 0.0, -0.2, 0.05, damper);
   }
   EXPECT_NEAR(a.wave_velocity_m_per_s, -0.1, 1e-12);
   EXPECT_NEAR(a.position_m, 0.05 - 0.1 * 4.999, 1e-9);  // started at x^m1^d

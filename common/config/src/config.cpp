@@ -491,8 +491,6 @@ SystemConfig build(YAML::Node root, Context& ctx) {
     ctl.finish();
     sc.controller.contact = readContact(slave, cfg.scheme, a);
     sc.wave = mc.wave;
-    sc.wave.coupling_stiffness_N_per_m = s_desired[a].stiffness_N_per_m;
-    sc.wave.coupling_damping_Ns_per_m = s_desired[a].damping_Ns_per_m;
     sc.controller.master_feed_forward = !usesWaves(cfg.scheme);
     const double relay =
         core::SlidingModeController::relayThreshold(sc.controller.gain_Kg, cfg.control_period_s);

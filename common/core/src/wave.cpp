@@ -22,11 +22,6 @@ WavePort::WavePort(const Config& config) : config_(config) {
           "impedance_Ns_per_m must be finite and > 0");
   require(std::isfinite(config.filter_rad_per_s) && config.filter_rad_per_s >= 0.0,
           "filter_rad_per_s must be finite and >= 0");
-  require(std::isfinite(config.coupling_stiffness_N_per_m) &&
-              config.coupling_stiffness_N_per_m >= 0.0 &&
-              std::isfinite(config.coupling_damping_Ns_per_m) &&
-              config.coupling_damping_Ns_per_m >= 0.0,
-          "the coupling's stiffness and damping must be finite and >= 0");
   require(std::isfinite(config.drift_rad_per_s) && config.drift_rad_per_s >= 0.0 &&
               config.drift_rad_per_s * config.dt_s < 1.0,
           "drift_rad_per_s must be finite, >= 0 and below 1 / dt_s");
@@ -49,14 +44,6 @@ WavePort::MasterOutput WavePort::masterStep(double velocity_m_per_s, double rece
   out.force_N = b * velocity_m_per_s - sqrt_2b_ * v;  // from v = (b x' - F) / sqrt(2b)
   out.wave = sqrt_2b_ * velocity_m_per_s - v;         // u = (b x' + F) / sqrt(2b)
   return out;
-}
-
-WavePort::SlaveOutput WavePort::slaveStep(double received_wave, bool received,
-                                          double slave_position_m, double slave_velocity_m_per_s,
-                                          double master_position_d_m) {
-  return slaveStep(received_wave, received, slave_position_m, slave_velocity_m_per_s,
-                   master_position_d_m,
-                   {config_.coupling_stiffness_N_per_m, config_.coupling_damping_Ns_per_m});
 }
 
 WavePort::SlaveOutput WavePort::slaveStep(double received_wave, bool received,

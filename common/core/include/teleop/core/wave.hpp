@@ -40,9 +40,6 @@ class WavePort {
     double impedance_Ns_per_m = 50.0;  ///< b: the channel's characteristic impedance
     double filter_rad_per_s = 30.0;    ///< the received-wave low-pass; 0: none
     double drift_rad_per_s = 0.2;      ///< slave: position drift correction; 0: none
-    /// Slave: the target impedance's coupling to the reference, kbar_s and bbar_s.
-    double coupling_stiffness_N_per_m = 0.0;
-    double coupling_damping_Ns_per_m = 0.0;
   };
 
   /// Throws std::invalid_argument naming the bad field.
@@ -66,21 +63,19 @@ class WavePort {
     double force_N = 0.0;
     double wave = 0.0;  ///< v_s: what it sends
   };
-  /// Slave port, once per period: the received u_m (when `received`), the slave's position and
-  /// velocity estimates (x^s1, x^s2) and the delayed master position x^m1^d (for the drift
-  /// correction; the start position too: x_sd starts there at the first master sample). The
-  /// coupling is the config's.
-  SlaveOutput slaveStep(double received_wave, bool received, double slave_position_m,
-                        double slave_velocity_m_per_s, double master_position_d_m);
-
-  /// The coupling between the reference and the slave at one period: under the contact law it
-  /// changes with the engagement (SlidingModeController::referenceCoupling), and F_s must be
-  /// the force the slave's target dynamics actually exert on the reference for the port's power
-  /// to be the channel's (u^2 - v^2) / 2.
+  /// The coupling between the reference and the slave at one period (kbar_s, bbar_s in free
+  /// motion): under the contact law it changes with the engagement
+  /// (SlidingModeController::referenceCoupling), and F_s must be the force the slave's target
+  /// dynamics actually exert on the reference for the port's power to be the channel's
+  /// (u^2 - v^2) / 2.
   struct Coupling {
     double stiffness_N_per_m = 0.0;
     double damping_Ns_per_m = 0.0;
   };
+  /// Slave port, once per period: the received u_m (when `received`), the slave's position and
+  /// velocity estimates (x^s1, x^s2), the delayed master position x^m1^d (for the drift
+  /// correction; the start position too: x_sd starts there at the first master sample) and the
+  /// coupling the slave's law has now.
   SlaveOutput slaveStep(double received_wave, bool received, double slave_position_m,
                         double slave_velocity_m_per_s, double master_position_d_m,
                         const Coupling& coupling);
