@@ -8,7 +8,7 @@
 axes: 1
 scheme: contact                # paper | contact (docs/stiff_contact.md "Schemes")
 # The passivity layer with the energy tank (docs/stiff_contact.md "The energy tank"): the
-# channel's energy stays at or above 0 (-1 mJ is the bound), the master's target damping
+# channel's energy stays above -1 mJ, the master's target damper (rendered through the channel)
 # paying for the touch before the operator has felt it.
 passivity:
   controller: true

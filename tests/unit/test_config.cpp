@@ -1269,10 +1269,10 @@ TEST(ConfigStiffContact, TheShippedFileHasTheContactSchemeAndAHand) {
   EXPECT_EQ(c.human[0].hand_mass_kg, 1.5);
   EXPECT_EQ(c.human[0].path_time_s.size(), c.human[0].path_position_m.size());
   EXPECT_EQ(c.environment[0].stiffness_N_per_m, 20000.0);
-  // The passivity layer with the energy tank, at both ports; the master harvests bbar_m.
+  // The passivity layer with the energy tank, at both ports; its reserve the default.
   EXPECT_TRUE(c.master.passivity.controller && c.master.passivity.tank);
   EXPECT_TRUE(c.slave.passivity.controller && c.slave.passivity.tank);
-  EXPECT_EQ(c.master.passivity.tank_reserve_J, 0.02);
+  EXPECT_EQ(c.master.passivity.tank_reserve_J, 0.1);
   // One switch: the same file under the paper's scheme reads the block and does not use it.
   const SystemConfig p = loadConfig(path, {"scheme=paper"});
   EXPECT_EQ(p.scheme, teleop::config::Scheme::kPaper);
@@ -1298,7 +1298,7 @@ TEST(ConfigStiffContact, TheTankNeedsTheControllersAndTheLinearPath) {
     (void)loadConfig(arm, {"passivity={controller: true, tank: true}"});
     ADD_FAILURE() << "the tank on the rigid_body path was accepted";
   } catch (const teleop::config::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("tank is implemented on the linear path"),
+    EXPECT_NE(std::string(e.what()).find("passivity.tank: is implemented on the linear path"),
               std::string::npos)
         << e.what();
   }

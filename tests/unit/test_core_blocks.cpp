@@ -413,6 +413,49 @@ TEST(CommandLimit, ZeroOrAboveEveryCommandChangesNothing) {
   EXPECT_THROW(tc::SlaveSide(slaveConfig({1.0, 2.0})), std::invalid_argument);
 }
 
+// The energy tank: the master's target damper goes through the channel's port. The command is
+// the same as without it (eq. 18 with bbar_m = 0 plus bbar_m x^m2 in the rendered force), what
+// is published and echoed is the environment's part alone, and the port books the operator's
+// work against the damper as the channel's input. (The controllers off here, so that nothing
+// but the relabelling differs: with them on, a period in which the observer's velocity and the
+// displacement disagree in sign makes the damper an output, which the controller may cut.)
+TEST(EnergyTank, TheMastersDamperGoesThroughTheChannelWithTheSameCommand) {
+  tc::MasterSide::Config tank_config = masterConfig({});
+  tank_config.passivity.tank = true;
+  tank_config.passivity.tank_reserve_J = 1e9;  // keep it here: no dissipation at the reserve
+  const tc::MasterSide::Config plain_config = masterConfig({});
+  tc::MasterSide tank(tank_config);
+  tc::MasterSide plain(plain_config);
+  tc::MasterSide::Result a;
+  tc::MasterSide::Result b;
+  tc::AxisVector y = tc::zeroAxes(1);
+  double booked_in_J = 0.0;
+  double booked_out_J = 0.0;
+  double last_x = 0.0;
+  double last_damper_N = 0.0;
+  for (int k = 0; k < 2000; ++k) {
+    y[0] = trajectory_m(k);
+    ASSERT_EQ(tank.step(static_cast<std::uint64_t>(k), y, tc::SlaveToMaster{}, a),
+              tc::StepStatus::kOk);
+    ASSERT_EQ(plain.step(static_cast<std::uint64_t>(k), y, tc::SlaveToMaster{}, b),
+              tc::StepStatus::kOk);
+    ASSERT_NEAR(a.command_N[0], b.command_N[0], 1e-9 * (1.0 + std::abs(b.command_N[0])))
+        << "tick " << k;
+    ASSERT_EQ(a.telemetry.env_force_hat_delayed_N[0], 0.0) << "no environment: nothing else";
+    ASSERT_EQ(a.to_slave.env_force_hat_echo_N[0], 0.0);
+    const double work_J = k > 0 ? last_damper_N * (y[0] - last_x) : 0.0;
+    (work_J > 0.0 ? booked_in_J : booked_out_J) += std::abs(work_J);
+    last_x = y[0];
+    last_damper_N = kPaperTarget.damping_Ns_per_m * a.telemetry.velocity_hat_m_per_s[0];
+  }
+  // The damper's work, booked from the force held over each period, is the port's input (and
+  // the periods in which the observer's velocity disagrees with the displacement its output).
+  EXPECT_GT(booked_in_J, 10.0 * booked_out_J);  // the observer's start: 0.1 m off
+  EXPECT_NEAR(a.telemetry.energy_in_J[0], booked_in_J, 1e-9);
+  EXPECT_NEAR(a.telemetry.energy_out_J[0], booked_out_J, 1e-9);
+  EXPECT_EQ(b.telemetry.energy_in_J[0], 0.0);
+}
+
 // A non-finite command never leaves the limit, whatever the limit (0 = unlimited included):
 // NaN and +-inf become 0 N and are counted, as a saturation and as non-finite.
 TEST(CommandLimit, NonFiniteCommandsBecomeZeroAndAreCounted) {

@@ -145,22 +145,6 @@ TEST(PassivityPort, EnergyReflectionPaysTheDeficitWithTheEnergyComingBackAndCoun
   }
 }
 
-TEST(PassivityPort, TheTankHarvestsTheMastersTargetDamping) {
-  // The master moves 2 mm per 1 ms tick (2 m/s) against no rendered force: with the tank the
-  // port books bbar_m v^2 dt = 50 x 4 x 1e-3 = 0.2 J per tick as input; without it, nothing.
-  for (const bool tank : {false, true}) {
-    tc::PassivityPort::Config c = config(true);
-    c.tank = tank;
-    c.harvest_damping_Ns_per_m = 50.0;
-    c.tank_reserve_J = 1e9;  // keep it all here: only the harvest
-    tc::PassivityPort port(c);
-    for (int n = 0; n <= 10; ++n) (void)port.masterStep(0.002 * n, 2.0, 0.0);
-    EXPECT_NEAR(port.energies().in_J, tank ? 10 * 0.2 : 0.0, 1e-12) << tank;
-    EXPECT_NEAR(port.energies().harvested_J, tank ? 10 * 0.2 : 0.0, 1e-12) << tank;
-    EXPECT_EQ(port.energies().out_J, 0.0);
-  }
-}
-
 TEST(PassivityPort, TheTankSendsTheMarginAboveItsReserveToThePeerCountedOnce) {
   // 100 mJ arrive from the peer; the port keeps 20 mJ and sends the other 80 back as input.
   tc::PassivityPort::Config c = config(true);
@@ -179,6 +163,23 @@ TEST(PassivityPort, TheTankSendsTheMarginAboveItsReserveToThePeerCountedOnce) {
   // Below the reserve nothing moves.
   (void)port.slaveStep(0.10, 0.0, 0.0);
   EXPECT_NEAR(port.energies().in_J, 0.08, 1e-15);
+}
+
+TEST(PassivityPort, TheTanksMasterPortDissipatesWhatItHoldsAboveItsReserve) {
+  // The master port is where the damper's work enters: above the reserve it is dissipated, not
+  // sent back, so the energy the layer holds stays bounded.
+  tc::PassivityPort::Config c = config(true);
+  c.tank = true;
+  c.tank_reserve_J = 0.02;
+  tc::PassivityPort port(c);
+  (void)port.masterStep(0.0, 0.0, 0.0);
+  port.receivePeer(0.1);
+  (void)port.masterStep(0.0, 0.0, 0.0);
+  const tc::PassivityPort::Energies& e = port.energies();
+  EXPECT_NEAR(e.margin_J, 0.02, 1e-15);
+  EXPECT_EQ(e.in_J, 0.0) << "nothing sent on";
+  EXPECT_NEAR(e.dissipated_J, 0.08, 1e-15);
+  EXPECT_EQ(e.shared_J, 0.0);
 }
 
 TEST(PassivityPort, TheTanksMasterControllerCancelsTheForceASlowMasterWouldTakeOut) {
@@ -228,7 +229,6 @@ TEST(PassivityPort, RejectsBadParameters) {
                     +[](tc::PassivityPort::Config& c) { c.max_damping_Ns_per_m = 0.0; },
                     +[](tc::PassivityPort::Config& c) { c.min_force_N = std::nan(""); },
                     +[](tc::PassivityPort::Config& c) { c.drift_return_m_per_s = -1.0; },
-                    +[](tc::PassivityPort::Config& c) { c.harvest_damping_Ns_per_m = -1.0; },
                     +[](tc::PassivityPort::Config& c) { c.tank_reserve_J = std::nan(""); }}) {
     tc::PassivityPort::Config c = config(true);
     edit(c);

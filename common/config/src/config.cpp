@@ -418,9 +418,10 @@ SystemConfig build(YAML::Node root, Context& ctx) {
     top.fail("scheme", scheme + " is not yet available with slave.dynamics (the rigid_body path)");
   }
   if (cfg.master.passivity.tank && (cfg.master.make_dynamics || cfg.slave.make_dynamics)) {
-    top.fail("passivity",
-             "tank is implemented on the linear path (no <side>.dynamics): it "
-             "harvests the per-axis target damping of eq. (18)");
+    top.fail("passivity.tank",
+             "is implemented on the linear path (no <side>.dynamics): it "
+             "renders the per-axis target damper of eq. (18) through the "
+             "channel");
   }
   // Side-level command limits (docs/safety.md): |u| <= limit per axis, always finite.
   cfg.master.command_limit_N = commandLimit(master);

@@ -28,9 +28,6 @@ PassivityPort::PassivityPort(const Config& config) : config_(config) {
   if (!std::isfinite(config.drift_return_m_per_s) || config.drift_return_m_per_s < 0.0) {
     throw std::invalid_argument("PassivityPort: drift_return_m_per_s must be finite and >= 0");
   }
-  if (!std::isfinite(config.harvest_damping_Ns_per_m) || config.harvest_damping_Ns_per_m < 0.0) {
-    throw std::invalid_argument("PassivityPort: harvest_damping_Ns_per_m must be finite and >= 0");
-  }
   if (!std::isfinite(config.tank_reserve_J) || config.tank_reserve_J < 0.0) {
     throw std::invalid_argument("PassivityPort: tank_reserve_J must be finite and >= 0");
   }
@@ -42,14 +39,19 @@ void PassivityPort::receivePeer(double peer_in_J) {
   updateMargin();
 }
 
-void PassivityPort::share() {
-  // Tank: what this port holds above its reserve goes on to the peer as input, and is booked
-  // out here, so the channel counts it once.
+void PassivityPort::share(bool send) {
+  // Tank: what this port holds above its reserve is booked out here and, at the slave port,
+  // goes on to the peer as input (counted once); at the master port, where the damper's work
+  // enters, it is dissipated, so the energy in the layer stays bounded.
   const double surplus_J = e_.margin_J - config_.tank_reserve_J;
   if (!config_.tank || !(surplus_J > 0.0)) return;
-  e_.in_J += surplus_J;
   e_.out_J += surplus_J;
-  e_.shared_J += surplus_J;
+  if (send) {
+    e_.in_J += surplus_J;
+    e_.shared_J += surplus_J;
+  } else {
+    e_.dissipated_J += surplus_J;
+  }
   updateMargin();
 }
 
@@ -79,13 +81,6 @@ double PassivityPort::masterStep(double position_m, double velocity_m_per_s, dou
     const double step_m = position_m - last_position_m_;
     book(last_rendered_N_ * step_m);
     v = step_m / config_.dt_s;
-    if (config_.tank) {
-      // Harvest: what the master's target damper took from the operator over the period
-      // (bbar_m v^2 dt, from the same displacement), put into the channel.
-      const double harvest_J = config_.harvest_damping_Ns_per_m * v * step_m;
-      e_.in_J += harvest_J;
-      e_.harvested_J += harvest_J;
-    }
   }
   started_ = true;
   last_position_m_ = position_m;
@@ -100,16 +95,18 @@ double PassivityPort::masterStep(double position_m, double velocity_m_per_s, dou
   if (config_.controller && predicted_J < 0.0 && std::abs(v) >= config_.min_velocity_m_per_s) {
     // Impedance-type controller: a damper that takes the deficit back over the horizon.
     const double horizon_s = std::max(config_.horizon_s, config_.dt_s);
-    // Tank: the damper may cancel the rendered force, never reverse it (bounded by it).
-    const double cap = config_.tank
-                           ? std::max(config_.max_damping_Ns_per_m, std::abs(rendered_N / v))
+    // Tank: the damper may cancel the rendered force, never reverse it (bounded by it; a
+    // non-finite force keeps the bounded damper).
+    const double cancel = std::abs(rendered_N / v);
+    const double cap = config_.tank && std::isfinite(cancel)
+                           ? std::max(config_.max_damping_Ns_per_m, cancel)
                            : config_.max_damping_Ns_per_m;
     const double alpha = std::min(-predicted_J / (horizon_s * v * v), cap);
     out += alpha * v;
     e_.dissipated_J += alpha * v * v * config_.dt_s;
   }
   last_rendered_N_ = out;
-  share();
+  share(false);
   return out;
 }
 
@@ -147,7 +144,7 @@ PassivityPort::Reference PassivityPort::slaveStep(double reference_m,
     drift_m_ -= give;
   }
   book(-force_N * step);
-  share();
+  share(true);
   last_position_m_ = reference_m - drift_m_;
   // The held-back reference moves at the channel's velocity less the drift's rate.
   return Reference{last_position_m_,

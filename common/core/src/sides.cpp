@@ -40,10 +40,18 @@ void restartObservers(std::vector<SlidingModeObserver>& observers, int axes,
   last_command_N.setZero();
 }
 
-/// The tank's harvest at a port: the master's target damper (bbar_m, which eq. (18) realises),
-/// none at the slave's.
-double harvestDamping(const ImpedanceController::Config& c) { return c.desired.damping_Ns_per_m; }
-double harvestDamping(const SlidingModeController::Config& /*slave*/) { return 0.0; }
+/// The energy tank (PassivityPort): the master's target damper goes through the channel. Its
+/// controller realises the target without it (eq. 18 with bbar_m = 0) and MasterSide renders
+/// bbar_m x^m2 as part of the channel's force, which eq. (18) turns into the same command; the
+/// slave's law is unchanged.
+ImpedanceController::Config withoutChannelDamping(ImpedanceController::Config c, bool tank) {
+  if (tank) c.desired.damping_Ns_per_m = 0.0;
+  return c;
+}
+const SlidingModeController::Config& withoutChannelDamping(const SlidingModeController::Config& c,
+                                                           bool /*tank*/) {
+  return c;
+}
 
 }  // namespace
 
@@ -60,8 +68,7 @@ SideBase<Controller>::SideBase(const Config& config, const char* who)
   wave_ = !config.axis.empty() && config.axis.front().wave.enabled;
   for (const AxisConfig& a : config.axis) {
     observers_.emplace_back(a.observer);
-    controllers_.emplace_back(a.controller);
-    port.harvest_damping_Ns_per_m = port.tank ? harvestDamping(a.controller) : 0.0;
+    controllers_.emplace_back(withoutChannelDamping(a.controller, port.tank));
     ports_.emplace_back(port);
     if (a.wave.enabled != wave_) {
       throw std::invalid_argument(std::string(who) + ": the wave scheme is on some axes only");
@@ -170,6 +177,16 @@ MasterSide::MasterSide(const Config& config) : SideBase(config, "MasterSide") {
     joint_controller_ = std::make_unique<JointImpedanceController>(controllerConfigs(config.axis));
   }
   initTask();
+  // The energy tank's damper through the channel (withoutChannelDamping): the linear path only.
+  channel_damping_Ns_per_m_.assign(config.axis.size(), 0.0);
+  if (config.passivity.tank) {
+    if (model_ || kinematics_) {
+      throw std::invalid_argument("MasterSide: the energy tank is implemented on the linear path");
+    }
+    for (std::size_t i = 0; i < config.axis.size(); ++i) {
+      channel_damping_Ns_per_m_[i] = config.axis[i].controller.desired.damping_Ns_per_m;
+    }
+  }
 }
 
 SlaveSide::SlaveSide(const Config& config) : SideBase(config, "SlaveSide") {
@@ -222,14 +239,18 @@ StepStatus MasterSide::step(std::uint64_t tick, const AxisVector& measured_posit
       const auto ui = static_cast<std::size_t>(i);
       const SlidingModeObserver::Output est =
           observers_[ui].step(measured_position_m[i], last_command_N_[i]);
-      // F^_e^d (or the wave's F_m), through the port's passivity controller (unchanged when
-      // it is off)
-      const double fe_d = render(i, measured_position_m[i], est.velocity_m_per_s,
-                                 channelForce(i, est.velocity_m_per_s, from_slave, peer, out));
+      // F^_e^d (or the wave's F_m), and under the energy tank the target damper, through the
+      // port's passivity controller (unchanged when it is off)
+      const double damper_N = channel_damping_Ns_per_m_[ui] * est.velocity_m_per_s;
+      const double rendered_N =
+          render(i, measured_position_m[i], est.velocity_m_per_s,
+                 channelForce(i, est.velocity_m_per_s, from_slave, peer, out) + damper_N);
       const double u = controllers_[ui].command(est.position_m, est.velocity_m_per_s,
-                                                est.unknown_input_N, fe_d);  // eq. (18)
+                                                est.unknown_input_N, rendered_N);  // eq. (18)
+      // Published and echoed: the environment's part, F^_e^d after the port's controller (the
+      // damper is the master's own target, as without the tank).
       emitAxis(i, u, est.position_m, est.velocity_m_per_s, est.unknown_input_N,
-               est.injection_m_per_s2, fe_d, out);
+               est.injection_m_per_s2, rendered_N - damper_N, out);
     }
   }
   publishEnergies(ports_, out.telemetry, out.to_slave.energy_in_J);

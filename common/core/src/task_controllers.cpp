@@ -102,8 +102,9 @@ void TaskSlidingModeController::step(const DynamicsModel& model, const Kinematic
       const Eigen::Vector3d normal = f - f.dot(slip) * slip;
       if (normal.norm() > k.force_off_N) {
         const double a = std::min(1.0, k.normal_rate_rad_per_s * c.dt_s);
-        contact_normal_ =
-            (contact_normal_ + a * (normal.normalized() - contact_normal_)).normalized();
+        const Eigen::Vector3d turned =
+            contact_normal_ + a * (normal.normalized() - contact_normal_);
+        if (turned.norm() > 1e-6) contact_normal_ = turned.normalized();  // (not a reversal)
       }
     }
     const double rate = engaged_ ? c.dt_s / k.engage_s : c.dt_s / k.release_s;

@@ -32,12 +32,15 @@
 // the way out (the master is pushed back before the slave has given the energy back), so
 // per-port controllers alone either let W go negative or, holding the slave back until the
 // operator has paid, feel nothing. Three things make the budget flow where it is needed:
-//   1. harvest: the master's target damper (bbar_m, eq. 18) takes bbar_m v^2 from the operator
-//      at every period; it is booked as energy the master puts into the channel, so the slave
-//      has a budget for the touch before the master has felt it;
-//   2. sharing: a port's margin above `tank_reserve_J` is sent on to its peer as input (and
-//      booked out here: counted once), so what the slave did not spend can pay the master's
-//      way out, and the other way;
+//   1. the master's target damper goes through the channel: MasterSide renders bbar_m x^m2 as
+//      part of the channel's force (and eq. 18 realises the rest of the target without it, so
+//      the command is the same), so the operator's work against it is the channel's input,
+//      booked here like any rendered force: the slave has a budget for the touch before the
+//      master has felt it (wave variables' impedance b does the same);
+//   2. sharing: the slave port's margin above `tank_reserve_J` is sent on to the master as
+//      input (and booked out here: counted once), so what the slave did not spend pays for the
+//      master's way out; the master port dissipates its own above the reserve, so the energy
+//      in the layer stays bounded;
 //   3. the master's controller may cancel the rendered force altogether (its damper bounded by
 //      the force it damps, never reversing it), not only up to max_damping: the operator is
 //      never pushed by energy the channel does not have.
@@ -69,12 +72,14 @@ class PassivityPort {
     double drift_return_m_per_s = 0.05;
     /// Energy reflection (above): this port's input pays its own deficit before it is sent.
     bool energy_reflection = false;
-    /// The energy tank (above): harvest, sharing and a force-cancelling master controller.
+    /// The energy tank (above): sharing and a force-cancelling master controller (the damper
+    /// through the channel is MasterSide's).
     bool tank = false;
-    /// Master port, tank: the target damping the master realises (bbar_m), N s/m.
-    double harvest_damping_Ns_per_m = 0.0;
-    /// Tank: the margin a port keeps; the rest goes on to the peer, J.
-    double tank_reserve_J = 0.02;
+    /// Tank: the margin a port keeps, J: above it the slave port sends the rest on to the
+    /// master and the master port dissipates it (so the layer holds a bounded energy). About
+    /// the slave's kinetic energy at a brisk touch (5 kg at 0.2 m/s: 0.1 J), which the slave
+    /// port pays at the impact.
+    double tank_reserve_J = 0.1;
   };
 
   struct Energies {
@@ -84,7 +89,6 @@ class PassivityPort {
     double margin_J = 0.0;      ///< W = peer_in - out
     double dissipated_J = 0.0;  ///< by the controller, cumulative
     double reflected_J = 0.0;   ///< input kept to pay this port's deficit (energy reflection)
-    double harvested_J = 0.0;   ///< tank: from the master's target damper, cumulative
     double shared_J = 0.0;      ///< tank: margin sent on to the peer, cumulative
   };
 
@@ -98,7 +102,8 @@ class PassivityPort {
   /// (the one this returned last time, after the controller) over the master's displacement
   /// (`position_m` less the last one), then returns the force to render for the next period: the
   /// channel's `rendered_N` plus, while W < 0, the damper alpha v that dissipates -W over the
-  /// period (alpha = -W / (dt v^2), at most max_damping).
+  /// period (alpha = -W / (dt v^2), at most max_damping, or under the tank at most what cancels
+  /// the rendered force).
   double masterStep(double position_m, double velocity_m_per_s, double rendered_N);
 
   /// Slave port, once per period: the reference the slave should track this period, from the
@@ -127,7 +132,7 @@ class PassivityPort {
   double drift_m_ = 0.0;
 
   void book(double work_J);
-  void share();
+  void share(bool send);
   void updateMargin() { e_.margin_J = e_.peer_in_J - e_.out_J + e_.reflected_J; }
 };
 

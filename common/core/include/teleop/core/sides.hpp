@@ -221,6 +221,9 @@ class MasterSide : public SideBase<ImpedanceController> {
   // task space
   std::unique_ptr<KinematicsModel> kinematics_;
   std::unique_ptr<TaskImpedanceRenderer> renderer_;
+  /// Per axis: the target damper rendered through the channel under the energy tank
+  /// (bbar_m; 0 otherwise). Sized at construction.
+  std::vector<double> channel_damping_Ns_per_m_;
   Controls controls_;
 };
 
