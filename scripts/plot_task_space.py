@@ -66,15 +66,8 @@ def main():
     ap.add_argument("--title", default="")
     run_config.add_arguments(ap)
     args = ap.parse_args()
-    params = None
-    if args.config:
-        try:
-            params = run_config.task_space_parameters(args.config, args.set)
-        except run_config.ConfigProblem as e:
-            fail(str(e))
-    elif args.set:
-        fail("--set needs --config")
     task_space_metrics.fail = fail  # its messages under this script's name
+    params = task_space_metrics.config_parameters(args)
     col = task_space_metrics.load(args.csv)
     import matplotlib
     matplotlib.use("Agg")

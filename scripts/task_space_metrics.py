@@ -261,6 +261,19 @@ def violations(m):
     return v
 
 
+def config_parameters(args):
+    """The run's task-space parameters from --config/--set (run_config.add_arguments), None
+    without --config; exits 2 naming the problem."""
+    if args.config:
+        try:
+            return run_config.task_space_parameters(args.config, args.set)
+        except run_config.ConfigProblem as e:
+            fail(str(e))
+    if args.set:
+        fail("--set needs --config")
+    return None
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("csv")
@@ -274,14 +287,7 @@ def main():
     ap.add_argument("--check-contact", action="store_true",
                     help="check the presses only, against issue 20's manipulator bounds")
     a = ap.parse_args()
-    p = {}
-    if a.config:
-        try:
-            p = run_config.task_space_parameters(a.config, a.set)
-        except run_config.ConfigProblem as e:
-            fail(str(e))
-    elif a.set:
-        fail("--set needs --config")
+    p = config_parameters(a) or {}
     given = {"force_scale": a.force_scale, "delay_s": a.delay_s, "box_min_m": a.box_min,
              "box_max_m": a.box_max}
     p.update({k: v for k, v in given.items() if v is not None})

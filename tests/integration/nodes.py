@@ -5,6 +5,7 @@ import argparse
 import csv
 import os
 import random
+import re
 import signal
 import subprocess
 import sys
@@ -154,6 +155,22 @@ BUILD_PATHS = {
     "udp_plugin": "examples/drivers/udp_device/libteleop_udp_device.so",
 }
 PARTS = ("all", "alone", "shared")
+
+
+def wait_for_line(proc, pattern, timeout, watch=()):
+    """Waits until `pattern` appears in the process's stderr; fails if it, or one of the
+    processes in `watch`, exits first."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if re.search(pattern, proc.stderr(), re.M):
+            return
+        for p in (proc, *watch):
+            if p.p.poll() is not None:
+                raise AssertionError(f"{p.name} exited ({p.p.returncode}) before {proc.name} "
+                                     f"printed {pattern!r}:\n{p.stderr()}")
+        time.sleep(0.02)
+    raise AssertionError(f"{proc.name} did not print {pattern!r} within {timeout} s:\n"
+                         f"{proc.stderr()}" + "".join(f"\n{p.name}:\n{p.stderr()}" for p in watch))
 
 
 def shares_the_machine(why):

@@ -28,25 +28,9 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import nodes  # noqa: E402
-from nodes import PAPER, Workdir, free_domain, node_args  # noqa: E402
+from nodes import PAPER, Workdir, free_domain, node_args, wait_for_line  # noqa: E402
 
 DELAY_TICKS = 250  # config/paper.yaml: 0.25 s each way at 1 kHz
-
-
-def wait_for_line(proc, pattern, timeout, watch=()):
-    """Waits until `pattern` appears in the process's stderr; fails if it, or one of the
-    processes in `watch`, exits first."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if re.search(pattern, proc.stderr(), re.M):
-            return
-        for p in (proc, *watch):
-            if p.p.poll() is not None:
-                raise AssertionError(f"{p.name} exited ({p.p.returncode}) before {proc.name} "
-                                     f"printed {pattern!r}:\n{p.stderr()}")
-        time.sleep(0.02)
-    raise AssertionError(f"{proc.name} did not print {pattern!r} within {timeout} s:\n"
-                         f"{proc.stderr()}")
 
 
 def link(proc):

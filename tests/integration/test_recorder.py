@@ -30,7 +30,7 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import nodes  # noqa: E402
-from nodes import PAPER, Workdir, free_domain, node_args, read_csv  # noqa: E402
+from nodes import PAPER, Workdir, free_domain, node_args, read_csv, wait_for_line  # noqa: E402
 
 VALIDATE = os.path.join(nodes.ROOT, "tests", "mcap", "validate.mjs")
 PER_TICK = ["teleop/master_state", "teleop/slave_state", "teleop/master_telemetry",
@@ -47,22 +47,6 @@ def reference_reader_missing():
     if not os.path.isdir(os.path.join(modules, "@mcap", "core")):
         return "tests/mcap/node_modules is missing (run tests/mcap/install.sh)"
     return None
-
-
-def wait_for_line(proc, pattern, timeout, watch=()):
-    """Waits until `pattern` appears in the process's stderr; fails if it, or one of the
-    processes in `watch`, exits first."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if re.search(pattern, proc.stderr(), re.M):
-            return
-        for p in (proc, *watch):
-            if p.p.poll() is not None:
-                raise AssertionError(f"{p.name} exited ({p.p.returncode}) before {proc.name} "
-                                     f"printed {pattern!r}:\n{p.stderr()}")
-        time.sleep(0.02)
-    raise AssertionError(f"{proc.name} did not print {pattern!r} within {timeout} s:\n"
-                         f"{proc.stderr()}" + "".join(f"\n{p.name}:\n{p.stderr()}" for p in watch))
 
 
 def start_recorder(w, domain, out, extra=()):

@@ -411,11 +411,7 @@ class Security(unittest.TestCase):
         out = self.w.file("secure.mcap")
         rec = self.w.start("teleop_record", ["--out", out, "--domain", str(domain), "--quiet",
                                              "--dds-profile", self.profile("recorder")])
-        deadline = time.monotonic() + 30
-        while "teleop_record: ready:" not in rec.stderr():
-            self.assertIsNone(rec.p.poll(), rec.stderr())
-            self.assertLess(time.monotonic(), deadline, rec.stderr())
-            time.sleep(0.05)
+        nodes.wait_for_line(rec, r"^teleop_record: ready:", 30)
         # --wait-for-recorder: the nodes hold tick 0 until the recorder reads them (they read
         # its teleop/recorder_status: granted to both).
         wait = ["--wait-for-recorder"]

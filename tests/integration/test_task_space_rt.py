@@ -18,7 +18,6 @@ import os
 import shutil
 import subprocess
 import sys
-import time
 import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -101,11 +100,7 @@ class TaskSpacePair(unittest.TestCase):
         domain = free_domain()
         mcap = self.w.file("frames.mcap")
         rec = self.w.start("teleop_record", ["--out", mcap, "--domain", str(domain), "--quiet"])
-        deadline = time.monotonic() + 30
-        while "teleop_record: ready:" not in rec.stderr():
-            self.assertIsNone(rec.p.poll(), rec.stderr())
-            self.assertLess(time.monotonic(), deadline, rec.stderr())
-            time.sleep(0.05)
+        nodes.wait_for_line(rec, r"^teleop_record: ready:", 30)
         wait = ["--wait-for-recorder"]
         slave = self.w.start("slave_node", node_args(domain, "lockstep", 1, None, wait,
                                                      config=CONFIG))

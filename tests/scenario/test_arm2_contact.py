@@ -12,7 +12,6 @@ subprocess on config/arm2_contact.yaml, measured by scripts/task_space_metrics.p
 Usage: test_arm2_contact.py --binary path/to/teleop_sim [unittest args]
 """
 import argparse
-import csv
 import math
 import os
 import subprocess
@@ -41,10 +40,10 @@ class Arm2Contact(unittest.TestCase):
         subprocess.run([BINARY, "--config", CONFIG, "--csv", path, *sets], check=True,
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=120)
         d = task_space_metrics.load(path)
-        return path, task_space_metrics.metrics(d, 1.0, 0.05, [-1e9] * 3, [1e9] * 3)
+        return d, task_space_metrics.metrics(d, 1.0, 0.05, [-1e9] * 3, [1e9] * 3)
 
     def test_the_contact_law_keeps_the_tool_on_the_table(self):
-        path, m = self.run_config()
+        d, m = self.run_config()
         self.assertEqual(task_space_metrics.contact_violations(m), [])
         self.assertEqual(len(m["presses"]), 1)
         p = m["presses"][0]
@@ -52,11 +51,9 @@ class Arm2Contact(unittest.TestCase):
         self.assertLess(p["mean_force_z_N"], -5.0, "a firm press")
         # It slides: along the table the tool follows its target (the master's tool), within
         # 15 mm, over a stroke of more than 10 cm.
-        with open(path, newline="") as f:
-            rows = list(csv.DictReader(f))
-        press = [r for r in rows if p["from_s"] <= float(r["t"]) <= p["to_s"]]
-        xs = [float(r["xs_ee_x"]) for r in press]
-        err = [float(r["xs_ee_x"]) - float(r["xs_ee_ref_x"]) for r in press]
+        press = [k for k, t in enumerate(d["t"]) if p["from_s"] <= t <= p["to_s"]]
+        xs = [d["xs_ee_x"][k] for k in press]
+        err = [d["xs_ee_x"][k] - d["xs_ee_ref_x"][k] for k in press]
         self.assertGreater(max(xs) - min(xs), 0.10)
         self.assertLess(max(abs(e) for e in err), 0.015)
         self.assertLess(math.sqrt(sum(e * e for e in err) / len(err)), 0.008)
