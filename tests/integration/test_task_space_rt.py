@@ -16,8 +16,10 @@ Usage: test_task_space_rt.py --bin-dir BUILD_DIR [--part all|alone|shared] [unit
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -146,12 +148,18 @@ class TaskSpacePair(unittest.TestCase):
         # The operator's commands over the DDS command topic to the real-time master: each is
         # applied (the run report counts them), the clutch and the hold are seen in the CSVs,
         # and no transition makes the slave's target jump.
+        # The pair runs until the commands are done and is then ended by SIGINT (the run report
+        # and the CSVs are the same): a fixed duration raced teleop_ctl's discovery on a loaded
+        # machine (the master had finished before the script's participant found it).
+        # The config's scripted clutch (5.5-7 s) is off: the button and the commanded clutch are
+        # held together, so a release that came late (a slow discovery) went unseen in it.
         self.domain = free_domain()
         m_csv, s_csv = self.w.file("m_ctl.csv"), self.w.file("s_ctl.csv")
-        slave = self.w.start("slave_node", node_args(self.domain, "realtime", 9, s_csv,
-                                                     config=CONFIG))
-        master = self.w.start("master_node", node_args(self.domain, "realtime", 9, m_csv,
-                                                       config=CONFIG))
+        no_script = ["--set", "master.device.operator.clutch_s=[]"]
+        slave = self.w.start("slave_node", node_args(self.domain, "realtime", 120, s_csv,
+                                                     no_script, config=CONFIG))
+        master = self.w.start("master_node", node_args(self.domain, "realtime", 120, m_csv,
+                                                       no_script, config=CONFIG))
         # The first telemetry may come before the slave's first sample (disabled): ask again.
         for _ in range(5):
             rc, out = self.ctl("status")
@@ -181,8 +189,12 @@ class TaskSpacePair(unittest.TestCase):
             self.assertEqual(rc, 2, out)
             self.assertIn(problem, out)
             self.assertEqual(len(out.strip().splitlines()), 1, out)
+        time.sleep(0.5)  # a little following after the last command
+        for p in (master, slave):
+            p.signal(signal.SIGINT)
         for p in (slave, master):
-            self.assertEqual(p.wait(60), 0, p.stderr())
+            self.assertEqual(p.wait(30), 0, p.stderr())
+            self.assertIn("stopped by signal", p.stderr())
         self.assertIn(f"operator: {steps} command(s) applied, 0 rejected", master.stderr())
         mh, mrows = nodes.read_csv(m_csv)
         sh, srows = nodes.read_csv(s_csv)
@@ -205,9 +217,13 @@ class TaskSpacePair(unittest.TestCase):
         # While following (the scale change's anchor included) the target moves on smoothly.
         # (Entering a hold latches the tool's measured pose: a clutch-out during the press lets
         # the press go, by design.)
+        # The step is counted per master sample used (peer_seq): in real time a tick may take
+        # several samples at once after a late delivery, and the target then moves on by all of
+        # them (0.58 mm in one tick, three samples, was seen on an idle machine).
+        seq = [int(float(r[sh.index("peer_seq")])) for r in srows]
         following = [i for i in range(1, len(state)) if state[i] == 2 and state[i - 1] == 2]
-        self.assertLess(max(dist(target[i], target[i - 1]) for i in following), 5e-4,
-                        "the target jumped while following")
+        self.assertLess(max(dist(target[i], target[i - 1]) / max(1, seq[i] - seq[i - 1])
+                            for i in following), 5e-4, "the target jumped while following")
 
     def test_real_time_pair_meets_the_bounds(self):
         run, master, slave = self.pair("realtime", ["--rt-priority", "20"])

@@ -1111,6 +1111,9 @@ TEST(ConfigMujoco, TheTaskSpaceSectionLoadsIntoBothSides) {
   EXPECT_EQ(loadConfig(file, {"task_space.slave.rows=[x, z]"}).slave.task_space.law.task_rows,
             teleop::core::DampedLeastSquares::kX | teleop::core::DampedLeastSquares::kZ);
   EXPECT_EQ(c.master_device.hand_clutch_s.size(), 1u);
+  // [] clears the scripted clutch (the clutch is then the operator's commands alone).
+  EXPECT_TRUE(
+      loadConfig(file, {"master.device.operator.clutch_s=[]"}).master_device.hand_clutch_s.empty());
   EXPECT_EQ(c.master_device.hand_path.size(), 13u);
   // A 90 degree registration about z, given as (w, x, y, z).
   const SystemConfig r = loadConfig(
@@ -1158,6 +1161,7 @@ TEST(ConfigMujoco, BadTaskSpaceKeysAreOneLineErrorsNamingTheKey) {
          "master.device.operator.path", "strictly increasing");
   expect({"master.device.operator.path=[[1, 0, 0]]"}, "master.device.operator.path",
          "[t_s, x_m, y_m, z_m]");
+  expect({"master.device.operator.path=[]"}, "master.device.operator.path", "[t_s, x_m, y_m, z_m]");
 }
 
 TEST(ConfigMujoco, DynamicsKeysAreCheckedAtLoad) {

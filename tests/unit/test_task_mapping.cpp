@@ -90,12 +90,17 @@ TEST(TaskSpaceMapping, NothingJumpsAtAClutchInOrAScaleChange) {
   EXPECT_TRUE(engaged.anchored);
   EXPECT_LE((engaged.target.position_m - in.slave.position_m).norm(), 1e-12);
   EXPECT_NEAR(engaged.orientation_error_rad, 0.0, 1e-9);
-  // A scale change re-anchors too, and then scales.
+  // A scale change re-anchors on the current target (the tool lags it by its tracking error,
+  // which must not step), and then scales.
+  const V at_change = map.step(in).target.position_m;
+  in.slave.position_m = at_change + V(0.0003, 0.0, -0.0002);
+  in.slave.orientation = about(V::UnitX(), 0.01) * in.slave.orientation;
+  const Q turned_at_change = map.output().target.orientation;
   in.position_scale = 0.25;
-  const V at_change = in.slave.position_m;
   const auto& rescaled = map.step(in);
   EXPECT_TRUE(rescaled.anchored);
-  EXPECT_TRUE(rescaled.target.position_m.isApprox(at_change, 1e-12));
+  EXPECT_LE((rescaled.target.position_m - at_change).norm(), 1e-12);
+  EXPECT_NEAR(std::abs(rescaled.target.orientation.dot(turned_at_change)), 1.0, 1e-12);
   in.master.position_m += V(0.04, 0.0, 0.0);
   EXPECT_TRUE(map.step(in).target.position_m.isApprox(at_change + V(0.0, 0.01, 0.0), 1e-12));
 }

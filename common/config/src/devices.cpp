@@ -21,14 +21,15 @@ std::array<double, 3> readVector3(MapReader& r, const std::string& key) {
   return v;
 }
 
-/// Rows of `width` finite numbers (a list of lists), at most kMaxRows of them.
+/// Rows of `width` finite numbers (a list of lists), at most kMaxRows of them; an empty list
+/// only if `may_be_empty`.
 template <std::size_t width>
 std::vector<std::array<double, width>> readRows(MapReader& r, const std::string& key,
-                                                const char* what) {
+                                                const char* what, bool may_be_empty = false) {
   constexpr std::size_t kMaxRows = 10000;
   const YAML::Node n = r.get(key, what);
   const std::string expected = std::string("expected ") + what;
-  if (!n.IsSequence() || n.size() == 0) r.fail(key, expected);
+  if (!n.IsSequence() || (n.size() == 0 && !may_be_empty)) r.fail(key, expected);
   if (n.size() > kMaxRows) r.fail(key, "at most " + std::to_string(kMaxRows) + " rows");
   std::vector<std::array<double, width>> rows(n.size());
   for (std::size_t i = 0; i < n.size(); ++i) {
@@ -105,7 +106,9 @@ void readMujocoDevice(MapReader& r, const Context& ctx, bool master, DeviceConfi
     }
     o.allow("clutch_s");
     if (o.has("clutch_s")) {
-      d.hand_clutch_s = readRows<2>(o, "clutch_s", "a list of [from_s, to_s] intervals");
+      // [] clears a config's scripted clutch (the operator's commands, teleop_ctl, alone).
+      d.hand_clutch_s =
+          readRows<2>(o, "clutch_s", "a list of [from_s, to_s] intervals", /*may_be_empty=*/true);
       for (std::size_t i = 0; i < d.hand_clutch_s.size(); ++i) {
         if (!(d.hand_clutch_s[i][1] > d.hand_clutch_s[i][0])) {
           o.fail("clutch_s", "interval " + std::to_string(i) + " needs from_s < to_s");

@@ -132,7 +132,7 @@
 {"master.device.operator.turn.amplitude_rad", "the amplitude of its sinusoidal turn"},
 {"master.device.operator.turn.frequency_rad_per_s", "the turn's frequency"},
 {"master.device.operator.path", "`hand`: a scripted path, rows `[t_s, x, y, z]`: the target's offset at each time (strictly increasing), linear between, held at the ends"},
-{"master.device.operator.clutch_s", "intervals `[from_s, to_s]` in which the operator holds the device's clutch button (the task-space clutch)"},
+{"master.device.operator.clutch_s", "intervals `[from_s, to_s]` in which the operator holds the device's clutch button (the task-space clutch); `[]`: none (the clutch is then teleop_ctl's alone)"},
 {"master.device.compliant_contact", "refused: compliant contacts are the slave's world"},
 {"slave", "the robot's side: its plant, sliding-mode controller (eqs. 20-21), observer and environment"},
 {"slave.controller", "the sliding-mode controller (eqs. 20-21)"},

@@ -155,6 +155,17 @@ void TaskSpaceMapping::anchor(const Inputs& in) {
   out_.anchored = true;
 }
 
+void TaskSpaceMapping::rescale(const Inputs& in) {
+  // p = p_s0 + k R (p_m - p_m0) with the anchor moved to this tick's (R p_m, p): the target is
+  // where it was, and moves at the new scale from here. Anchoring on the measured tool instead
+  // (as an engage does) would step the target by the tracking error, and the command with it.
+  const Eigen::Vector3d pm = config_.registration_rotation * in.master.position_m;
+  slave_anchor_m_ += scale_ * (pm - master_anchor_m_);
+  master_anchor_m_ = pm;
+  scale_ = in.position_scale;
+  out_.anchored = true;
+}
+
 void TaskSpaceMapping::holdSlave(const Inputs& in) {
   // Latched on entering a hold (disabled, aligning, the clutch): a target re-taken from every
   // measurement would hold nothing, and the slave would drift wherever it is pushed.
@@ -217,7 +228,7 @@ const TaskSpaceMapping::Output& TaskSpaceMapping::step(const Inputs& in) {
           out_.reason = Reason::kClutchHeld;
           holdSlave(in);  // held from here until the clutch is released
         } else if (in.position_scale != scale_) {
-          anchor(in);  // a scale change is applied with a re-anchor
+          rescale(in);
         }
         break;
       case State::kDisabled:

@@ -7,9 +7,11 @@
 // The mapping (the da Vinci Research Kit's, with Force Dimension's and sai2's refinements):
 //   registration: a master base-frame vector v is R v in the slave's base frame, a position p
 //     is R p + t (from the config);
-//   translation, relative to an anchor taken at every engage (clutch-in, a scale change, the
-//     end of aligning): p_target = p_s0 + scale R (p_m - p_m0), where p_m0 is the master's tool
-//     and p_s0 the slave's *measured* tool at the anchor, so nothing jumps at the engage;
+//   translation, relative to an anchor taken at every engage (clutch-in, the end of aligning):
+//     p_target = p_s0 + scale R (p_m - p_m0), where p_m0 is the master's tool and p_s0 the
+//     slave's *measured* tool at the anchor, so nothing jumps at the engage; a scale change
+//     while following moves the anchor to the current master and target instead (the target
+//     continues, at the new scale; the orientation's anchor is kept);
 //   orientation, `kAbsolute`: q_target = (R q_m) q_offset with the offset q_offset =
 //     (R q_m0)^-1 q_s0 captured at the anchor (the tool turns as the handle does, in the slave's
 //     frame); `kRelative`: q_target = (R dq R^-1) q_s0 with dq = q_m q_m0^-1, the handle's rotation
@@ -133,6 +135,7 @@ class TaskSpaceMapping {
 
  private:
   void anchor(const Inputs& in);
+  void rescale(const Inputs& in);
   [[nodiscard]] Pose mapped(const Inputs& in) const;
   [[nodiscard]] Eigen::Quaterniond mappedOrientation(const Eigen::Quaterniond& master) const;
   void holdSlave(const Inputs& in);
