@@ -184,6 +184,18 @@
       </qos>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_reader>
+    <!-- A tool that wants the newest telemetry only (teleop_ctl status): best effort, so it
+         never asks for repairs and never holds the writer's history. A reliable reader that
+         leaves while repairs to it are queued can deadlock a Fast DDS 2.9.1 writer for good
+         (docs/safety.md); a short-lived console must not put a running pair at that risk. -->
+    <data_reader profile_name="telemetry_reader_latest">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
 
     <!-- Node status: the last one is kept for late joiners (start handshake, recorder). -->
     <data_writer profile_name="status_writer">

@@ -313,6 +313,36 @@ class RealTime(unittest.TestCase):
             self.assertRegex(p.stderr(), r"link: \d+ samples received")
         self.assertEqual(nodes.shm_files() - before, set())
 
+    def test_a_stalled_io_thread_ends_the_run_with_a_clear_error(self):
+        # The master's --csv is a pipe that is held open and never read: once its buffer is
+        # full the I/O thread blocks in a write that never returns, as a writer deadlocked in
+        # the middleware does (docs/safety.md). The master must not run on blind and silent,
+        # nor hang at the end: it ends the run within kIoStallNs (2 s), says why in one line,
+        # and leaves with exit 1 once its I/O thread has had kIoFinishGrace (5 s); the slave,
+        # hearing nothing, holds position in safe mode.
+        before = nodes.shm_files()
+        fifo = self.w.file("stalled.csv")
+        os.mkfifo(fifo)
+        read_end = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)
+        try:
+            domain = free_domain()
+            slave = self.w.start("slave_node", node_args(domain, "realtime", 60))
+            master = self.w.start("master_node", node_args(domain, "realtime", 60, fifo))
+            t0 = time.monotonic()
+            self.assertEqual(master.wait(40), 1, master.stderr())
+            self.assertLess(time.monotonic() - t0, 25, master.stderr())
+            lines = [x for x in master.stderr().splitlines() if "made no progress" in x]
+            self.assertEqual(len(lines), 1, master.stderr())
+            self.assertRegex(lines[0], r"^master_node: tick \d+: the I/O thread .* made no "
+                                       r"progress for 2 s: .*; the run ended$")
+            self.assertIn("master_node: aborted after", master.stderr())
+            nodes.wait_for_line(slave, r"safe mode \(link lost\): holding position", 10)
+            slave.signal(signal.SIGINT)
+            self.assertEqual(slave.wait(15), 0, slave.stderr())
+        finally:
+            os.close(read_end)
+        self.assertEqual(nodes.shm_files() - before, set())
+
 
 class BadInput(unittest.TestCase):
     def setUp(self):

@@ -123,7 +123,12 @@ class Session {
 
   int status() {
     if (!reader_) {
-      reader_.emplace(p_, dds::topics::kMasterTelemetry, dds::profiles::kTelemetryReader,
+      // Best effort where the profiles have it (a reliable reader leaving can hang the master's
+      // writer on Fast DDS 2.9.1, docs/safety.md); a --dds-qos file without it: the reliable one.
+      const char* profile = p_.hasReaderProfile(dds::profiles::kTelemetryReaderLatest)
+                                ? dds::profiles::kTelemetryReaderLatest
+                                : dds::profiles::kTelemetryReader;
+      reader_.emplace(p_, dds::topics::kMasterTelemetry, profile,
                       [this](const msg::Telemetry& t, const dds::fdds::SampleInfo&) {
                         if (t.role() != msg::Role::MASTER ||
                             t.follow_state() > dds::kMaxFollowState ||

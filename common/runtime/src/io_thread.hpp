@@ -8,6 +8,7 @@
 #include <semaphore.h>
 
 #include <atomic>
+#include <chrono>
 #include <cinttypes>
 #include <cstddef>
 #include <cstdint>
@@ -54,6 +55,16 @@ struct NodeRecord {
   std::uint64_t overruns = 0;
   core::ClockEstimator::Estimate clock;  ///< the clock exchange's (real time)
 };
+
+/// Real time: how long the I/O thread may show no sign of life before the loop ends the run.
+/// Its legitimate stalls are a write blocked up to the QoS's max_blocking_time (100 ms) and
+/// its 100 ms wake-up; one that lasts is a write that never returns. Fast DDS 2.9.1 has been
+/// seen to deadlock a writer for good when a reliable reader left while repairs to it were
+/// queued (docs/safety.md), and a --csv pipe nobody reads blocks the same way. The peer then
+/// hears nothing and goes to its safe state; this side must not run on blind and silent.
+inline constexpr std::int64_t kIoStallNs = 2'000'000'000;
+/// How long the end of a run waits for the I/O thread beyond its own deadline.
+inline constexpr std::chrono::seconds kIoFinishGrace{5};
 
 /// Loop -> I/O thread. The loop is the only producer, the I/O thread the only consumer.
 template <class W>
@@ -119,6 +130,16 @@ class IoChannel {
   std::atomic<bool> abort{false};                    // the run failed: stop retrying writes
   std::atomic<std::int64_t> deadline_ns{0};          // the run is over: retry until then
   std::atomic<bool> stuck{false};                    // I/O: a lock-step write is being refused
+  // The I/O thread's last sign of life (monotonic ns; 0 before its first): at every wake-up and
+  // after every record.
+  std::atomic<std::int64_t> io_beat_ns{0};
+  std::uint64_t stalled_at = UINT64_MAX;  // loop only: the tick that found the I/O thread stalled
+
+  /// Real time, on the loop: true once the I/O thread has shown no sign of life for kIoStallNs.
+  [[nodiscard]] bool ioStalled(std::int64_t now_ns) const {
+    const std::int64_t beat = io_beat_ns.load(std::memory_order_relaxed);
+    return beat > 0 && now_ns - beat > kIoStallNs;
+  }
 
  private:
   bool lockstep_;
@@ -148,20 +169,35 @@ class IoThread {
         session_(session),
         thread_([this] { run(); }) {}
 
-  /// Joins (a thread left joinable would std::terminate on any way out).
-  ~IoThread() { finish(); }
-  IoThread(const IoThread&) = delete;
-  IoThread& operator=(const IoThread&) = delete;
-
-  /// Drains what is queued and ends the thread. Returns false if the CSV could not be written
-  /// (the message is printed).
-  bool finish() {
+  /// Joins (a thread left joinable would std::terminate on any way out). After a kStuck finish
+  /// the owner leaves with _exit and never gets here.
+  ~IoThread() {
     if (thread_.joinable()) {
       ch_.stop.store(true);
       sem_post(&ch_.sem);
       thread_.join();
     }
-    return csv_ok_;
+  }
+  IoThread(const IoThread&) = delete;
+  IoThread& operator=(const IoThread&) = delete;
+
+  enum class Finish { kOk, kCsvFailed, kStuck };
+  /// Drains what is queued and ends the thread, waiting at most `bound` for it. kCsvFailed: the
+  /// CSV could not be written (the message is printed). kStuck: the thread is still inside a
+  /// write that does not return; it is left running, and the caller must leave with _exit
+  /// (destroying what that thread uses would hang or crash).
+  Finish finish(std::chrono::nanoseconds bound) {
+    if (thread_.joinable()) {
+      ch_.stop.store(true);
+      sem_post(&ch_.sem);
+      const auto until = std::chrono::steady_clock::now() + bound;
+      while (!done_.load()) {
+        if (std::chrono::steady_clock::now() > until) return Finish::kStuck;
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+      thread_.join();
+    }
+    return csv_ok_ ? Finish::kOk : Finish::kCsvFailed;
   }
 
   [[nodiscard]] pthread_t nativeHandle() { return thread_.native_handle(); }
@@ -178,7 +214,9 @@ class IoThread {
     std::uint32_t last_peer_session = 0;
     bool printed = false;
     while (true) {
+      ch_.io_beat_ns.store(monotonicNs(), std::memory_order_relaxed);
       semWaitFor(&ch_.sem, 100000000);
+      ch_.io_beat_ns.store(monotonicNs(), std::memory_order_relaxed);
       bool any = false;
       // Lock-step: what the loop queued since the last wake-up goes out in batches, the last
       // one partial (the loop wakes us before it waits for the peer).
@@ -222,6 +260,7 @@ class IoThread {
                               rec.peer_stamp_ns, static_cast<int>(mode), rec.tick.engagement);
         }
         const std::int64_t now = monotonicNs();
+        ch_.io_beat_ns.store(now, std::memory_order_relaxed);
         if (!opt_.quiet && now >= next_line) {
           next_line = now + static_cast<std::int64_t>(opt_.status_interval_s * 1e9);
           printLine(rec);
@@ -240,6 +279,7 @@ class IoThread {
         csv_ok_ = false;
       }
     }
+    done_.store(true);
   }
 
   void printLine(const NodeRecord<W>& rec) const {
@@ -321,7 +361,8 @@ class IoThread {
   const config::SystemConfig& cfg_;
   std::uint32_t session_;
   bool csv_ok_ = true;
-  std::thread thread_;  // last: started once everything above is set
+  std::atomic<bool> done_{false};  // run() has returned: finish() may join
+  std::thread thread_;             // last: started once everything above is set
 };
 
 }  // namespace teleop::runtime

@@ -5,6 +5,8 @@
 // docs/architecture.md says which thread owns what.
 #include "node.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
@@ -208,10 +210,21 @@ class Node {
     } else {
       channel_.abort.store(true);
     }
-    const bool csv_ok = io.finish();
+    // Lock-step's tail may take until the deadline; beyond it (and in real time) the thread is
+    // given kIoFinishGrace.
+    const std::int64_t tail_ns =
+        completed && lockstep_ ? channel_.deadline_ns.load() - monotonicNs() : 0;
+    const auto finished =
+        io.finish(std::chrono::nanoseconds(std::max<std::int64_t>(tail_ns, 0)) + kIoFinishGrace);
+    const bool csv_ok = finished == IoThread<W>::Finish::kOk;
     ph.reported_ns = monotonicNs();
     // The run's result is known: say it before the middleware's shutdown, which can hang.
-    const std::string error = completed ? silentPeer() : failure();
+    std::string error = completed ? silentPeer() : failure();
+    if (finished == IoThread<W>::Finish::kStuck && error.empty()) {
+      error = "the I/O thread (DDS writes, the CSV) did not finish within " +
+              std::to_string(kIoFinishGrace.count()) +
+              " s: a write that does not return (docs/safety.md)";
+    }
     RunFacts f = facts(completed, wall_ns);
     f.malformed = state_reader.malformed() + handshake.malformed();
     f.ignored_status = handshake.ignored();
@@ -224,6 +237,13 @@ class Node {
     }
     printStartup(W::kProcess, ph);
     if (!error.empty()) std::fprintf(stderr, "%s: %s\n", W::kProcess, error.c_str());
+    if (finished == IoThread<W>::Finish::kStuck) {
+      // That thread is inside the middleware (or a write to the CSV) for good: destroying the
+      // entities it holds would hang or crash. The result is said; leave without destructors.
+      std::fflush(stderr);
+      std::fflush(stdout);
+      _exit(kExitRuntimeError);
+    }
     const int code = error.empty() && csv_ok ? kExitOk : kExitRuntimeError;
     // Let the peer (and a recorder) acknowledge everything before the writers go away: the
     // state and telemetry writers share one budget. A recorder we were told to wait for gets
@@ -254,6 +274,12 @@ class Node {
   /// One tick, on the loop thread: the tick itself, its state handed to the I/O thread before
   /// the device write, then its record. Returns false to end the run.
   bool step(std::uint64_t k, std::int64_t stamp_ns, const typename Tick::Peer& peer) {
+    // Real time: an I/O thread that stopped (a write that never returns) leaves the peer
+    // without our samples and this side without its record: end the run and say so.
+    if (realtime_driver_ && channel_.ioStalled(stamp_ns)) {
+      channel_.stalled_at = k;
+      return false;
+    }
     if constexpr (W::kMaster) applyCommands();
     const auto outcome =
         tick_.tick(k, stamp_ns, peer, record_.tick, [&](const typename Tick::Record& r) {
@@ -326,6 +352,11 @@ class Node {
       return std::string("device error: ") + device + buf;
     }
     if (device != nullptr) return std::string("device error: ") + device;
+    if (channel_.stalled_at != UINT64_MAX) {
+      return "tick " + std::to_string(channel_.stalled_at) + ": the I/O thread (DDS writes, " +
+             "the CSV) made no progress for " + std::to_string(kIoStallNs / 1000000000) +
+             " s: a write that does not return (docs/safety.md); the run ended";
+    }
     if (channel_.stuck_at != UINT64_MAX) {
       return "tick " + std::to_string(channel_.stuck_at) + ": nothing published for " + timeout +
              " s: " + stuckReaderText();

@@ -123,6 +123,7 @@ inline constexpr const char* kStateBatchWriter = "state_batch_writer";
 inline constexpr const char* kStateBatchReader = "state_batch_reader";
 inline constexpr const char* kTelemetryWriter = "telemetry_writer";
 inline constexpr const char* kTelemetryReader = "telemetry_reader";
+inline constexpr const char* kTelemetryReaderLatest = "telemetry_reader_latest";
 inline constexpr const char* kTelemetryBatchWriter = "telemetry_batch_writer";
 inline constexpr const char* kTelemetryBatchReader = "telemetry_batch_reader";
 inline constexpr const char* kStatusWriter = "status_writer";
