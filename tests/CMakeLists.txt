@@ -355,15 +355,17 @@ if(TELEOP_BUILD_DDS)
   endif()
 endif()
 
-# Fuzzing (tests/fuzz, scripts/fuzz.sh): every libFuzzer target for 10 s, two at a time, after
+# Fuzzing (tests/fuzz, scripts/fuzz.sh): every libFuzzer target for 5 s, two at a time, after
 # its regression inputs, in a clang build of its own inside this build dir (reused between
 # runs; the first build takes a few minutes). Skipped (77) where clang or libFuzzer is missing.
-# `ctest -LE fuzz` leaves it out (scripts/test.sh --sanitize does).
+# A smoke run that keeps the suite near 10 minutes; `scripts/fuzz.sh` alone fuzzes 30 s per
+# target, and longer with --seconds. `ctest -LE fuzz` leaves it out (scripts/test.sh --sanitize
+# does).
 if(TELEOP_BUILD_DDS)
   add_test(NAME fuzz.all
     COMMAND ${CMAKE_COMMAND} -E env FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz
             FUZZ_WORK_DIR=${PROJECT_BINARY_DIR}/fuzz/work
-            bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --seconds 10 --jobs 2)
+            bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --seconds 5 --jobs 2)
   set_tests_properties(fuzz.all PROPERTIES LABELS fuzz TIMEOUT 900 SKIP_RETURN_CODE 77
     RUN_SERIAL TRUE)
 endif()
