@@ -334,7 +334,7 @@ class RealTime(unittest.TestCase):
             lines = [x for x in master.stderr().splitlines() if "made no progress" in x]
             self.assertEqual(len(lines), 1, master.stderr())
             self.assertRegex(lines[0], r"^master_node: tick \d+: the I/O thread .* made no "
-                                       r"progress for 2 s: .*; the run ended$")
+                                       r"progress for 2 s of ticks: .*; the run ended$")
             self.assertIn("master_node: aborted after", master.stderr())
             nodes.wait_for_line(slave, r"safe mode \(link lost\): holding position", 10)
             slave.signal(signal.SIGINT)
@@ -342,6 +342,22 @@ class RealTime(unittest.TestCase):
         finally:
             os.close(read_end)
         self.assertEqual(nodes.shm_files() - before, set())
+
+    def test_a_node_frozen_as_a_whole_is_not_taken_for_a_stalled_one(self):
+        # The stall is counted in the loop's ticks: a master frozen (SIGSTOP) for longer than
+        # kIoStallNs with its I/O thread runs on when thawed, and finishes its run (exit 0) after
+        # the link-loss fault the freeze is.
+        domain = free_domain()
+        slave = self.w.start("slave_node", node_args(domain, "realtime", 6))
+        master = self.w.start("master_node", node_args(domain, "realtime", 6))
+        time.sleep(2.0)
+        master.signal(signal.SIGSTOP)
+        time.sleep(2.5)
+        master.signal(signal.SIGCONT)
+        for p in (master, slave):
+            self.assertEqual(p.wait(30), 0, p.stderr())
+        self.assertNotIn("made no progress", master.stderr())
+        self.assertIn("master_node: finished after 6000 ticks", master.stderr())
 
 
 class BadInput(unittest.TestCase):

@@ -56,7 +56,8 @@ struct NodeRecord {
   core::ClockEstimator::Estimate clock;  ///< the clock exchange's (real time)
 };
 
-/// Real time: how long the I/O thread may show no sign of life before the loop ends the run.
+/// Real time: how long (in the loop's ticks) the I/O thread may show no sign of life before the
+/// loop ends the run.
 /// Its legitimate stalls are a write blocked up to the QoS's max_blocking_time (100 ms) and
 /// its 100 ms wake-up; one that lasts is a write that never returns. Fast DDS 2.9.1 has been
 /// seen to deadlock a writer for good when a reliable reader left while repairs to it were
@@ -130,21 +131,29 @@ class IoChannel {
   std::atomic<bool> abort{false};                    // the run failed: stop retrying writes
   std::atomic<std::int64_t> deadline_ns{0};          // the run is over: retry until then
   std::atomic<bool> stuck{false};                    // I/O: a lock-step write is being refused
-  // The I/O thread's last sign of life (monotonic ns; 0 before its first): at every wake-up and
-  // after every record.
-  std::atomic<std::int64_t> io_beat_ns{0};
+  // The I/O thread's signs of life: one at every wake-up and after every record.
+  std::atomic<std::uint64_t> io_beats{0};
   std::uint64_t stalled_at = UINT64_MAX;  // loop only: the tick that found the I/O thread stalled
 
-  /// Real time, on the loop: true once the I/O thread has shown no sign of life for kIoStallNs.
-  [[nodiscard]] bool ioStalled(std::int64_t now_ns) const {
-    const std::int64_t beat = io_beat_ns.load(std::memory_order_relaxed);
-    return beat > 0 && now_ns - beat > kIoStallNs;
+  /// Real time, on the loop, once per tick: true once the I/O thread has shown no sign of life
+  /// for `stall_ticks` of the loop's ticks. Counted in ticks, not read off the clock, so a
+  /// process that was frozen as a whole (SIGSTOP, a suspended VM) is not taken for a stall.
+  [[nodiscard]] bool ioStalled(std::uint64_t stall_ticks) {
+    const std::uint64_t beats = io_beats.load(std::memory_order_relaxed);
+    if (beats != beats_seen_) {
+      beats_seen_ = beats;
+      ticks_without_beat_ = 0;
+      return false;
+    }
+    return ++ticks_without_beat_ > stall_ticks;
   }
 
  private:
   bool lockstep_;
   std::int64_t peer_timeout_ns_;
-  int unposted_ = 0;  // loop only: records queued since the I/O thread was last woken
+  int unposted_ = 0;              // loop only: records queued since the I/O thread was last woken
+  std::uint64_t beats_seen_ = 0;  // loop only
+  std::uint64_t ticks_without_beat_ = 0;  // loop only
 };
 
 template <class W>
@@ -214,9 +223,8 @@ class IoThread {
     std::uint32_t last_peer_session = 0;
     bool printed = false;
     while (true) {
-      ch_.io_beat_ns.store(monotonicNs(), std::memory_order_relaxed);
       semWaitFor(&ch_.sem, 100000000);
-      ch_.io_beat_ns.store(monotonicNs(), std::memory_order_relaxed);
+      ch_.io_beats.fetch_add(1, std::memory_order_relaxed);
       bool any = false;
       // Lock-step: what the loop queued since the last wake-up goes out in batches, the last
       // one partial (the loop wakes us before it waits for the peer).
@@ -260,7 +268,7 @@ class IoThread {
                               rec.peer_stamp_ns, static_cast<int>(mode), rec.tick.engagement);
         }
         const std::int64_t now = monotonicNs();
-        ch_.io_beat_ns.store(now, std::memory_order_relaxed);
+        ch_.io_beats.fetch_add(1, std::memory_order_relaxed);
         if (!opt_.quiet && now >= next_line) {
           next_line = now + static_cast<std::int64_t>(opt_.status_interval_s * 1e9);
           printLine(rec);
