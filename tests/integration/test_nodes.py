@@ -334,7 +334,7 @@ class RealTime(unittest.TestCase):
             lines = [x for x in master.stderr().splitlines() if "made no progress" in x]
             self.assertEqual(len(lines), 1, master.stderr())
             self.assertRegex(lines[0], r"^master_node: tick \d+: the I/O thread .* made no "
-                                       r"progress for 2 s of ticks: .*; the run ended$")
+                                       r"progress for 2 s: .*; the run ended$")
             self.assertIn("master_node: aborted after", master.stderr())
             nodes.wait_for_line(slave, r"safe mode \(link lost\): holding position", 10)
             slave.signal(signal.SIGINT)
@@ -344,9 +344,10 @@ class RealTime(unittest.TestCase):
         self.assertEqual(nodes.shm_files() - before, set())
 
     def test_a_node_frozen_as_a_whole_is_not_taken_for_a_stalled_one(self):
-        # The stall is counted in the loop's ticks: a master frozen (SIGSTOP) for longer than
-        # kIoStallNs with its I/O thread runs on when thawed, and finishes its run (exit 0) after
-        # the link-loss fault the freeze is.
+        # The stall is timed while the loop runs: a master frozen (SIGSTOP) for longer than
+        # kIoStallNs with its I/O thread runs on when thawed (through the burst of late ticks it
+        # then runs before its I/O thread is scheduled), and finishes its run (exit 0) after the
+        # link-loss fault the freeze is.
         domain = free_domain()
         slave = self.w.start("slave_node", node_args(domain, "realtime", 6))
         master = self.w.start("master_node", node_args(domain, "realtime", 6))

@@ -56,7 +56,7 @@ struct NodeRecord {
   core::ClockEstimator::Estimate clock;  ///< the clock exchange's (real time)
 };
 
-/// Real time: how long (in the loop's ticks) the I/O thread may show no sign of life before the
+/// Real time: how long the I/O thread may show no sign of life, while the loop runs, before the
 /// loop ends the run.
 /// Its legitimate stalls are a write blocked up to the QoS's max_blocking_time (100 ms) and
 /// its 100 ms wake-up; one that lasts is a write that never returns. Fast DDS 2.9.1 has been
@@ -136,24 +136,30 @@ class IoChannel {
   std::uint64_t stalled_at = UINT64_MAX;  // loop only: the tick that found the I/O thread stalled
 
   /// Real time, on the loop, once per tick: true once the I/O thread has shown no sign of life
-  /// for `stall_ticks` of the loop's ticks. Counted in ticks, not read off the clock, so a
-  /// process that was frozen as a whole (SIGSTOP, a suspended VM) is not taken for a stall.
-  [[nodiscard]] bool ioStalled(std::uint64_t stall_ticks) {
+  /// for kIoStallNs while the loop itself ran. The silence is timed from the later of the last
+  /// beat seen and the loop's own last gap of more than kLoopGapNs: a process frozen as a whole
+  /// (SIGSTOP, a suspended VM) is not taken for a stall when it is thawed, nor is the burst of
+  /// late ticks it then runs (2000 ticks in a fraction of a second, before the I/O thread is
+  /// scheduled again; a count of ticks without a beat took that for a stall).
+  [[nodiscard]] bool ioStalled(std::int64_t now_ns) {
     const std::uint64_t beats = io_beats.load(std::memory_order_relaxed);
-    if (beats != beats_seen_) {
+    if (beats != beats_seen_ || now_ns - last_check_ns_ > kLoopGapNs) {
       beats_seen_ = beats;
-      ticks_without_beat_ = 0;
-      return false;
+      silent_since_ns_ = now_ns;
     }
-    return ++ticks_without_beat_ > stall_ticks;
+    last_check_ns_ = now_ns;
+    return now_ns - silent_since_ns_ > kIoStallNs;
   }
 
  private:
   bool lockstep_;
   std::int64_t peer_timeout_ns_;
-  int unposted_ = 0;              // loop only: records queued since the I/O thread was last woken
-  std::uint64_t beats_seen_ = 0;  // loop only
-  std::uint64_t ticks_without_beat_ = 0;  // loop only
+  int unposted_ = 0;  // loop only: records queued since the I/O thread was last woken
+  // Loop only: the I/O thread's beats as last seen, since when, and the loop's last check.
+  static constexpr std::int64_t kLoopGapNs = 100'000'000;
+  std::uint64_t beats_seen_ = 0;
+  std::int64_t silent_since_ns_ = 0;
+  std::int64_t last_check_ns_ = 0;
 };
 
 template <class W>

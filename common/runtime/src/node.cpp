@@ -276,7 +276,7 @@ class Node {
   bool step(std::uint64_t k, std::int64_t stamp_ns, const typename Tick::Peer& peer) {
     // Real time: an I/O thread that stopped (a write that never returns) leaves the peer
     // without our samples and this side without its record: end the run and say so.
-    if (realtime_driver_ && channel_.ioStalled(io_stall_ticks_)) {
+    if (realtime_driver_ && channel_.ioStalled(stamp_ns)) {
       channel_.stalled_at = k;
       return false;
     }
@@ -355,7 +355,7 @@ class Node {
     if (channel_.stalled_at != UINT64_MAX) {
       return "tick " + std::to_string(channel_.stalled_at) + ": the I/O thread (DDS writes, " +
              "the CSV) made no progress for " + std::to_string(kIoStallNs / 1000000000) +
-             " s of ticks: a write that does not return (docs/safety.md); the run ended";
+             " s: a write that does not return (docs/safety.md); the run ended";
     }
     if (channel_.stuck_at != UINT64_MAX) {
       return "tick " + std::to_string(channel_.stuck_at) + ": nothing published for " + timeout +
@@ -443,9 +443,6 @@ class Node {
   dds::SpscQueue<msg::OperatorCommand> commands_{63};
   std::atomic<std::uint64_t> commands_rejected_{0};  // invalid, or the queue full
   std::uint64_t commands_applied_ = 0;               // the loop's
-  // kIoStallNs in the loop's ticks (real time): an I/O thread silent that long ends the run.
-  const std::uint64_t io_stall_ticks_ =
-      static_cast<std::uint64_t>(static_cast<double>(kIoStallNs) * 1e-9 / cfg_.control_period_s);
 };
 
 }  // namespace
